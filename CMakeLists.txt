@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.25)
+project(hilstation VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(HILSTATION_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HILSTATION_WERROR "Treat warnings in project code as errors" OFF)
+option(HILSTATION_BENCH "Build the benchmarks in bench/" ON)
+
+# Every project target gets these through hilstation_warnings; third-party headers are
+# SYSTEM includes, so "no warnings" means no warnings in our code.
+add_library(hilstation_warnings INTERFACE)
+target_compile_options(hilstation_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wconversion -Wno-sign-conversion)
+if(HILSTATION_WERROR)
+  target_compile_options(hilstation_warnings INTERFACE -Werror)
+endif()
+if(HILSTATION_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(spdlog REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(libserialport REQUIRED IMPORTED_TARGET libserialport)
+
+# hilstation_library(<folder> [PUBLIC deps...]): one static library per source folder, named
+# hilstation_<folder>, built from every .cpp in it. Includes are rooted at the source tree.
+function(hilstation_library folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX ".*/main\\.cpp$")
+  if(sources)
+    add_library(hilstation_${folder} STATIC ${sources})
+    target_include_directories(hilstation_${folder} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(hilstation_${folder} PUBLIC ${ARGN} PRIVATE hilstation_warnings)
+  else()  # a folder whose code has not arrived yet still takes its place in the layering
+    add_library(hilstation_${folder} INTERFACE)
+    target_include_directories(hilstation_${folder} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(hilstation_${folder} INTERFACE ${ARGN})
+  endif()
+endfunction()
+
+# Each folder is one library; dependencies flow one way:
+# protocol, sim -> controllers -> vision -> drivers -> daemon (see docs/architecture.md).
+add_subdirectory(protocol)
+add_subdirectory(sim)
+add_subdirectory(controllers)
+add_subdirectory(vision)
+add_subdirectory(drivers)
+add_subdirectory(daemon)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(HILSTATION_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
