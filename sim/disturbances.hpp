@@ -1,0 +1,36 @@
+#pragma once
+// Thesis §4.1.4 and Eq. 4.11: circular-orbit rate, gravity-gradient torque and the sinusoidal
+// disturbance of [Cai et al. 2008]. Pure functions of time and state.
+
+#include <Eigen/Core>
+
+#include "sim/quaternion.hpp"
+
+namespace hilstation::sim {
+
+inline constexpr double kEarthGravParam_m3_s2 = 398600.0e9;  // Table 4.2: 398600 km^3/s^2
+inline constexpr double kThesisOrbitRadius_m = 6878.0e3;     // Table 4.2: Rc = 6878 km
+
+// Scale k_d multiplying the whole of Eq. 4.13 (spec FLAG-4). Thesis: 1 (as printed, >= 0.5 Nm per
+// axis, ~60x the wheels' 8.68 mNm). Lab: 1e-3 (0.5 mNm amplitude, inside the wheels' authority).
+inline constexpr double kThesisDisturbanceScale = 1.0;
+inline constexpr double kLabDisturbanceScale = 1.0e-3;
+
+// omega_0 = sqrt(mu_e / Rc^3) (Eq. 4.11, circular orbit). 1.10682e-3 rad/s for Table 4.2.
+double circular_orbit_rate_rad_s(double grav_param_m3_s2, double orbit_radius_m) noexcept;
+
+// omega_LI in B components: C_BL [0, -omega_0, 0]^T (Eq. 4.11; y_o is minus the orbit normal).
+Eigen::Vector3d orbit_rate_B_rad_s(const Quaternion& q_BL, double orbit_rate_rad_s) noexcept;
+
+// tau_g = 3 omega_0^2 [c3 x] Js c3, c3 = C_BL [0 0 1]^T the nadir direction in B (Eq. 4.12).
+// inertia_B_kg_m2 is Js, the full spacecraft inertia (wheels included).
+Eigen::Vector3d gravity_gradient_torque_B_Nm(const Quaternion& q_BL,
+                                             const Eigen::Matrix3d& inertia_B_kg_m2,
+                                             double orbit_rate_rad_s) noexcept;
+
+// tau_d = k_d (1/2 + |omega_BL|^2) [sin(0.8 t); cos(0.5 t); cos(0.3 t)] (Eq. 4.13), in N m
+// (the thesis gives no unit; FLAG-4), t in s, omega_BL in rad/s.
+Eigen::Vector3d sinusoidal_disturbance_B_Nm(double t_s, const Eigen::Vector3d& omega_BL_B_rad_s,
+                                            double scale) noexcept;
+
+}  // namespace hilstation::sim
