@@ -164,10 +164,9 @@ SpacecraftState SpacecraftModel::step(double t_s, const SpacecraftState& x,
     const auto k = static_cast<std::size_t>(i);
     const double before = x.wheel_speed_rad_s(i);
     const double after = next.wheel_speed_rad_s(i);
-    const bool at_or_through_zero =
-        before == 0.0 || (before > 0.0 && after <= 0.0) || (before < 0.0 && after >= 0.0);
-    if (at_or_through_zero && params_.wheels[k].coulomb_friction_Nm > 0.0 &&
-        wheel_sticks_at_rest(params_.wheels[k], u.voltage_V(i), u.failure[k])) {
+    if (params_.wheels[k].coulomb_friction_Nm > 0.0 &&
+        wheel_stops_within_step(params_.wheels[k], u.voltage_V(i), u.failure[k], before, after,
+                                dt_s)) {
       // Stop the wheel relative to the body; keep H_B: J_tot dw = -a_i Jw_i dOmega_i.
       const double d_Omega = -after;
       next.wheel_speed_rad_s(i) = 0.0;

@@ -114,6 +114,20 @@ bool wheel_sticks_at_rest(const WheelMotorParams& p, double voltage_cmd_V,
   return std::abs(motor_torque_Nm(p, voltage_cmd_V, 0.0, failure)) <= p.coulomb_friction_Nm;
 }
 
+bool wheel_stops_within_step(const WheelMotorParams& p, double voltage_cmd_V, WheelFailure failure,
+                             double before_rad_s, double after_rad_s, double dt_s) noexcept {
+  if (!wheel_sticks_at_rest(p, voltage_cmd_V, failure)) {
+    return false;
+  }
+  if (before_rad_s == 0.0 || (before_rad_s > 0.0 && after_rad_s <= 0.0) ||
+      (before_rad_s < 0.0 && after_rad_s >= 0.0)) {
+    return true;
+  }
+  const double accel =
+      wheel_motor(p, voltage_cmd_V, before_rad_s, failure).net_torque_Nm / p.rotor_inertia_kg_m2;
+  return accel * before_rad_s < 0.0 && std::abs(before_rad_s) <= std::abs(accel) * dt_s;
+}
+
 double wheel_bench_step(const WheelMotorParams& p, WheelFailure failure, double wheel_speed_rad_s,
                         double voltage_cmd_V, double dt_s) noexcept {
   const auto f = [&](double /*t_s*/, double Omega) {
@@ -121,9 +135,7 @@ double wheel_bench_step(const WheelMotorParams& p, WheelFailure failure, double 
   };
   const double old_speed = wheel_speed_rad_s;
   const double new_speed = Rk4Integrator::step(f, 0.0, old_speed, dt_s);
-  const bool at_or_through_zero = old_speed == 0.0 || (old_speed > 0.0 && new_speed <= 0.0) ||
-                                  (old_speed < 0.0 && new_speed >= 0.0);
-  if (at_or_through_zero && wheel_sticks_at_rest(p, voltage_cmd_V, failure)) {
+  if (wheel_stops_within_step(p, voltage_cmd_V, failure, old_speed, new_speed, dt_s)) {
     return 0.0;
   }
   return new_speed;

@@ -90,6 +90,13 @@ double wheel_accel_rad_s2(const WheelMotorParams& p, double net_torque_Nm,
 bool wheel_sticks_at_rest(const WheelMotorParams& p, double voltage_cmd_V,
                           WheelFailure failure) noexcept;
 
+// The stiction rule applied after an integration step from speed before to speed after with the
+// voltage held for dt_s: true if the wheel should be put at exactly 0, i.e. it cannot break away
+// (wheel_sticks_at_rest) and it was at rest, crossed 0, or would reach 0 within dt_s at its
+// present deceleration (without the last case RK4 can hover just off 0 for ever).
+bool wheel_stops_within_step(const WheelMotorParams& p, double voltage_cmd_V, WheelFailure failure,
+                             double before_rad_s, double after_rad_s, double dt_s) noexcept;
+
 // One wheel alone on a static bench (body not rotating): RK4 step of length dt_s with the
 // voltage held, then the stiction rule (a wheel crossing or sitting at 0 that cannot break away
 // is put at exactly 0). Returns the new wheel speed.
