@@ -1,0 +1,73 @@
+#include "controllers/dead_zone_compensator.hpp"
+
+#include <cassert>
+#include <cmath>
+
+namespace hilstation::controllers {
+
+Result<DeadZoneCompensator> DeadZoneCompensator::make(const WheelVector& dead_zone_V,
+                                                      double ramp_V, DeadZoneShape shape) {
+  if (dead_zone_V.size() < 1 || dead_zone_V.size() > kMaxWheels) {
+    return unexpected(ConfigError::wheel_count_out_of_range);
+  }
+  if (!dead_zone_V.allFinite() || !std::isfinite(ramp_V)) {
+    return unexpected(ConfigError::not_finite);
+  }
+  if (dead_zone_V.minCoeff() < 0.0 || ramp_V < 0.0) {
+    return unexpected(ConfigError::gain_negative);
+  }
+  if (shape == DeadZoneShape::gap && ramp_V > dead_zone_V.minCoeff()) {
+    return unexpected(ConfigError::limit_not_positive);
+  }
+  return DeadZoneCompensator(dead_zone_V, ramp_V, shape);
+}
+
+DeadZoneCompensator DeadZoneCompensator::table_4_1(int wheel_count, double ramp_V,
+                                                   DeadZoneShape shape) {
+  assert(wheel_count >= 1 && wheel_count <= 4 && ramp_V >= 0.0);
+  WheelVector dz(wheel_count);
+  for (int i = 0; i < wheel_count; ++i) {
+    dz(i) = kTable41DeadZone_V[i];
+  }
+  return DeadZoneCompensator(dz, ramp_V, shape);
+}
+
+Result<DeadZoneCompensator> DeadZoneCompensator::from_motors(
+    std::span<const sim::WheelMotorParams> motors, double ramp_V, DeadZoneShape shape) {
+  if (motors.empty() || motors.size() > static_cast<std::size_t>(kMaxWheels)) {
+    return unexpected(ConfigError::wheel_count_out_of_range);
+  }
+  WheelVector dz(static_cast<Eigen::Index>(motors.size()));
+  for (std::size_t i = 0; i < motors.size(); ++i) {
+    dz(static_cast<Eigen::Index>(i)) = motors[i].dead_zone_V;
+  }
+  return make(dz, ramp_V, shape);
+}
+
+double DeadZoneCompensator::apply(int wheel, double voltage_V) const noexcept {
+  assert(wheel >= 0 && wheel < wheel_count());
+  const double dz = dead_zone_V_(wheel);
+  const double magnitude = std::abs(voltage_V);
+  if (voltage_V == 0.0) {
+    return 0.0;
+  }
+  if (magnitude < ramp_V_) {  // then ramp_V_ > 0
+    const double edge_V = shape_ == DeadZoneShape::gap ? dz : ramp_V_ + dz;
+    return voltage_V * edge_V / ramp_V_;
+  }
+  if (shape_ == DeadZoneShape::gap) {
+    return magnitude >= dz ? voltage_V : std::copysign(dz, voltage_V);
+  }
+  return voltage_V + std::copysign(dz, voltage_V);
+}
+
+WheelVector DeadZoneCompensator::apply(const WheelVector& voltage_V) const noexcept {
+  assert(voltage_V.size() == dead_zone_V_.size());
+  WheelVector out(voltage_V.size());
+  for (Eigen::Index i = 0; i < voltage_V.size(); ++i) {
+    out(i) = apply(static_cast<int>(i), voltage_V(i));
+  }
+  return out;
+}
+
+}  // namespace hilstation::controllers
