@@ -1,6 +1,6 @@
 #include "sim/spacecraft.hpp"
 
-#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cassert>
 #include <cmath>
@@ -12,6 +12,7 @@ namespace {
 
 constexpr double kAxisNormTolerance = 1e-9;
 constexpr double kSymmetryTolerance = 1e-12;
+constexpr double kMinInertiaEigenRatio = 1e-6;
 
 Eigen::Matrix3d hub_inertia(const SpacecraftParams& p, const WheelVector& Jw) {
   const WheelAxes_B& A = p.wheel_axes_B;
@@ -65,8 +66,10 @@ SpacecraftParamsStatus check_params(const SpacecraftParams& params) {
     return SpacecraftParamsStatus::InertiaNotSymmetric;
   }
   const Eigen::Matrix3d J = hub_inertia(params, wheel_inertias(params));
-  const Eigen::LLT<Eigen::Matrix3d> llt(J);
-  if (llt.info() != Eigen::Success || !(J.determinant() > 0.0)) {
+  // Relative test: a J that is singular in exact arithmetic (A2 with Jw = 1e-3) must fail too.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (J + J.transpose()));
+  const Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
+  if (eig.info() != Eigen::Success || !(lambda(0) > kMinInertiaEigenRatio * lambda(2))) {
     return SpacecraftParamsStatus::InertiaNotPositiveDefinite;
   }
   return SpacecraftParamsStatus::Ok;
