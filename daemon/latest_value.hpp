@@ -71,7 +71,7 @@ class LatestValue {
       std::atomic_thread_fence(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == before) {
         Versioned<T> out;
-        std::memcpy(&out.value, buffer.data(), sizeof(T));
+        std::memcpy(static_cast<void*>(&out.value), buffer.data(), sizeof(T));
         out.generation = before / 2;
         return out;
       }
