@@ -3,3 +3,4 @@ hilstation_library(daemon hilstation_drivers hilstation_vision hilstation_contro
                    tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_executable(hilstation main.cpp)
 target_link_libraries(hilstation PRIVATE hilstation_daemon hilstation_warnings)
+target_compile_definitions(hilstation_daemon PRIVATE HILSTATION_VERSION="${PROJECT_VERSION}")

@@ -56,6 +56,8 @@ class FrameDecoder {
   }
 
   [[nodiscard]] const DecoderStats& stats() const noexcept { return stats_; }
+  // Bytes of a frame still waiting for its delimiter (at end of input: an incomplete frame).
+  [[nodiscard]] std::uint64_t pending_bytes() const noexcept { return size_ + overflow_bytes_; }
   // Protocol version of the last frame refused for its version, if any.
   [[nodiscard]] std::optional<std::uint8_t> peer_version() const noexcept {
     return peer_version_;

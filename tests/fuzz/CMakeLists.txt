@@ -11,7 +11,7 @@ set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/frame_decoder_fuzzer)
 add_custom_command(
   OUTPUT ${fuzzer}
   COMMAND ${HILSTATION_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
-          -fno-sanitize-recover=all -I${PROJECT_SOURCE_DIR} -isystem ${Boost_INCLUDE_DIRS}
+          -fno-sanitize-recover=all -I${PROJECT_SOURCE_DIR}
           ${CMAKE_CURRENT_SOURCE_DIR}/frame_decoder_fuzz.cpp ${protocol_sources} -o ${fuzzer}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/frame_decoder_fuzz.cpp ${protocol_sources}
   COMMENT "Building the decoder fuzz target with clang")

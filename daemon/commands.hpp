@@ -1,0 +1,13 @@
+#pragma once
+// Subcommands of the `hilstation` executable. Each add_* registers one subcommand on the app;
+// its callback stores the process exit code in `exit_code`.
+
+#include <CLI/CLI.hpp>
+
+namespace hilstation::daemon {
+
+void add_version_command(CLI::App& app, int& exit_code);
+void add_frame_command(CLI::App& app, int& exit_code);
+void add_ports_command(CLI::App& app, int& exit_code);
+
+}  // namespace hilstation::daemon

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# test.sh: installs what is missing, builds, and runs the whole suite with ctest.
+#   --sanitize   build in build-asan with AddressSanitizer + UndefinedBehaviorSanitizer
+# Extra arguments after the options go to ctest (e.g. -L unit, -R FrameDecoder).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$root/build
+cmake_args=()
+if [ "${1:-}" = "--sanitize" ]; then
+  shift
+  build=$root/build-asan
+  cmake_args=(-DHILSTATION_SANITIZE=ON -DHILSTATION_BENCH=OFF)
+fi
+"$root/scripts/build.sh" "$build" "${cmake_args[@]}"
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+ctest --test-dir "$build" --output-on-failure -j"$(nproc)" "$@"
