@@ -68,13 +68,13 @@ void print_summary_row(const char* name, const TimingSummary& s) {
 void run_scheduler(std::chrono::nanoseconds period, int seconds, SpscQueue<TelemetryRecord>& queue,
                    const LatestValue<WheelSample>& wheels) {
   SteadyClock clock;
-  Scheduler scheduler(clock, LoopTiming{.period = period,
-                                        .max_duration = std::chrono::seconds{seconds}});
+  Scheduler scheduler(clock,
+                      LoopTiming{.period = period, .max_duration = std::chrono::seconds{seconds}});
   double state = 0.0;
   std::uint64_t stale = 0;
   std::uint64_t last_generation = 0;
-  const auto snapshot = scheduler.run(
-      [&](TimePoint now, std::chrono::nanoseconds dt, std::uint64_t index) {
+  const auto snapshot =
+      scheduler.run([&](TimePoint now, std::chrono::nanoseconds dt, std::uint64_t index) {
         const auto sample = wheels.try_get_newer(last_generation);
         if (sample) {
           last_generation = sample->generation;
@@ -105,10 +105,10 @@ void run_scheduler(std::chrono::nanoseconds period, int seconds, SpscQueue<Telem
               static_cast<unsigned long long>(snapshot.overruns),
               static_cast<unsigned long long>(snapshot.slips),
               static_cast<unsigned long long>(snapshot.max_consecutive_overruns));
-  std::printf("  elapsed %.6f s  drift %.3f ms  (telemetry dropped %llu, stale wheel samples %llu)\n",
-              snapshot.elapsed_s, snapshot.drift_ms,
-              static_cast<unsigned long long>(queue.dropped()),
-              static_cast<unsigned long long>(stale));
+  std::printf(
+      "  elapsed %.6f s  drift %.3f ms  (telemetry dropped %llu, stale wheel samples %llu)\n",
+      snapshot.elapsed_s, snapshot.drift_ms, static_cast<unsigned long long>(queue.dropped()),
+      static_cast<unsigned long long>(stale));
   std::fflush(stdout);
 }
 
@@ -127,13 +127,14 @@ void run_relative_baseline(std::chrono::nanoseconds period, int seconds) {
   }
   const auto elapsed = clock.now() - start;
   const auto nominal = period * static_cast<std::int64_t>(cycles);
-  std::printf("\nrelative-sleep baseline (42 REAL style) %.0f Hz, %llu cycles: elapsed %.3f s, "
-              "drift %.1f ms (%+.2f %%)%s\n",
-              1e9 / static_cast<double>(period.count()), static_cast<unsigned long long>(cycles),
-              hilstation::daemon::to_s(elapsed), hilstation::daemon::to_ms(elapsed - nominal),
-              100.0 * static_cast<double>((elapsed - nominal).count()) /
-                  static_cast<double>(nominal.count()),
-              state == 12345.0 ? " " : "");
+  std::printf(
+      "\nrelative-sleep baseline (42 REAL style) %.0f Hz, %llu cycles: elapsed %.3f s, "
+      "drift %.1f ms (%+.2f %%)%s\n",
+      1e9 / static_cast<double>(period.count()), static_cast<unsigned long long>(cycles),
+      hilstation::daemon::to_s(elapsed), hilstation::daemon::to_ms(elapsed - nominal),
+      100.0 * static_cast<double>((elapsed - nominal).count()) /
+          static_cast<double>(nominal.count()),
+      state == 12345.0 ? " " : "");
 }
 
 std::string cpu_model() {

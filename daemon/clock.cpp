@@ -58,7 +58,9 @@ void ManualClock::advance_to(time_point t) noexcept {
 }
 
 ScaledClock::ScaledClock(double scale, time_point start) noexcept
-    : scale_(scale), real_origin_ns_(monotonic_now_ns()), sim_origin_ns_(start.time_since_epoch().count()) {
+    : scale_(scale),
+      real_origin_ns_(monotonic_now_ns()),
+      sim_origin_ns_(start.time_since_epoch().count()) {
   assert(scale > 0.0 && std::isfinite(scale));
 }
 
@@ -69,7 +71,8 @@ Clock::time_point ScaledClock::now() const noexcept {
 }
 
 void ScaledClock::sleep_until(time_point deadline) noexcept {
-  const auto sim_elapsed = static_cast<double>(deadline.time_since_epoch().count() - sim_origin_ns_);
+  const auto sim_elapsed =
+      static_cast<double>(deadline.time_since_epoch().count() - sim_origin_ns_);
   // Round the real deadline up so that now() >= deadline holds on return.
   const auto real_elapsed = static_cast<rep>(std::ceil(sim_elapsed / scale_));
   monotonic_sleep_until_ns(real_origin_ns_ + real_elapsed);

@@ -8,10 +8,10 @@
 // remembers the last generation it consumed can tell a fresh value from a stale one still sitting
 // in the box, and trip a watchdog after N stale cycles.
 //
-// Implementation: a sequence lock whose payload is stored as relaxed atomic 64-bit words (Boehm,
-// "Can seqlocks get along with programming language memory models?", 2012), so there is no data
-// race in the C++ sense and ThreadSanitizer stays quiet. No locks, no allocation; readers never
-// see a torn value.
+// Implementation: a sequence lock whose payload is stored as atomic 64-bit words (release stores,
+// acquire loads; cf. Boehm, "Can seqlocks get along with programming language memory models?",
+// 2012), so there is no data race in the C++ sense and ThreadSanitizer can check it (no fences).
+// On x86-64 these are plain moves. No locks, no allocation; readers never see a torn value.
 
 #include <array>
 #include <atomic>
@@ -31,7 +31,8 @@ struct Versioned {
 template <class T>
 class LatestValue {
   static_assert(std::is_trivially_copyable_v<T>, "LatestValue<T> copies T as raw words");
-  static_assert(std::is_default_constructible_v<T>, "LatestValue<T> needs a default T to copy into");
+  static_assert(std::is_default_constructible_v<T>,
+                "LatestValue<T> needs a default T to copy into");
 
  public:
   // Bounded number of read attempts while a set() is in progress; each one costs one copy of T.
@@ -47,9 +48,9 @@ class LatestValue {
     std::memcpy(buffer.data(), &value, sizeof(T));
     const std::uint64_t seq = seq_.load(std::memory_order_relaxed);
     seq_.store(seq + 1, std::memory_order_relaxed);  // odd: write in progress
-    std::atomic_thread_fence(std::memory_order_release);
     for (std::size_t i = 0; i < kWords; ++i) {
-      words_[i].store(buffer[i], std::memory_order_relaxed);
+      // Release: a reader that loads this word also sees the odd sequence stored before it.
+      words_[i].store(buffer[i], std::memory_order_release);
     }
     seq_.store(seq + 2, std::memory_order_release);  // even: stable
   }
@@ -66,9 +67,9 @@ class LatestValue {
       }
       std::array<std::uint64_t, kWords> buffer{};
       for (std::size_t i = 0; i < kWords; ++i) {
-        buffer[i] = words_[i].load(std::memory_order_relaxed);
+        // Acquire: the re-check of the sequence below cannot move above these loads.
+        buffer[i] = words_[i].load(std::memory_order_acquire);
       }
-      std::atomic_thread_fence(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == before) {
         Versioned<T> out;
         std::memcpy(static_cast<void*>(&out.value), buffer.data(), sizeof(T));
@@ -80,8 +81,8 @@ class LatestValue {
   }
 
   // The value only if it is newer than `last_generation` (the generation the caller consumed).
-  [[nodiscard]] std::optional<Versioned<T>> try_get_newer(std::uint64_t last_generation) const
-      noexcept {
+  [[nodiscard]] std::optional<Versioned<T>> try_get_newer(
+      std::uint64_t last_generation) const noexcept {
     if (generation() <= last_generation) {
       return std::nullopt;
     }
@@ -98,7 +99,8 @@ class LatestValue {
   }
 
  private:
-  static constexpr std::size_t kWords = (sizeof(T) + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t);
+  static constexpr std::size_t kWords =
+      (sizeof(T) + sizeof(std::uint64_t) - 1) / sizeof(std::uint64_t);
 
   alignas(64) std::atomic<std::uint64_t> seq_{0};
   std::array<std::atomic<std::uint64_t>, kWords> words_{};

@@ -14,10 +14,10 @@
 namespace hilstation::daemon {
 
 struct RealtimeOptions {
-  int priority = 80;         // SCHED_FIFO priority 1..99 (ros2_control's default is 50)
-  bool lock_memory = true;   // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int priority = 80;            // SCHED_FIFO priority 1..99 (ros2_control's default is 50)
+  bool lock_memory = true;      // mlockall(MCL_CURRENT | MCL_FUTURE)
   bool timer_slack_1ns = true;  // prctl(PR_SET_TIMERSLACK, 1): default slack is 50 us
-  int cpu = -1;              // pin the calling thread to this CPU; -1 = leave affinity alone
+  int cpu = -1;                 // pin the calling thread to this CPU; -1 = leave affinity alone
 };
 
 struct RealtimeSetup {

@@ -36,7 +36,8 @@ std::string_view to_string(StopReason reason) noexcept {
   return "unknown";
 }
 
-Scheduler::Scheduler(Clock& clock, LoopTiming timing, const std::atomic<bool>* external_stop) noexcept
+Scheduler::Scheduler(Clock& clock, LoopTiming timing,
+                     const std::atomic<bool>* external_stop) noexcept
     : clock_(clock), timing_(timing), external_stop_(external_stop) {
   assert(timing_.period.count() > 0 && "LoopTiming::period must be positive");
 }

@@ -50,10 +50,10 @@ enum class OverrunPolicy {
 struct LoopTiming {
   std::chrono::nanoseconds period{std::chrono::milliseconds{10}};  // must be > 0
   OverrunPolicy overrun = OverrunPolicy::SkipMissed;
-  std::uint64_t max_cycles = 0;                 // stop after this many executed cycles; 0 = no limit
-  std::chrono::nanoseconds max_duration{0};     // no cycle whose deadline is >= start + this; 0 = none
-  std::uint64_t max_consecutive_overruns = 0;   // stop (TooManyOverruns) after this many; 0 = never
-  std::uint64_t publish_every_cycles = 0;       // publish a live TimingSnapshot every N cycles; 0 = off
+  std::uint64_t max_cycles = 0;              // stop after this many executed cycles; 0 = no limit
+  std::chrono::nanoseconds max_duration{0};  // no cycle whose deadline is >= start + this; 0 = none
+  std::uint64_t max_consecutive_overruns = 0;  // stop (TooManyOverruns) after this many; 0 = never
+  std::uint64_t publish_every_cycles = 0;  // publish a live TimingSnapshot every N cycles; 0 = off
 
   friend bool operator==(const LoopTiming&, const LoopTiming&) = default;
 };
@@ -69,10 +69,10 @@ enum class StopReason {
   Running,
   MaxCycles,
   MaxDuration,
-  StopRequested,     // request_stop() or the external stop flag
-  CycleStop,         // a phase returned CycleResult::Stop
-  CycleError,        // a phase returned CycleResult::Error
-  TooManyOverruns,   // max_consecutive_overruns reached
+  StopRequested,    // request_stop() or the external stop flag
+  CycleStop,        // a phase returned CycleResult::Stop
+  CycleError,       // a phase returned CycleResult::Error
+  TooManyOverruns,  // max_consecutive_overruns reached
 };
 
 [[nodiscard]] std::string_view to_string(StopReason reason) noexcept;
@@ -140,9 +140,10 @@ class Scheduler {
   // std::uint64_t cycle_index) -> CycleResult`, timed as the update phase. No allocation: the
   // callable is referenced, not stored.
   template <class F>
-    requires std::is_invocable_r_v<CycleResult, F&, TimePoint, std::chrono::nanoseconds,
-                                   std::uint64_t>
-  TimingSnapshot run(F&& cycle) noexcept {
+  requires std::is_invocable_r_v<CycleResult, F&, TimePoint, std::chrono::nanoseconds,
+                                 std::uint64_t>
+      TimingSnapshot run(F&& cycle)
+  noexcept {
     struct Adapter final : CyclePhases {
       explicit Adapter(F& f) : f_(f) {}
       CycleResult update(const CycleTick& tick) noexcept override {

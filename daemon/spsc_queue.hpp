@@ -52,8 +52,8 @@ class SpscQueue {
     head_.store(head + 1, std::memory_order_release);
     return true;
   }
-  std::optional<T> try_pop() noexcept(std::is_nothrow_move_assignable_v<T> &&
-                                      std::is_nothrow_default_constructible_v<T>) {
+  std::optional<T> try_pop() noexcept(
+      std::is_nothrow_move_assignable_v<T>&& std::is_nothrow_default_constructible_v<T>) {
     T out{};
     if (!try_pop(out)) {
       return std::nullopt;

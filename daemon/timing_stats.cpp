@@ -43,8 +43,8 @@ int TimingStats::bin_index(std::int64_t ns) noexcept {
   const double v = static_cast<double>(ns);
   const auto& e = edges().ns;
   // Estimate with a logarithm, then correct by one either way for rounding at the edges.
-  int k = static_cast<int>(std::floor(std::log10(v / static_cast<double>(kMinTrackedNs)) *
-                                      kBinsPerDecade));
+  int k = static_cast<int>(
+      std::floor(std::log10(v / static_cast<double>(kMinTrackedNs)) * kBinsPerDecade));
   k = std::clamp(k, 0, kLogBins - 1);
   while (k > 0 && v < e[static_cast<std::size_t>(k)]) {
     --k;
@@ -122,8 +122,8 @@ std::chrono::nanoseconds TimingStats::percentile(double p) const noexcept {
     cumulative += bins_[static_cast<std::size_t>(b)];
     if (cumulative >= rank) {
       const double edge = upper_edge_ns(b);
-      const double clamped = std::clamp(edge, static_cast<double>(min_ns_),
-                                        static_cast<double>(max_ns_));
+      const double clamped =
+          std::clamp(edge, static_cast<double>(min_ns_), static_cast<double>(max_ns_));
       return std::chrono::nanoseconds{static_cast<std::int64_t>(std::ceil(clamped))};
     }
   }
@@ -139,7 +139,8 @@ TimingSummary TimingStats::summary() const noexcept {
     std::array<std::uint64_t, 4> rank{};
     for (std::size_t i = 0; i < kPercentiles.size(); ++i) {
       rank[i] = std::clamp<std::uint64_t>(
-          static_cast<std::uint64_t>(std::ceil(kPercentiles[i] / 100.0 * static_cast<double>(count_))),
+          static_cast<std::uint64_t>(
+              std::ceil(kPercentiles[i] / 100.0 * static_cast<double>(count_))),
           1, count_);
     }
     std::size_t next = 0;

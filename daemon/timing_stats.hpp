@@ -7,8 +7,8 @@
 // object (no heap), so it can sit in the control thread's scheduler.
 //
 // Resolution, as stated in reports: a percentile is the upper edge of the bin that holds the
-// nearest-rank sample, clamped to the exact [min, max]. So for samples in 0.1 us .. 10 s it is never
-// below the true nearest-rank value and at most kRelativeResolution (2.33 %) above it; below
+// nearest-rank sample, clamped to the exact [min, max]. So for samples in 0.1 us .. 10 s it is
+// never below the true nearest-rank value and at most kRelativeResolution (2.33 %) above it; below
 // 0.1 us it is within 0.1 us. min, max and mean are exact.
 //
 // Not thread-safe: one thread records; read summary() from that thread (or after it stopped), or

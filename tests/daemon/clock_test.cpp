@@ -15,7 +15,7 @@ TEST(ManualClock, StartsAtGivenTimeAndOnlyMovesForward) {
   EXPECT_EQ(clock.now(), TimePoint{5s});
   clock.advance(250ms);
   EXPECT_EQ(clock.now(), TimePoint{5250ms});
-  clock.advance(-1s);  // ignored
+  clock.advance(-1s);               // ignored
   clock.advance_to(TimePoint{1s});  // in the past: ignored
   EXPECT_EQ(clock.now(), TimePoint{5250ms});
   EXPECT_FALSE(clock.is_wall_clock());
@@ -28,7 +28,7 @@ TEST(ManualClock, SleepUntilJumpsToTheDeadlineAtOnce) {
   clock.sleep_until(TimePoint{3600s});  // an hour of simulated time
   EXPECT_EQ(clock.now(), TimePoint{3600s});
   EXPECT_LT(wall.now() - wall_start, 1s);  // generous: only proves it did not really sleep
-  clock.sleep_until(TimePoint{10s});  // deadline already passed: no change
+  clock.sleep_until(TimePoint{10s});       // deadline already passed: no change
   EXPECT_EQ(clock.now(), TimePoint{3600s});
 }
 

@@ -90,8 +90,8 @@ bool is_consistent(const Consistent& c) {
       return false;
     }
   }
-  return c.n_squared == c.n * c.n && c.n_as_double == static_cast<double>(c.n) &&
-         c.not_n == ~c.n && c.n_again == c.n;
+  return c.n_squared == c.n * c.n && c.n_as_double == static_cast<double>(c.n) && c.not_n == ~c.n &&
+         c.n_again == c.n;
 }
 
 TEST(LatestValue, ConcurrentReadersNeverSeeATornValue) {
@@ -115,8 +115,7 @@ TEST(LatestValue, ConcurrentReadersNeverSeeATornValue) {
         torn.fetch_add(1, std::memory_order_relaxed);
       }
       // Generations and values only move forward, and the generation matches the write count.
-      if (v->generation < last_generation || v->value.n < last_n ||
-          v->generation != v->value.n) {
+      if (v->generation < last_generation || v->value.n < last_n || v->generation != v->value.n) {
         backwards.fetch_add(1, std::memory_order_relaxed);
       }
       last_generation = v->generation;

@@ -40,8 +40,8 @@ TEST(TryRealtime, ReportsWhatTheKernelActuallyGrantedOnTheCallingThread) {
 TEST(TryRealtime, RefusesAnImpossiblePriorityWithAReason) {
   RealtimeSetup setup;
   std::thread([&] {
-    setup = try_realtime(RealtimeOptions{.priority = 1000, .lock_memory = false,
-                                         .timer_slack_1ns = false});
+    setup = try_realtime(
+        RealtimeOptions{.priority = 1000, .lock_memory = false, .timer_slack_1ns = false});
   }).join();
   EXPECT_FALSE(setup.sched_fifo);
   EXPECT_FALSE(setup.sched_fifo_error.empty());
@@ -52,8 +52,8 @@ TEST(TryRealtime, RefusesAnImpossiblePriorityWithAReason) {
 TEST(TryRealtime, ReportsABadCpuPinInsteadOfFailing) {
   RealtimeSetup setup;
   std::thread([&] {
-    setup = try_realtime(RealtimeOptions{.priority = 1000, .lock_memory = false,
-                                         .timer_slack_1ns = false, .cpu = 100000});
+    setup = try_realtime(RealtimeOptions{
+        .priority = 1000, .lock_memory = false, .timer_slack_1ns = false, .cpu = 100000});
   }).join();
   EXPECT_FALSE(setup.cpu_pinned);
   EXPECT_FALSE(setup.cpu_pin_error.empty());

@@ -29,12 +29,12 @@ TEST(Scheduler, ManualClockRunsExactlyNCyclesOnAbsoluteDeadlines) {
   Scheduler scheduler(clock, LoopTiming{.period = kPeriod, .max_cycles = 100});
   std::vector<Seen> seen;
   seen.reserve(100);
-  const auto stats = scheduler.run([&](TimePoint now, std::chrono::nanoseconds period,
-                                       std::uint64_t index) {
-    seen.push_back({now, period, index});
-    clock.advance(1ms);  // some work; must not shift later deadlines
-    return CycleResult::Ok;
-  });
+  const auto stats =
+      scheduler.run([&](TimePoint now, std::chrono::nanoseconds period, std::uint64_t index) {
+        seen.push_back({now, period, index});
+        clock.advance(1ms);  // some work; must not shift later deadlines
+        return CycleResult::Ok;
+      });
   ASSERT_EQ(seen.size(), 100U);
   for (std::uint64_t k = 0; k < seen.size(); ++k) {
     EXPECT_EQ(seen[k].index, k);
@@ -55,9 +55,8 @@ TEST(Scheduler, ManualClockRunsExactlyNCyclesOnAbsoluteDeadlines) {
 TEST(Scheduler, WakeLatencyOnTheManualClockIsZero) {
   ManualClock clock;
   Scheduler scheduler(clock, LoopTiming{.period = 1ms, .max_cycles = 500});
-  const auto stats = scheduler.run([](TimePoint, std::chrono::nanoseconds, std::uint64_t) {
-    return CycleResult::Ok;
-  });
+  const auto stats = scheduler.run(
+      [](TimePoint, std::chrono::nanoseconds, std::uint64_t) { return CycleResult::Ok; });
   EXPECT_EQ(stats.wake_latency.count, 500U);
   EXPECT_EQ(stats.wake_latency.p50_us, 0.0);
   EXPECT_EQ(stats.wake_latency.p99_us, 0.0);
@@ -68,19 +67,18 @@ TEST(Scheduler, WakeLatencyOnTheManualClockIsZero) {
 
 TEST(Scheduler, SkipsMissedCyclesAndCountsSlips) {
   ManualClock clock;
-  Scheduler scheduler(clock, LoopTiming{.period = kPeriod,
-                                        .overrun = OverrunPolicy::SkipMissed,
-                                        .max_cycles = 6});
+  Scheduler scheduler(
+      clock, LoopTiming{.period = kPeriod, .overrun = OverrunPolicy::SkipMissed, .max_cycles = 6});
   std::vector<Seen> seen;
   seen.reserve(8);
-  const auto stats = scheduler.run([&](TimePoint now, std::chrono::nanoseconds period,
-                                       std::uint64_t index) {
-    seen.push_back({now, period, index});
-    if (index == 2) {
-      clock.advance(kPeriod * 7 / 2);  // this cycle takes 3.5 periods
-    }
-    return CycleResult::Ok;
-  });
+  const auto stats =
+      scheduler.run([&](TimePoint now, std::chrono::nanoseconds period, std::uint64_t index) {
+        seen.push_back({now, period, index});
+        if (index == 2) {
+          clock.advance(kPeriod * 7 / 2);  // this cycle takes 3.5 periods
+        }
+        return CycleResult::Ok;
+      });
   // Slot 2 ran from 20 ms to 55 ms, so slots 3, 4, 5 (30, 40, 50 ms) are dropped and the loop
   // resumes on slot 6 at 60 ms, on the original grid.
   ASSERT_EQ(seen.size(), 6U);
@@ -116,19 +114,18 @@ TEST(Scheduler, SkipMissedRunsASlotWhoseDeadlineIsExactlyNow) {
 
 TEST(Scheduler, CatchUpRunsMissedCyclesBackToBack) {
   ManualClock clock;
-  Scheduler scheduler(clock, LoopTiming{.period = kPeriod,
-                                        .overrun = OverrunPolicy::CatchUp,
-                                        .max_cycles = 6});
+  Scheduler scheduler(
+      clock, LoopTiming{.period = kPeriod, .overrun = OverrunPolicy::CatchUp, .max_cycles = 6});
   std::vector<Seen> seen;
   seen.reserve(8);
-  const auto stats = scheduler.run([&](TimePoint now, std::chrono::nanoseconds period,
-                                       std::uint64_t index) {
-    seen.push_back({now, period, index});
-    if (index == 0) {
-      clock.advance(kPeriod * 7 / 2);  // 0 .. 35 ms
-    }
-    return CycleResult::Ok;
-  });
+  const auto stats =
+      scheduler.run([&](TimePoint now, std::chrono::nanoseconds period, std::uint64_t index) {
+        seen.push_back({now, period, index});
+        if (index == 0) {
+          clock.advance(kPeriod * 7 / 2);  // 0 .. 35 ms
+        }
+        return CycleResult::Ok;
+      });
   ASSERT_EQ(seen.size(), 6U);
   for (std::uint64_t k = 0; k < 6; ++k) {
     EXPECT_EQ(seen[k].index, k);  // no slot is skipped
@@ -222,7 +219,7 @@ TEST(Scheduler, RealClockStopsWhenAnotherThreadRequestsIt) {
   EXPECT_GE(stats.cycles, 5U);
   EXPECT_EQ(stats.cycles, runs.load());
   EXPECT_EQ(stats.wake_latency.count, stats.cycles);
-  EXPECT_GE(stats.wake_latency.min_us, 0.0);  // never woke before a deadline
+  EXPECT_GE(stats.wake_latency.min_us, 0.0);                    // never woke before a deadline
   EXPECT_LE(stats.last_index + 1, stats.cycles + stats.slips);  // equal unless the last overran
 }
 
@@ -232,14 +229,14 @@ TEST(Scheduler, RealClockRunsForMaxDurationOnTheGrid) {
   TimePoint first{};
   std::vector<std::int64_t> offsets_ns;
   offsets_ns.reserve(32);
-  const auto stats = scheduler.run([&](TimePoint now, std::chrono::nanoseconds,
-                                       std::uint64_t index) {
-    if (index == 0) {
-      first = now;
-    }
-    offsets_ns.push_back((now - first).count());
-    return CycleResult::Ok;
-  });
+  const auto stats =
+      scheduler.run([&](TimePoint now, std::chrono::nanoseconds, std::uint64_t index) {
+        if (index == 0) {
+          first = now;
+        }
+        offsets_ns.push_back((now - first).count());
+        return CycleResult::Ok;
+      });
   EXPECT_EQ(stats.stop_reason, StopReason::MaxDuration);
   // 20 slots fit in 40 ms; a busy machine may drop some (slips), never add any.
   EXPECT_GE(stats.cycles, 1U);
@@ -254,15 +251,14 @@ TEST(Scheduler, RealClockRunsForMaxDurationOnTheGrid) {
 TEST(Scheduler, ScaledClockRunsTheSameLoopFasterThanRealTime) {
   ScaledClock clock(100.0);
   SteadyClock wall;
-  Scheduler scheduler(clock, LoopTiming{.period = 10ms, .overrun = OverrunPolicy::CatchUp,
-                                        .max_cycles = 100});
+  Scheduler scheduler(
+      clock, LoopTiming{.period = 10ms, .overrun = OverrunPolicy::CatchUp, .max_cycles = 100});
   const auto wall_start = wall.now();
-  const auto stats = scheduler.run([](TimePoint, std::chrono::nanoseconds, std::uint64_t) {
-    return CycleResult::Ok;
-  });
+  const auto stats = scheduler.run(
+      [](TimePoint, std::chrono::nanoseconds, std::uint64_t) { return CycleResult::Ok; });
   EXPECT_EQ(stats.cycles, 100U);
-  EXPECT_EQ(stats.slips, 0U);  // CatchUp never drops a step
-  EXPECT_GE(stats.elapsed_s, 0.99);  // simulated seconds
+  EXPECT_EQ(stats.slips, 0U);               // CatchUp never drops a step
+  EXPECT_GE(stats.elapsed_s, 0.99);         // simulated seconds
   EXPECT_LT(wall.now() - wall_start, 60s);  // sanity only; 1 s of sim ~ 10 ms of wall time
 }
 
@@ -320,9 +316,8 @@ TEST(Scheduler, CycleStopEndsTheRunCleanly) {
 TEST(Scheduler, MaxDurationOnTheManualClockGivesExactlyDurationOverPeriodCycles) {
   ManualClock clock;
   Scheduler scheduler(clock, LoopTiming{.period = 10ms, .max_duration = 60s});
-  const auto stats = scheduler.run([](TimePoint, std::chrono::nanoseconds, std::uint64_t) {
-    return CycleResult::Ok;
-  });
+  const auto stats = scheduler.run(
+      [](TimePoint, std::chrono::nanoseconds, std::uint64_t) { return CycleResult::Ok; });
   EXPECT_EQ(stats.cycles, 6000U);
   EXPECT_EQ(stats.stop_reason, StopReason::MaxDuration);
   EXPECT_EQ(clock.now(), TimePoint{59990ms});  // simulated a minute without waiting for it
