@@ -28,21 +28,21 @@ enum class FlowControl : std::uint8_t { None, RtsCts, XonXoff };
 [[nodiscard]] std::optional<FlowControl> parse_flow_control(std::string_view text) noexcept;
 
 struct SerialLink {
-  std::string device;  // e.g. /dev/ttyUSB0
+  std::string device{};  // e.g. /dev/ttyUSB0
   std::uint32_t baud_rate_Bd = 115200;
   FlowControl flow_control = FlowControl::None;
   bool operator==(const SerialLink&) const = default;
 };
 
 struct PtyLink {
-  std::string path;                           // e.g. /dev/pts/7, or any other tty path
-  std::optional<std::uint32_t> baud_rate_Bd;  // applied when given; a pty ignores it
+  std::string path{};                           // e.g. /dev/pts/7, or any other tty path
+  std::optional<std::uint32_t> baud_rate_Bd{};  // applied when given; a pty ignores it
   FlowControl flow_control = FlowControl::None;
   bool operator==(const PtyLink&) const = default;
 };
 
 struct TcpLink {
-  std::string host;
+  std::string host{};
   std::uint16_t port = 0;
   bool operator==(const TcpLink&) const = default;
 };

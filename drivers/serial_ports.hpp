@@ -10,14 +10,14 @@
 namespace hilstation::drivers {
 
 struct SerialPortInfo {
-  std::string name;         // device path, e.g. /dev/ttyUSB0
-  std::string description;  // libserialport's description, e.g. "CP2102 USB to UART Bridge"
-  std::string transport;    // "native", "usb" or "bluetooth"
-  std::optional<std::uint16_t> usb_vid;  // USB vendor id, when the port is a USB device
-  std::optional<std::uint16_t> usb_pid;  // USB product id
-  std::string usb_manufacturer;          // empty when unknown
-  std::string usb_product;
-  std::string usb_serial;
+  std::string name{};         // device path, e.g. /dev/ttyUSB0
+  std::string description{};  // libserialport's description, e.g. "CP2102 USB to UART Bridge"
+  std::string transport{};    // "native", "usb" or "bluetooth"
+  std::optional<std::uint16_t> usb_vid{};  // USB vendor id, when the port is a USB device
+  std::optional<std::uint16_t> usb_pid{};  // USB product id
+  std::string usb_manufacturer{};          // empty when unknown
+  std::string usb_product{};
+  std::string usb_serial{};
   bool operator==(const SerialPortInfo&) const = default;
 };
 
