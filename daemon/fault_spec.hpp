@@ -1,0 +1,48 @@
+#pragma once
+// Fault injection grammar shared by `hilstation run` (applied on the host side, as the thesis
+// did) and `hilstation emulate` (applied inside the emulated board):
+//
+//   TARGET:KIND[=VALUE]@START[-END]       times in seconds from session start
+//
+//   wheelN:bias=V      add V volts to wheel N's command
+//   wheelN:scale=G     effectiveness G (0..1): the wheel delivers G times its torque
+//   wheelN:fail        open windings: 0 V, no motor torque, the wheel coasts on friction
+//   wheelN:short       shorted windings: back-EMF brakes the wheel hard
+//   wheelN:stuck       the wheel holds its last command
+//   valveN:stuck       valve N holds its state;  valveN:fail  valve N stays closed
+//   link:loss=P        each frame lost with probability P;  link:corrupt=P  a byte flipped
+//   link:drop          outage: nothing crosses the link
+//   link:latency=MS    extra one-way latency [ms]
+//   board:silent       the board stops answering (keeps obeying its watchdog)
+//   camera:drop        the camera delivers no frames
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace hilstation::daemon {
+
+enum class FaultTarget { Wheel, Valve, Link, Board, Camera };
+enum class FaultKind { Bias, Scale, Fail, Short, Stuck, Loss, Corrupt, Drop, Latency, Silent };
+
+struct FaultSpec {
+  std::string text;  // as the user wrote it, for logs and summary.json
+  FaultTarget target = FaultTarget::Wheel;
+  int channel = 0;  // 1-based wheel or valve number; 0 for link, board and camera
+  FaultKind kind = FaultKind::Fail;
+  double value = 0.0;
+  double start_s = 0.0;
+  std::optional<double> end_s;  // open-ended when absent
+
+  [[nodiscard]] bool active_at(double t_s) const noexcept {
+    return t_s >= start_s && (!end_s || t_s < *end_s);
+  }
+  bool operator==(const FaultSpec&) const = default;
+};
+
+// Throws std::invalid_argument with a message quoting the spec and saying what is wrong.
+[[nodiscard]] FaultSpec parse_fault_spec(std::string_view text);
+[[nodiscard]] std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts);
+
+}  // namespace hilstation::daemon
