@@ -14,6 +14,15 @@ std::string_view to_string(OverrunPolicy policy) noexcept {
   return "unknown";
 }
 
+std::optional<OverrunPolicy> overrun_policy_from_string(std::string_view name) noexcept {
+  for (const auto policy : {OverrunPolicy::SkipMissed, OverrunPolicy::CatchUp}) {
+    if (name == to_string(policy)) {
+      return policy;
+    }
+  }
+  return std::nullopt;
+}
+
 std::string_view to_string(StopReason reason) noexcept {
   switch (reason) {
     case StopReason::NotStarted:

@@ -24,6 +24,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string_view>
 #include <type_traits>
 #include <utility>
@@ -45,6 +46,9 @@ enum class OverrunPolicy {
 };
 
 [[nodiscard]] std::string_view to_string(OverrunPolicy policy) noexcept;
+// Inverse of to_string ("skip_missed", "catch_up"), for the session config reader.
+[[nodiscard]] std::optional<OverrunPolicy> overrun_policy_from_string(
+    std::string_view name) noexcept;
 
 // Options of one loop (style.md: a small aggregate, designated initializers).
 struct LoopTiming {

@@ -363,6 +363,9 @@ TEST(Scheduler, NamesPoliciesAndStopReasons) {
   EXPECT_EQ(to_string(OverrunPolicy::SkipMissed), "skip_missed");
   EXPECT_EQ(to_string(OverrunPolicy::CatchUp), "catch_up");
   EXPECT_EQ(to_string(StopReason::TooManyOverruns), "too_many_overruns");
+  EXPECT_EQ(overrun_policy_from_string("catch_up"), OverrunPolicy::CatchUp);
+  EXPECT_EQ(overrun_policy_from_string("skip_missed"), OverrunPolicy::SkipMissed);
+  EXPECT_FALSE(overrun_policy_from_string("skip").has_value());
 }
 
 }  // namespace
