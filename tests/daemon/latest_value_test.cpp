@@ -95,14 +95,20 @@ bool is_consistent(const Consistent& c) {
 }
 
 TEST(LatestValue, ConcurrentReadersNeverSeeATornValue) {
+  // No timing assumption (design.md §9): the writer waits until both readers run, then keeps
+  // overwriting until it has written kMinWrites values and the readers have completed kMinReads
+  // reads between them, however long a busy machine takes to schedule them.
   LatestValue<Consistent> box;
+  constexpr std::uint64_t kMinWrites = 200000;
+  constexpr std::uint64_t kMinReads = 20000;
   std::atomic<bool> done{false};
-  constexpr std::uint64_t kWrites = 300000;
+  std::atomic<int> readers_started{0};
   std::atomic<std::uint64_t> reads{0};
   std::atomic<std::uint64_t> torn{0};
   std::atomic<std::uint64_t> backwards{0};
 
   auto reader = [&] {
+    readers_started.fetch_add(1);
     std::uint64_t last_generation = 0;
     std::uint64_t last_n = 0;
     while (!done.load(std::memory_order_acquire)) {
@@ -124,8 +130,12 @@ TEST(LatestValue, ConcurrentReadersNeverSeeATornValue) {
   };
   std::thread r1(reader);
   std::thread r2(reader);
-  for (std::uint64_t n = 1; n <= kWrites; ++n) {
-    box.set(make_consistent(n));
+  while (readers_started.load() < 2) {
+    std::this_thread::yield();
+  }
+  std::uint64_t n = 0;
+  while (n < kMinWrites || reads.load(std::memory_order_relaxed) < kMinReads) {
+    box.set(make_consistent(++n));
   }
   done.store(true, std::memory_order_release);
   r1.join();
@@ -133,11 +143,11 @@ TEST(LatestValue, ConcurrentReadersNeverSeeATornValue) {
 
   EXPECT_EQ(torn.load(), 0U);
   EXPECT_EQ(backwards.load(), 0U);
-  EXPECT_GT(reads.load(), 0U);  // the readers did run (how often is up to the scheduler)
+  EXPECT_GE(reads.load(), kMinReads);
   const auto last = box.try_get();
   ASSERT_TRUE(last.has_value());
-  EXPECT_EQ(last->value.n, kWrites);
-  EXPECT_EQ(last->generation, kWrites);
+  EXPECT_EQ(last->value.n, n);
+  EXPECT_EQ(last->generation, n);
 }
 
 }  // namespace
