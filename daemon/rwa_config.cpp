@@ -1,0 +1,312 @@
+#include "daemon/rwa_config.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace hilstation::daemon {
+
+namespace {
+
+using controllers::GainProfile;
+using controllers::WheelConfiguration;
+
+// Reads one TOML file, remembering which keys were consumed, and collects every problem with
+// its file and line so that the operator fixes them all in one go.
+class TomlChecker {
+ public:
+  TomlChecker(const std::filesystem::path& path, const toml::table& root)
+      : path_(path.string()), root_(root) {}
+
+  void error(const toml::source_region& where, const std::string& what) {
+    std::ostringstream line;
+    line << path_ << ':' << where.begin.line << ": " << what;
+    errors_.push_back(line.str());
+  }
+
+  const toml::node* find(const std::string& table, const std::string& key) {
+    known_[table].insert(key);
+    const toml::table* t = root_[table].as_table();
+    return t == nullptr ? nullptr : t->get(key);
+  }
+
+  template <class T>
+  void number(const std::string& table, const std::string& key, T& out, double min, double max,
+              const char* unit = "") {
+    const toml::node* node = find(table, key);
+    if (node == nullptr) return;
+    const auto value = node->value<double>();
+    if (!value || !node->is_number()) {
+      error(node->source(), table + "." + key + " must be a number");
+      return;
+    }
+    if (!std::isfinite(*value) || *value < min || *value > max) {
+      std::ostringstream msg;
+      msg << table << '.' << key << " = " << *value << " is out of range (allowed " << min
+          << " to " << max << (*unit ? " " : "") << unit << ")";
+      error(node->source(), msg.str());
+      return;
+    }
+    if constexpr (std::is_integral_v<T>) {
+      if (!node->is_integer()) {
+        error(node->source(), table + "." + key + " must be an integer");
+        return;
+      }
+    }
+    out = static_cast<T>(*value);
+  }
+
+  void optional_number(const std::string& table, const std::string& key,
+                       std::optional<double>& out, double min, double max) {
+    double value = 0.0;
+    const std::size_t before = errors_.size();
+    if (find(table, key) == nullptr) return;
+    number(table, key, value, min, max);
+    if (errors_.size() == before) out = value;
+  }
+
+  void boolean(const std::string& table, const std::string& key, bool& out) {
+    const toml::node* node = find(table, key);
+    if (node == nullptr) return;
+    if (!node->is_boolean()) {
+      error(node->source(), table + "." + key + " must be true or false");
+      return;
+    }
+    out = *node->value<bool>();
+  }
+
+  void string(const std::string& table, const std::string& key, std::string& out) {
+    const toml::node* node = find(table, key);
+    if (node == nullptr) return;
+    if (!node->is_string()) {
+      error(node->source(), table + "." + key + " must be a string");
+      return;
+    }
+    out = *node->value<std::string>();
+  }
+
+  template <class E>
+  void choice(const std::string& table, const std::string& key, E& out,
+              const std::vector<std::pair<std::string, E>>& options) {
+    std::string text;
+    const toml::node* node = find(table, key);
+    if (node == nullptr) return;
+    string(table, key, text);
+    std::string allowed;
+    for (const auto& [name, value] : options) {
+      if (name == text) {
+        out = value;
+        return;
+      }
+      allowed += (allowed.empty() ? "" : ", ") + name;
+    }
+    if (node->is_string()) {
+      error(node->source(), table + "." + key + " = \"" + text + "\" is not allowed (allowed: " +
+                                allowed + ")");
+    }
+  }
+
+  template <std::size_t N>
+  void vector(const std::string& table, const std::string& key, std::array<double, N>& out,
+              double min, double max) {
+    const toml::node* node = find(table, key);
+    if (node == nullptr) return;
+    const toml::array* array = node->as_array();
+    if (array == nullptr || array->size() != N) {
+      error(node->source(), table + "." + key + " must be an array of " + std::to_string(N) +
+                                " numbers");
+      return;
+    }
+    for (std::size_t i = 0; i < N; ++i) {
+      const auto v = (*array)[i].value<double>();
+      if (!v || !std::isfinite(*v) || *v < min || *v > max) {
+        std::ostringstream msg;
+        msg << table << '.' << key << '[' << i << "] is out of range (allowed " << min << " to "
+            << max << ")";
+        error(node->source(), msg.str());
+        return;
+      }
+      out[i] = *v;
+    }
+  }
+
+  void strings(const std::string& table, const std::string& key, std::vector<std::string>& out) {
+    const toml::node* node = find(table, key);
+    if (node == nullptr) return;
+    const toml::array* array = node->as_array();
+    if (array == nullptr) {
+      error(node->source(), table + "." + key + " must be an array of strings");
+      return;
+    }
+    for (const toml::node& item : *array) {
+      if (!item.is_string()) {
+        error(item.source(), table + "." + key + " must hold strings only");
+        continue;
+      }
+      out.push_back(*item.value<std::string>());
+    }
+  }
+
+  // Every table and key the file has but nobody asked for is a typo or a wrong section.
+  void reject_unknown() {
+    for (const auto& [table_name, table_node] : root_) {
+      const std::string table(table_name.str());
+      const auto known = known_.find(table);
+      if (known == known_.end()) {
+        std::string allowed;
+        for (const auto& [name, keys] : known_) allowed += (allowed.empty() ? "" : ", ") + name;
+        error(table_node.source(), "unknown table [" + table + "] (allowed: " + allowed + ")");
+        continue;
+      }
+      const toml::table* t = table_node.as_table();
+      if (t == nullptr) {
+        error(table_node.source(), "\"" + table + "\" must be a table [" + table + "]");
+        continue;
+      }
+      for (const auto& [key, value] : *t) {
+        if (known->second.count(std::string(key.str())) == 0) {
+          std::string allowed;
+          for (const auto& k : known->second) allowed += (allowed.empty() ? "" : ", ") + k;
+          error(value.source(), "unknown key " + table + "." + std::string(key.str()) +
+                                    " (allowed: " + allowed + ")");
+        }
+      }
+    }
+  }
+
+  void check(bool ok, const std::string& table, const std::string& key, const std::string& what) {
+    if (ok) return;
+    const toml::node* node = root_[table].as_table() ? root_[table].as_table()->get(key) : nullptr;
+    if (node != nullptr) {
+      error(node->source(), what);
+    } else {
+      errors_.push_back(path_ + ": " + what);
+    }
+  }
+
+  void throw_if_errors() const {
+    if (errors_.empty()) return;
+    std::string all;
+    for (const auto& e : errors_) all += (all.empty() ? "" : "\n") + e;
+    throw ConfigError(all);
+  }
+
+ private:
+  std::string path_;
+  const toml::table& root_;
+  std::map<std::string, std::set<std::string>> known_;
+  std::vector<std::string> errors_;
+};
+
+}  // namespace
+
+int RwaConfig::wheel_count() const noexcept {
+  return configuration == WheelConfiguration::orthogonal3 ? 3 : 4;
+}
+
+std::string_view configuration_name(WheelConfiguration c) noexcept {
+  switch (c) {
+    case WheelConfiguration::orthogonal3: return "orthogonal3";
+    case WheelConfiguration::skew3p1: return "standard4";
+    case WheelConfiguration::pyramid4: return "pyramid4";
+  }
+  return "unknown";
+}
+
+RwaConfig load_rwa_config(const std::filesystem::path& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    std::ostringstream msg;
+    msg << path.string() << ':' << e.source().begin.line << ": " << e.description();
+    throw ConfigError(msg.str());
+  }
+  RwaConfig c;
+  c.source = path;
+  c.name = path.stem().string();
+  TomlChecker t(path, root);
+
+  std::string kind = "rwa";
+  t.string("session", "kind", kind);
+  t.check(kind == "rwa", "session", "kind",
+          "session.kind = \"" + kind + "\" is not an RWA session (this build runs \"rwa\")");
+  t.choice<WheelConfiguration>("session", "configuration", c.configuration,
+                               {{"orthogonal3", WheelConfiguration::orthogonal3},
+                                {"standard4", WheelConfiguration::skew3p1},
+                                {"pyramid4", WheelConfiguration::pyramid4}});
+  t.choice<GainProfile>("session", "profile", c.profile,
+                        {{"lab", GainProfile::lab}, {"thesis", GainProfile::thesis}});
+  t.choice<AttitudeLaw>("session", "law", c.law,
+                        {{"smc", AttitudeLaw::SlidingMode}, {"pd", AttitudeLaw::Pd}});
+  t.number("session", "duration_s", c.duration_s, 0.1, 86400.0, "s");
+  t.number("session", "settle_band_deg", c.settle_band_deg, 0.001, 90.0, "deg");
+
+  t.number("loop", "rate_hz", c.rate_Hz, 1.0, 10000.0, "Hz");
+  t.choice<OverrunPolicy>("loop", "overrun", c.overrun,
+                          {{"skip_missed", OverrunPolicy::SkipMissed}, {"catch_up", OverrunPolicy::CatchUp}});
+  t.number("loop", "realtime_priority", c.realtime_priority, 0, 99);
+
+  t.string("link", "device", c.link);
+  t.number("link", "baud", c.baud_Bd, 1200, 4000000, "Bd");
+  t.number("link", "board_id", c.board_id, 1, 254);
+  t.number("link", "max_utilisation", c.max_link_utilisation, 0.05, 1.0);
+  t.number("link", "report_timeout_s", c.report_timeout_s, 0.01, 60.0, "s");
+  t.number("link", "handshake_timeout_s", c.handshake_timeout_s, 0.1, 60.0, "s");
+
+  t.vector("initial", "q_vector", c.q0_vector, -1.0, 1.0);
+  const double q_norm2 = c.q0_vector[0] * c.q0_vector[0] + c.q0_vector[1] * c.q0_vector[1] +
+                         c.q0_vector[2] * c.q0_vector[2];
+  t.check(q_norm2 <= 1.0, "initial", "q_vector",
+          "initial.q_vector must have norm <= 1 (it is the vector part of a unit quaternion)");
+
+  t.vector("spacecraft", "inertia_kg_m2", c.inertia_kg_m2, 1e-6, 1e6);
+  t.optional_number("spacecraft", "disturbance_scale", c.disturbance_scale, 0.0, 10.0);
+  t.boolean("spacecraft", "gravity_gradient", c.gravity_gradient);
+
+  t.number("wheels", "speed_filter_hz", c.speed_filter_Hz, 0.1, 1000.0, "Hz");
+  t.number("wheels", "overspeed_rad_s", c.overspeed_rad_s, 1.0, 5000.0, "rad/s");
+
+  EmulatorOptions& e = c.emulator;
+  t.number("emulator", "latency_ms", e.latency_ms, 0.0, 5000.0, "ms");
+  t.number("emulator", "jitter_ms", e.jitter_ms, 0.0, 5000.0, "ms");
+  t.number("emulator", "loss", e.loss, 0.0, 1.0);
+  t.number("emulator", "corrupt", e.corrupt, 0.0, 1.0);
+  t.number("emulator", "tach_quantum_rad_s", e.tach_quantum_rad_s, 0.0, 100.0, "rad/s");
+  t.number("emulator", "tach_noise_rad_s", e.tach_noise_rad_s, 0.0, 100.0, "rad/s");
+  t.number("emulator", "tach_delay_ms", e.tach_delay_ms, 0.0, 5000.0, "ms");
+  t.number("emulator", "watchdog_ms", e.watchdog_ms, 10.0, 60000.0, "ms");
+  t.number("emulator", "seed", e.seed, 0, 4294967295.0);
+
+  t.strings("faults", "host", c.host_faults);
+  t.strings("faults", "board", c.board_faults);
+
+  t.reject_unknown();
+  t.throw_if_errors();
+  return c;
+}
+
+std::optional<FaultScenario> thesis_fault_scenario(std::string_view name) {
+  // Eq. 4.68 (HIL Case I), 4.69 (Case II), 4.70 (Case III); "Omega_i = 0.5 Omega_i" is the
+  // effectiveness fault scale=0.5 and "v_i = 0" a failed wheel (FLAG-8, FLAG-9).
+  if (name == "4.68") {
+    return FaultScenario{"4.68", WheelConfiguration::orthogonal3,
+                         {"wheel1:bias=0.1@10-30", "wheel2:scale=0.5@10"}};
+  }
+  if (name == "4.69") {
+    return FaultScenario{"4.69", WheelConfiguration::skew3p1,
+                         {"wheel1:bias=0.1@10-30", "wheel3:fail@10", "wheel2:scale=0.5@10"}};
+  }
+  if (name == "4.70") {
+    return FaultScenario{"4.70", WheelConfiguration::pyramid4,
+                         {"wheel2:bias=0.1@10-20", "wheel1:fail@5", "wheel3:fail@5",
+                          "wheel4:scale=0.5@10"}};
+  }
+  return std::nullopt;
+}
+
+}  // namespace hilstation::daemon

@@ -1,0 +1,91 @@
+#pragma once
+// An RWA session as configured: parsed once from TOML (config/rwa_*.toml), then overridden by
+// the command line. Plain values only; no other folder sees a TOML node.
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "controllers/controller_types.hpp"
+#include "controllers/wheel_distribution.hpp"
+#include "daemon/scheduler.hpp"
+
+namespace hilstation::daemon {
+
+enum class AttitudeLaw { SlidingMode, Pd };
+
+// What the emulator process is started with when the link is "emulate" (docs/emulator.md).
+struct EmulatorOptions {
+  double latency_ms = 5.0;
+  double jitter_ms = 2.0;
+  double loss = 0.0;
+  double corrupt = 0.0;
+  double tach_quantum_rad_s = 0.1;
+  double tach_noise_rad_s = 0.05;
+  double tach_delay_ms = 0.0;
+  double watchdog_ms = 250.0;
+  std::uint64_t seed = 1;
+};
+
+struct RwaConfig {
+  std::filesystem::path source;  // the TOML file it came from
+  std::string name;              // file stem, e.g. "rwa_orthogonal3"
+
+  controllers::WheelConfiguration configuration = controllers::WheelConfiguration::orthogonal3;
+  controllers::GainProfile profile = controllers::GainProfile::lab;
+  AttitudeLaw law = AttitudeLaw::SlidingMode;
+  double duration_s = 40.0;
+
+  double rate_Hz = 50.0;
+  OverrunPolicy overrun = OverrunPolicy::SkipMissed;
+  int realtime_priority = 80;  // SCHED_FIFO priority tried at start; 0 = do not try
+
+  std::string link = "emulate";  // "emulate" or a link spec (serial:, pty:, ...)
+  std::uint32_t baud_Bd = 57600;
+  std::uint8_t board_id = 1;
+  double max_link_utilisation = 0.6;
+  double report_timeout_s = 0.5;     // no wheel report for this long -> safe stop
+  double handshake_timeout_s = 3.0;  // hello exchange at start
+
+  std::array<double, 3> q0_vector{0.4, 0.4, 0.4};  // Eq. 4.59; q4 from the unit norm
+  std::array<double, 3> inertia_kg_m2{0.0015, 0.0017, 0.0020};  // Table 4.2 principal moments
+  std::optional<double> disturbance_scale;  // k_d of Eq. 4.13; default from the profile
+  bool gravity_gradient = true;
+
+  double speed_filter_Hz = 8.0;       // bandwidth of the tachometer rate estimator
+  double overspeed_rad_s = 550.0;     // above the 523.6 rad/s rating -> safe stop
+  double settle_band_deg = 0.5;       // summary's settling band
+
+  EmulatorOptions emulator;
+  std::vector<std::string> host_faults;   // applied by the daemon (thesis-style)
+  std::vector<std::string> board_faults;  // applied inside the emulated board
+
+  std::filesystem::path out_dir;  // empty: runs/<name>-<UTC time>
+
+  [[nodiscard]] int wheel_count() const noexcept;
+};
+
+// Every problem of a file at once, each "FILE:LINE: what is wrong (allowed ...)".
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(const std::string& what) : std::runtime_error(what) {}
+};
+
+// Throws ConfigError. Unknown keys and bad values are refused with file, line and range.
+[[nodiscard]] RwaConfig load_rwa_config(const std::filesystem::path& path);
+
+[[nodiscard]] std::string_view configuration_name(controllers::WheelConfiguration c) noexcept;
+
+// Thesis HIL fault scenarios as presets: "4.68" (Case I), "4.69" (Case II), "4.70" (Case III).
+struct FaultScenario {
+  std::string_view name;
+  controllers::WheelConfiguration configuration;
+  std::vector<std::string> faults;
+};
+[[nodiscard]] std::optional<FaultScenario> thesis_fault_scenario(std::string_view name);
+
+}  // namespace hilstation::daemon
