@@ -18,7 +18,7 @@ Eigen::Vector3d canonical_axis_sign(const Eigen::Vector3d& v) noexcept {
 ControllabilityReport analyze_controllability(const WheelDistribution& A,
                                               const WheelMask& healthy) noexcept {
   // Spec §7 (FLAG-7): rank of the healthy columns and null(A_h^T).
-  constexpr double kRankTolerance = 1e-9;
+  constexpr double kRankTolerance = 1e-6;  // singular value; Gram eigenvalues carry ~1e-16 noise
   const int n = A.wheel_count();
   DistributionMatrix A_h = A.matrix();
   ControllabilityReport report;

@@ -44,28 +44,37 @@ Result<DeadZoneCompensator> DeadZoneCompensator::from_motors(
   return make(dz, ramp_V, shape);
 }
 
-double DeadZoneCompensator::apply(int wheel, double voltage_V) const noexcept {
+double DeadZoneCompensator::apply(int wheel, double voltage_V, double back_emf_V) const noexcept {
   assert(wheel >= 0 && wheel < wheel_count());
   const double dz = dead_zone_V_(wheel);
-  const double magnitude = std::abs(voltage_V);
-  if (voltage_V == 0.0) {
+  const double v = voltage_V;
+  if (v == 0.0) {
     return 0.0;
   }
-  if (magnitude < ramp_V_) {  // then ramp_V_ > 0
-    const double edge_V = shape_ == DeadZoneShape::gap ? dz : ramp_V_ + dz;
-    return voltage_V * edge_V / ramp_V_;
+  if (shape_ == DeadZoneShape::shift) {
+    if (std::abs(v) < ramp_V_) {  // then ramp_V_ > 0
+      return v * (ramp_V_ + dz) / ramp_V_;
+    }
+    return v + std::copysign(dz, v);
   }
-  if (shape_ == DeadZoneShape::gap) {
-    return magnitude >= dz ? voltage_V : std::copysign(dz, voltage_V);
+  // Gap: nearest reachable armature current.
+  if (std::abs(v) >= dz) {
+    return v;
   }
-  return voltage_V + std::copysign(dz, voltage_V);
+  const double drive_V = v - back_emf_V;  // Ra * demanded current
+  if (std::abs(drive_V) < ramp_V_) {
+    return 0.0;
+  }
+  const double edge_V = std::copysign(dz, v);
+  return std::abs(edge_V - v) < std::abs(drive_V) ? edge_V : 0.0;
 }
 
-WheelVector DeadZoneCompensator::apply(const WheelVector& voltage_V) const noexcept {
-  assert(voltage_V.size() == dead_zone_V_.size());
+WheelVector DeadZoneCompensator::apply(const WheelVector& voltage_V,
+                                       const WheelVector& back_emf_V) const noexcept {
+  assert(voltage_V.size() == dead_zone_V_.size() && back_emf_V.size() == voltage_V.size());
   WheelVector out(voltage_V.size());
   for (Eigen::Index i = 0; i < voltage_V.size(); ++i) {
-    out(i) = apply(static_cast<int>(i), voltage_V(i));
+    out(i) = apply(static_cast<int>(i), voltage_V(i), back_emf_V(i));
   }
   return out;
 }

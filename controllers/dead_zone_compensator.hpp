@@ -5,23 +5,28 @@
 // 1.15 V, i.e. ~15 mNm at rest, more than the 8.68 mNm rating), which swallows every small
 // command near equilibrium (the thesis blames it for the +-0.5 deg HIL residual). The thesis does
 // not say what a board does just outside the band, so the inverse comes in two shapes, for the
-// two usual driver behaviours, dz = the wheel's band, r = ramp_V (a small threshold):
+// two usual driver behaviours; dz = the wheel's band, r = ramp_V (a small threshold),
+// v = the Eq. 4.28 voltage, e_b = Kb Omega the back-EMF:
 //
-//   DeadZoneShape::gap   - board applies the command unchanged once |v| >= dz (sim/wheel_motor.hpp
-//                          models this). Inverse: lift small commands to the band edge:
-//       |v| >= dz:       v_out = v
-//       r <= |v| < dz:   v_out = sgn(v) dz
-//       |v| <  r:        v_out = v dz / r              (linear through 0, continuous at r)
 //   DeadZoneShape::shift - board outputs sgn(v)(|v| - dz) outside the band (classic dead-zone
-//                          nonlinearity). Inverse: add the band:
+//                          nonlinearity). Exact inverse, "add the band":
 //       |v| >= r:        v_out = v + sgn(v) dz
 //       |v| <  r:        v_out = v (r + dz) / r        (linear through 0, continuous at r)
+//   DeadZoneShape::gap   - board leaves the windings open inside the band and applies the
+//                          command unchanged outside it (sim/wheel_motor.hpp models this). No
+//                          exact inverse exists: inside the band the only reachable states are
+//                          "open" (zero current) and the band edges. Pick the one whose armature
+//                          current is nearest to the demanded (v - e_b) / Ra:
+//       |v| >= dz:                                v_out = v
+//       |v - e_b| < r:                            v_out = 0 (open: ~no current wanted)
+//       |sgn(v) dz - v| < |v - e_b|:              v_out = sgn(v) dz (lift to the edge)
+//       otherwise:                                v_out = 0 (open)
+//     Lifting blindly to the edge would be wrong whenever the wheel spins: at |Omega| below
+//     dz / Kb (~134 rad/s) the zero-torque voltage e_b lies inside the band, and a lifted
+//     command would pin the wheel at the speed where the edge voltage balances friction.
 //
-// Zero stays zero and both maps are odd and continuous (for r > 0). With the gap shape a command
-// below r still lands inside the band, so r is a deliberate residual dead band that keeps the
-// output from chattering between +-dz at equilibrium. r = 0 gives the pure step inverse.
-// It is a separate stage so that it can be switched off, or moved into the board firmware,
-// without touching the control law.
+// Zero stays zero and both maps are odd in (v, e_b). It is a separate stage so that it can be
+// switched off, or moved into the board firmware, without touching the control law.
 
 #include <span>
 
@@ -46,8 +51,9 @@ class DeadZoneCompensator {
   static Result<DeadZoneCompensator> from_motors(std::span<const sim::WheelMotorParams> motors,
                                                  double ramp_V, DeadZoneShape shape);
 
-  [[nodiscard]] double apply(int wheel, double voltage_V) const noexcept;
-  [[nodiscard]] WheelVector apply(const WheelVector& voltage_V) const noexcept;
+  [[nodiscard]] double apply(int wheel, double voltage_V, double back_emf_V) const noexcept;
+  [[nodiscard]] WheelVector apply(const WheelVector& voltage_V,
+                                  const WheelVector& back_emf_V) const noexcept;
 
   [[nodiscard]] int wheel_count() const noexcept { return static_cast<int>(dead_zone_V_.size()); }
   [[nodiscard]] const WheelVector& dead_zone_V() const noexcept { return dead_zone_V_; }

@@ -38,8 +38,8 @@ AttitudeControlProfile lab_profile() noexcept {
   p.profile = GainProfile::lab;
   p.smc = SmcConfig{
       .profile = GainProfile::lab,
-      // J ~ 1.5e-3..2e-3 kg m^2: J / alpha ~ 0.15-0.2 s = 8-10 samples at 50 Hz.
-      .alpha_Nm_s = 0.01,
+      // J ~ 1.5e-3..2e-3 kg m^2: J / alpha ~ 0.08-0.1 s = 4-5 samples at 50 Hz.
+      .alpha_Nm_s = 0.02,
       .beta_1_s = 0.6,  // thesis manifold slope: same settling on the manifold
       .b1_1_s = 0.5,
       // eta scaled by 5e-4 (p1/p0 = 2 kept) so that (rho + 1) eta ~ 1 mNm, a fraction of the
@@ -49,8 +49,9 @@ AttitudeControlProfile lab_profile() noexcept {
       .p1_Nm = 1e-3,
       .eta_state = EtaState::thesis_qv_omega_BL,
       .switching = SwitchingFunction::boundary_layer,
-      // (alpha + (1 + rho_max) eta_max / eps) dt / J ~ 0.5 at 50 Hz: stable with a sample delay.
-      .boundary_layer_rad_s = 0.15,
+      // Inside the layer the loop gain is (alpha + (rho + 1) eta / eps) dt / J ~ 0.3-0.6 at
+      // 50 Hz (rho <= 2): stable with margin for a sample of radio delay.
+      .boundary_layer_rad_s = 0.05,
       .allocation = Allocation::pseudo_inverse,
       .rho0 = 0.0,
       .rho_max = 2.0,

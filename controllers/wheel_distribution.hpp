@@ -83,8 +83,8 @@ AllocationResult allocate_pseudo_inverse(const WheelDistribution& A,
 // Pseudo-inverse of a 3 x n matrix via the 3 x 3 Gram matrix: M^+ = M^T (M M^T)^+.
 // Singular values below rank_tolerance are treated as zero. Exposed for tests and the
 // null-space projector.
-WheelMatrix pseudo_inverse_3xn(const DistributionMatrix& M, double rank_tolerance = 1e-9) noexcept;
+WheelMatrix pseudo_inverse_3xn(const DistributionMatrix& M, double rank_tolerance = 1e-6) noexcept;
 // Number of singular values of M above rank_tolerance.
-int rank_3xn(const DistributionMatrix& M, double rank_tolerance = 1e-9) noexcept;
+int rank_3xn(const DistributionMatrix& M, double rank_tolerance = 1e-6) noexcept;
 
 }  // namespace hilstation::controllers

@@ -110,7 +110,11 @@ WheelDriveOutput WheelDriveStage::apply(const WheelVector& torque_Nm,
   }
   out.wheel_voltage_V = motors_.voltage_V(out.wheel_torque_Nm, wheel_speed_rad_s);  // Eq. 4.28
   if (dead_zone_.has_value()) {
-    out.wheel_voltage_V = dead_zone_->apply(out.wheel_voltage_V);
+    WheelVector back_emf_V(n);
+    for (int i = 0; i < n; ++i) {
+      back_emf_V(i) = motors_.motor(i).back_emf_constant_V_s_rad * wheel_speed_rad_s(i);  // Eq. 4.22
+    }
+    out.wheel_voltage_V = dead_zone_->apply(out.wheel_voltage_V, back_emf_V);
   }
   for (int i = 0; i < n; ++i) {
     const double limit = limits_.voltage_limit_V;
