@@ -24,7 +24,7 @@
 #include <thread>
 
 #include "daemon/clock.hpp"
-#include "daemon/latest_value.hpp"
+#include "drivers/latest_value.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/scheduler.hpp"
 #include "daemon/spsc_queue.hpp"
@@ -33,7 +33,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using hilstation::daemon::CycleResult;
-using hilstation::daemon::LatestValue;
+using hilstation::drivers::LatestValue;
 using hilstation::daemon::LoopTiming;
 using hilstation::daemon::Scheduler;
 using hilstation::daemon::SpscQueue;

@@ -30,7 +30,7 @@
 #include <utility>
 
 #include "daemon/clock.hpp"
-#include "daemon/latest_value.hpp"
+#include "drivers/latest_value.hpp"
 #include "daemon/timing_stats.hpp"
 
 namespace hilstation::daemon {
@@ -166,7 +166,7 @@ class Scheduler {
 
   // Live statistics, published every `publish_every_cycles` cycles (and once at the end of run()),
   // readable from any thread without blocking the loop.
-  [[nodiscard]] const LatestValue<TimingSnapshot>& live() const noexcept { return live_; }
+  [[nodiscard]] const drivers::LatestValue<TimingSnapshot>& live() const noexcept { return live_; }
 
   [[nodiscard]] const LoopTiming& timing() const noexcept { return timing_; }
 
@@ -195,7 +195,7 @@ class Scheduler {
   TimingStats update_;
   TimingStats write_;
 
-  LatestValue<TimingSnapshot> live_;
+  drivers::LatestValue<TimingSnapshot> live_;
 };
 
 }  // namespace hilstation::daemon

@@ -5,7 +5,9 @@
 // Threads: send() from any thread (encodes on the caller's stack, allocation-free); the frame and
 // error handlers run on the I/O thread; stats() from anywhere. Install handlers before start().
 
+#include <atomic>
 #include <functional>
+#include <optional>
 
 #include <spdlog/logger.h>
 
@@ -34,6 +36,11 @@ class FramedLink {
   SendStatus send(const protocol::Frame& frame) noexcept;
 
   [[nodiscard]] LinkStats stats() const noexcept { return stats_.snapshot(); }
+  // Protocol version of the last frame the decoder refused for its version, if any.
+  [[nodiscard]] std::optional<std::uint8_t> peer_version() const noexcept {
+    const int v = peer_version_.load(std::memory_order_relaxed);
+    return v < 0 ? std::nullopt : std::optional<std::uint8_t>(static_cast<std::uint8_t>(v));
+  }
   // For the board client's record_rtt() (I/O thread).
   [[nodiscard]] LinkStatsRecorder& recorder() noexcept { return stats_; }
   [[nodiscard]] Transport& transport() noexcept { return transport_; }
@@ -45,6 +52,7 @@ class FramedLink {
   spdlog::logger& logger_;
   protocol::FrameDecoder decoder_;  // I/O thread only
   LinkStatsRecorder stats_;
+  std::atomic<int> peer_version_{-1};
   FrameHandler on_frame_;
   Transport::ErrorHandler on_error_;
 };

@@ -20,7 +20,7 @@
 #include <optional>
 #include <type_traits>
 
-namespace hilstation::daemon {
+namespace hilstation::drivers {
 
 template <class T>
 struct Versioned {
@@ -106,4 +106,4 @@ class LatestValue {
   std::array<std::atomic<std::uint64_t>, kWords> words_{};
 };
 
-}  // namespace hilstation::daemon
+}  // namespace hilstation::drivers

@@ -1,4 +1,4 @@
-#include "daemon/latest_value.hpp"
+#include "drivers/latest_value.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <thread>
 
-namespace hilstation::daemon {
+namespace hilstation::drivers {
 namespace {
 
 struct WheelSpeeds {
@@ -151,4 +151,4 @@ TEST(LatestValue, ConcurrentReadersNeverSeeATornValue) {
 }
 
 }  // namespace
-}  // namespace hilstation::daemon
+}  // namespace hilstation::drivers
