@@ -1,0 +1,182 @@
+#include "daemon/rwa_plots.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <utility>
+
+#include "daemon/plot.hpp"
+
+namespace hilstation::daemon {
+namespace {
+
+std::vector<double> times(std::span<const RwaTelemetry> records) {
+  std::vector<double> t;
+  t.reserve(records.size());
+  for (const auto& r : records) {
+    t.push_back(r.t_s);
+  }
+  return t;
+}
+
+template <class Get>
+std::vector<double> column(std::span<const RwaTelemetry> records, Get get) {
+  std::vector<double> v;
+  v.reserve(records.size());
+  for (const auto& r : records) {
+    v.push_back(get(r));
+  }
+  return v;
+}
+
+constexpr std::array<const char*, 3> kAxes{"x", "y", "z"};
+
+Series make_series(std::string label, const std::vector<double>& t, std::vector<double> y) {
+  Series s;
+  s.label = std::move(label);
+  s.x = t;
+  s.y = std::move(y);
+  return s;
+}
+
+Subplot make_subplot(std::string title, std::string y_label, std::vector<Series> series,
+                     std::vector<double> vlines, std::vector<double> hlines = {}) {
+  Subplot sp;
+  sp.title = std::move(title);
+  sp.y_label = std::move(y_label);
+  sp.series = std::move(series);
+  sp.vlines = std::move(vlines);
+  sp.hlines = std::move(hlines);
+  return sp;
+}
+
+Figure make_figure(std::string title, int width_px, int height_px) {
+  Figure f;
+  f.title = std::move(title);
+  f.width_px = width_px;
+  f.height_px = height_px;
+  return f;
+}
+
+// Three series, one per body axis, of an std::array<double, 3> member.
+template <class Member>
+std::vector<Series> axis_series(std::span<const RwaTelemetry> records,
+                                const std::vector<double>& t, Member member,
+                                const char* prefix) {
+  std::vector<Series> out;
+  for (std::size_t k = 0; k < 3; ++k) {
+    out.push_back(make_series(std::string(prefix) + kAxes[k], t,
+                              column(records, [&](const RwaTelemetry& r) { return (r.*member)[k]; })));
+  }
+  return out;
+}
+
+template <class Member>
+std::vector<Series> wheel_series(std::span<const RwaTelemetry> records,
+                                 const std::vector<double>& t, Member member, int wheels) {
+  std::vector<Series> out;
+  for (int i = 0; i < wheels; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    out.push_back(make_series("wheel " + std::to_string(i + 1), t,
+                              column(records, [&](const RwaTelemetry& r) { return (r.*member)[k]; })));
+  }
+  return out;
+}
+
+// Rising edges of any fault bit.
+std::vector<double> fault_onsets(std::span<const RwaTelemetry> records) {
+  std::vector<double> onsets;
+  std::uint32_t prev = 0;
+  for (const auto& r : records) {
+    if ((r.fault_flags & ~prev) != 0) {
+      onsets.push_back(r.t_s);
+    }
+    prev = r.fault_flags;
+  }
+  return onsets;
+}
+
+std::string title_suffix(const RwaPlotOptions& o) {
+  std::string s;
+  if (!o.profile_name.empty()) {
+    s += "profile: " + o.profile_name;
+  }
+  if (!o.config_name.empty()) {
+    s += (s.empty() ? "" : ", ") + std::string("config: ") + o.config_name;
+  }
+  return s.empty() ? s : " - " + s;
+}
+
+void write_one(RwaPlotsResult& result, const std::filesystem::path& file, const Figure& figure) {
+  std::string error;
+  if (write_figure_png(file, figure, &error)) {
+    result.written.push_back(file);
+  } else {
+    result.errors.push_back(error);
+  }
+}
+
+}  // namespace
+
+RwaPlotsResult write_rwa_plots(const std::filesystem::path& dir,
+                               std::span<const RwaTelemetry> records,
+                               const RwaPlotOptions& options) {
+  const std::vector<double> t = times(records);
+  const std::vector<double> onsets = fault_onsets(records);
+  int wheels = 0;
+  for (const auto& r : records) {
+    wheels = std::max(wheels, std::clamp(r.wheel_count, 0, kMaxTelemetryWheels));
+  }
+  const std::string suffix = title_suffix(options);
+  char band[32];
+  std::snprintf(band, sizeof band, "%g", options.band_deg);
+
+  RwaPlotsResult result;
+  {
+    Figure f = make_figure("RWA attitude" + suffix, options.width_px,
+                           44 + 4 * options.subplot_height_px);
+    f.subplots.push_back(make_subplot(
+        "Euler angles (3-2-1), band +-" + std::string(band) + " deg", "angle [deg]",
+        axis_series(records, t, &RwaTelemetry::euler321_deg, "angle "), onsets,
+        {-options.band_deg, options.band_deg}));
+    f.subplots.push_back(make_subplot(
+        "Angular rate error omega_e", "omega_e [rad/s]",
+        axis_series(records, t, &RwaTelemetry::omega_e_B_rad_s, "omega_e "), onsets));
+    f.subplots.push_back(make_subplot(
+        "Body torque (A tau_rw)", "torque [Nm]",
+        axis_series(records, t, &RwaTelemetry::torque_B_Nm, "torque "), onsets));
+    f.subplots.push_back(make_subplot(
+        "Adaptive gain rho", "rho",
+        {make_series("rho", t, column(records, [](const RwaTelemetry& r) { return r.rho; }))},
+        onsets));
+    write_one(result, dir / "attitude.png", f);
+  }
+  {
+    Figure f = make_figure("RWA wheels" + suffix, options.width_px,
+                           44 + 3 * options.subplot_height_px);
+    f.subplots.push_back(make_subplot(
+        "Wheel speeds (measured)", "speed [rad/s]",
+        wheel_series(records, t, &RwaTelemetry::wheel_speed_rad_s, wheels), onsets));
+    f.subplots.push_back(make_subplot(
+        "Commanded voltages", "voltage [V]",
+        wheel_series(records, t, &RwaTelemetry::voltage_cmd_V, wheels), onsets));
+    f.subplots.push_back(make_subplot(
+        "Reaction torques (from the measured speeds)", "torque [Nm]",
+        wheel_series(records, t, &RwaTelemetry::reaction_torque_Nm, wheels), onsets));
+    write_one(result, dir / "wheels.png", f);
+  }
+  return result;
+}
+
+RwaPlotsResult write_rwa_plots(const std::filesystem::path& dir,
+                               std::span<const RwaTelemetry> records,
+                               std::string_view profile_name, std::string_view config_name) {
+  RwaPlotOptions options;
+  options.profile_name = profile_name;
+  options.config_name = config_name;
+  return write_rwa_plots(dir, records, options);
+}
+
+}  // namespace hilstation::daemon
