@@ -35,7 +35,8 @@ void FramedLink::on_bytes(std::span<const std::byte> bytes) {
     if (on_frame_) on_frame_(frame);
   });
   stats_.record_decoder(decoder_.stats());
-  if (const auto peer = decoder_.peer_version()) peer_version_.store(*peer, std::memory_order_relaxed);
+  if (const auto peer = decoder_.peer_version())
+    peer_version_.store(*peer, std::memory_order_relaxed);
 }
 
 }  // namespace hilstation::drivers

@@ -5,7 +5,7 @@
 //                               e.g. serial:/dev/ttyUSB0:115200, serial:/dev/ttyACM0:57600:rtscts
 //   pty:PATH[:BAUD[:FLOW]]      any tty path opened raw through termios (the emulator's pty;
 //                               a pty ignores the baud rate), e.g. pty:/dev/pts/7
-//   tcp:HOST:PORT               a remote emulator (parsed; not implemented by open_transport yet)
+//   tcp:HOST:PORT               a remote emulator (TcpTransport)
 //   loop:                       in-process loopback (tests; see LoopbackTransport::make_pair)
 //
 // FLOW is none | rtscts | xonxoff (default none). Parsing never throws; a bad spec yields a

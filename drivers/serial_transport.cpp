@@ -85,7 +85,7 @@ void SerialTransport::open(const SerialLink& link) {
         throw TransportOpenError(
             OpenErrorKind::NotATty, device,
             device + ": cannot open serial port: the device refuses serial-port control (" +
-                last_sp_message() + "); for a pty use pty:" + device);
+                last_sp_message() + "); for a pty or another terminal use pty:" + device);
       }
       throw open_error_from_errno(device, "cannot open serial port", error);
     }

@@ -1,6 +1,7 @@
 #include "drivers/transport_factory.hpp"
 
 #include "drivers/serial_transport.hpp"
+#include "drivers/tcp_transport.hpp"
 #include "drivers/tty_transport.hpp"
 
 namespace hilstation::drivers {
@@ -17,14 +18,14 @@ std::unique_ptr<Transport> open_transport(const LinkConfig& config, boost::asio:
     transport->open(*pty);
     return transport;
   }
-  const std::string spec = to_spec(config);
-  if (std::holds_alternative<LoopLink>(config)) {
-    throw TransportOpenError(OpenErrorKind::Unsupported, spec,
-                             "loop: is an in-process link; the session creates both ends with "
-                             "LoopbackTransport::make_pair");
+  if (const auto* tcp = std::get_if<TcpLink>(&config)) {
+    auto transport = std::make_unique<TcpTransport>(io, logger, options);
+    transport->open(*tcp);
+    return transport;
   }
-  throw TransportOpenError(OpenErrorKind::Unsupported, spec,
-                           spec + ": tcp links are not implemented yet; use serial: or pty:");
+  throw TransportOpenError(OpenErrorKind::Unsupported, "loop:",
+                           "loop: is an in-process link; the session creates both ends with "
+                           "LoopbackTransport::make_pair");
 }
 
 }  // namespace hilstation::drivers

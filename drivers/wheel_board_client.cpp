@@ -36,9 +36,8 @@ std::string WheelBoardClient::link_error() const {
 }
 
 SendStatus WheelBoardClient::send(protocol::Message message) noexcept {
-  const protocol::Frame frame{.board_id = board_id_,
-                              .seq = next_seq_.fetch_add(1),
-                              .message = std::move(message)};
+  const protocol::Frame frame{
+      .board_id = board_id_, .seq = next_seq_.fetch_add(1), .message = std::move(message)};
   return link_.send(frame);
 }
 
@@ -88,9 +87,9 @@ BoardInfo WheelBoardClient::configure(std::chrono::milliseconds timeout) {
   state_.store(BoardState::Failed);
   const auto stats = link_.stats();
   throw std::runtime_error("no hello from wheel board " + std::to_string(board_id_) + " within " +
-                           std::to_string(timeout.count()) + " ms (bytes received: " +
-                           std::to_string(stats.bytes_rx) + ", CRC errors: " +
-                           std::to_string(stats.crc_errors) + ")");
+                           std::to_string(timeout.count()) +
+                           " ms (bytes received: " + std::to_string(stats.bytes_rx) +
+                           ", CRC errors: " + std::to_string(stats.crc_errors) + ")");
 }
 
 void WheelBoardClient::activate() {

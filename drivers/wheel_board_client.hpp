@@ -24,8 +24,8 @@
 
 #include <spdlog/logger.h>
 
-#include "drivers/latest_value.hpp"
 #include "drivers/framed_link.hpp"
+#include "drivers/latest_value.hpp"
 #include "protocol/messages.hpp"
 
 namespace hilstation::drivers {
