@@ -9,5 +9,6 @@ namespace hilstation::daemon {
 void add_version_command(CLI::App& app, int& exit_code);
 void add_frame_command(CLI::App& app, int& exit_code);
 void add_ports_command(CLI::App& app, int& exit_code);
+void add_emulate_command(CLI::App& app, int& exit_code);
 
 }  // namespace hilstation::daemon

@@ -1,0 +1,185 @@
+#pragma once
+// The reaction-wheel board as the emulator process runs it (design.md §7, docs/emulator.md): a
+// state machine fed with wire bytes or decoded frames and the time they arrived, producing the
+// frames the board would transmit. No I/O, no clock of its own (every call takes `now`), no
+// logging; randomness from an injected, seeded engine. The process loop is emulate_command.cpp.
+//
+// Physics: every wheel is a sim::WheelBench-style bench wheel (sim::wheel_bench_step, static
+// bench, RK4 + stiction) stepped at a fixed period 1/physics_rate_Hz on the board's own time
+// axis. Steps are taken lazily: before any input is handled or output produced, the physics is
+// caught up to `now` in whole fixed steps. The result is the same as a loop waking at
+// physics_rate_Hz, without the wake-ups. Watchdog expiry and fault edges are resolved at the
+// physics step where they fall, however late tick() is called.
+//
+// Board rules (docs/emulator.md "Board rules"):
+//   * power-up disarmed; Arm{true} arms and starts the watchdog, Arm{false} disarms (0 V held);
+//   * WheelVoltage while armed: applied (after board-side faults; sim applies limits and dead
+//     zone), feeds the watchdog, answered with WheelSpeed{ack_seq = its seq};
+//   * WheelVoltage while disarmed: not applied (0 V held), not feeding the watchdog, answered
+//     with ack_seq = its seq and kWatchdogZeroed on every wheel (0 V instead of the command);
+//   * WheelVoltage with a wheel count other than the board's, or a non-finite voltage: refused,
+//     not answered, counted in commands_refused;
+//   * watchdog: armed and no applied WheelVoltage for watchdog_timeout -> 0 V on every wheel,
+//     kWatchdogActive in BoardStatus, kWatchdogZeroed per wheel, trip counted; cleared by the
+//     next valid WheelVoltage; Heartbeat does not feed it;
+//   * the board transmits nothing until it has received a valid frame addressed to it; then
+//     BoardStatus at status_rate_Hz and, if report_rate_Hz > 0, a WheelSpeed whenever none was
+//     sent for 1/report_rate_Hz;
+//   * board:silent -> nothing is transmitted (the watchdog and the physics go on).
+
+#include <array>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "daemon/clock.hpp"
+#include "daemon/fault_spec.hpp"
+#include "protocol/frame_decoder.hpp"
+#include "protocol/messages.hpp"
+#include "sim/wheel_motor.hpp"
+
+namespace hilstation::daemon {
+
+// What fault times (FaultSpec::start_s/end_s) count from.
+enum class FaultClock {
+  Session,  // the first valid WheelVoltage frame received (the daemon's session start)
+  Start,    // the board's power-on (the emulator process start)
+};
+
+struct WheelBoardConfig {
+  std::uint8_t board_id = 1;
+  std::vector<sim::WheelMotorParams> wheels =
+      std::vector<sim::WheelMotorParams>(3);  // 1..kMaxWheels wheels, wheel 1 first
+  std::array<std::uint8_t, 3> firmware_version{1, 0, 0};
+  std::chrono::nanoseconds watchdog_timeout = std::chrono::milliseconds(250);
+  double physics_rate_Hz = 1000.0;
+  double report_rate_Hz = 0.0;             // 0: answer commands only
+  double status_rate_Hz = 1.0;             // BoardStatus rate; 0: never
+  double tach_quantum_rad_s = 0.1;         // 0: no quantisation
+  double tach_noise_rad_s = 0.05;          // Gaussian sigma; 0: no noise
+  std::chrono::nanoseconds tach_delay{0};  // measurement to report
+  std::vector<FaultSpec> faults;           // wheel and board faults are used, the others ignored
+  FaultClock fault_clock = FaultClock::Session;
+};
+
+struct WheelBoardStats {
+  std::uint64_t frames_rx = 0;          // valid frames addressed to this board (or broadcast)
+  std::uint64_t frames_ignored = 0;     // valid frames for another board id
+  std::uint64_t frames_tx = 0;          // frames produced for transmission
+  std::uint64_t frames_suppressed = 0;  // frames not sent because board:silent was active
+  std::uint64_t commands_applied = 0;   // WheelVoltage applied while armed
+  std::uint64_t commands_disarmed = 0;  // WheelVoltage received while disarmed (0 V held)
+  std::uint64_t commands_refused = 0;   // wrong wheel count or non-finite voltage
+  std::uint64_t watchdog_trips = 0;
+  protocol::DecoderStats decoder;  // receive() only
+  bool operator==(const WheelBoardStats&) const = default;
+};
+
+// One wheel as the board sees it (for tests and the exit summary).
+struct WheelBoardWheel {
+  double speed_rad_s = 0.0;    // true rotor speed (not the tachometer reading)
+  double voltage_cmd_V = 0.0;  // voltage handed to the motor model (after faults)
+  std::uint8_t status = 0;     // protocol::wheel_flag bits as the next report says
+  bool operator==(const WheelBoardWheel&) const = default;
+};
+
+class WheelBoardEmulator {
+ public:
+  // Asserts on a config it cannot run (no wheels, more than kMaxWheels, rates <= 0); the CLI
+  // validates first. `rng` must outlive the board.
+  WheelBoardEmulator(WheelBoardConfig config, std::mt19937_64& rng, TimePoint power_on);
+
+  // Decodes wire bytes that arrived at `now`; each valid frame goes to on_frame(). Frames to
+  // transmit are appended to `out`.
+  void receive(std::span<const std::byte> bytes, TimePoint now, std::vector<protocol::Frame>& out);
+
+  // One decoded frame that arrived at `now`.
+  void on_frame(const protocol::Frame& frame, TimePoint now, std::vector<protocol::Frame>& out);
+
+  // Catches up physics, watchdog and periodic transmissions to `now`.
+  void tick(TimePoint now, std::vector<protocol::Frame>& out);
+
+  // Earliest time tick() has something to do (watchdog expiry, periodic report or status), or
+  // nullopt when only input can change anything.
+  [[nodiscard]] std::optional<TimePoint> next_deadline() const noexcept;
+
+  // The host went away (pty hang-up): catch up to `now`, disarm (0 V on every wheel), stop
+  // transmitting until a frame arrives, and forget the session start (a new session's fault
+  // times count from its own first command).
+  void host_lost(TimePoint now);
+
+  // Time zero of the fault clock: power-on (FaultClock::Start) or the session start (nullopt
+  // until the first valid WheelVoltage).
+  [[nodiscard]] std::optional<TimePoint> fault_origin() const noexcept;
+  [[nodiscard]] std::optional<TimePoint> session_start() const noexcept { return session_start_; }
+
+  [[nodiscard]] bool armed() const noexcept { return armed_; }
+  [[nodiscard]] bool watchdog_active() const noexcept { return watchdog_active_; }
+  [[nodiscard]] std::size_t wheel_count() const noexcept { return wheels_.size(); }
+  [[nodiscard]] WheelBoardWheel wheel(std::size_t index) const;
+  [[nodiscard]] const WheelBoardStats& stats() const noexcept { return stats_; }
+  [[nodiscard]] TimePoint physics_time() const noexcept { return physics_time_; }
+
+ private:
+  struct Wheel {
+    sim::WheelMotorParams params;
+    double speed_rad_s = 0.0;
+    double command_V = 0.0;         // the host's last applied command
+    double applied_V = 0.0;         // what the motor model got in the last step
+    std::optional<double> stuck_V;  // set while a stuck fault holds the voltage
+    sim::WheelFailure failure = sim::WheelFailure::Healthy;
+    double scale = 1.0;   // torque effectiveness (wheelN:scale)
+    double bias_V = 0.0;  // added to the host's command (wheelN:bias)
+  };
+
+  void advance_to(TimePoint now);
+  [[nodiscard]] bool quiescent() const noexcept;
+  void step_physics();
+  void check_watchdog(TimePoint t) noexcept;
+  void update_faults(TimePoint t);
+  [[nodiscard]] double voltage_of(const Wheel& wheel) const noexcept;
+  [[nodiscard]] std::optional<double> fault_time_s(TimePoint t) const noexcept;
+  [[nodiscard]] bool silent_at(TimePoint t) const noexcept;
+  [[nodiscard]] std::uint8_t wheel_status(const Wheel& wheel) const noexcept;
+  [[nodiscard]] std::uint8_t board_flags() const noexcept;
+  [[nodiscard]] float tach_reading(std::size_t wheel, TimePoint now);
+  void on_wheel_voltage(const protocol::Frame& frame, const protocol::WheelVoltage& command,
+                        TimePoint now, std::vector<protocol::Frame>& out);
+  void send(protocol::Message message, TimePoint now, std::vector<protocol::Frame>& out);
+  void send_wheel_speed(TimePoint now, std::vector<protocol::Frame>& out);
+  void send_board_status(TimePoint now, std::vector<protocol::Frame>& out);
+
+  WheelBoardConfig config_;
+  std::mt19937_64& rng_;
+  TimePoint power_on_;
+  std::chrono::nanoseconds physics_period_;
+  double physics_dt_s_;
+  TimePoint physics_time_;  // time of the last completed physics step
+  std::uint64_t physics_steps_ = 0;
+  std::vector<Wheel> wheels_;
+
+  // Tachometer sample history: speed of every wheel after each physics step, ring-indexed by
+  // step number, long enough to cover tach_delay.
+  std::vector<std::array<double, protocol::kMaxWheels>> history_;
+
+  bool armed_ = false;
+  bool watchdog_active_ = false;
+  std::optional<TimePoint> watchdog_deadline_;
+  std::uint16_t ack_seq_ = 0;
+  std::uint16_t tx_seq_ = 0;
+  bool talking_ = false;  // a valid frame for this board has been received
+  std::optional<TimePoint> session_start_;
+  std::optional<TimePoint> next_status_;
+  std::optional<TimePoint> next_report_;
+  std::chrono::nanoseconds status_period_{0};
+  std::chrono::nanoseconds report_period_{0};
+
+  protocol::FrameDecoder decoder_;
+  WheelBoardStats stats_;
+};
+
+}  // namespace hilstation::daemon
