@@ -45,7 +45,9 @@ std::string_view to_string(EventLevel level) noexcept {
 }
 
 EventsLog::EventsLog(const std::filesystem::path& file, const Clock& session_clock)
-    : path_(file), clock_(session_clock), start_ns_(session_clock.now().time_since_epoch().count()) {
+    : path_(file),
+      clock_(session_clock),
+      start_ns_(session_clock.now().time_since_epoch().count()) {
   file_ = std::fopen(file.c_str(), "w");
   if (file_ == nullptr) {
     throw std::runtime_error("cannot open events log '" + file.string() +

@@ -291,22 +291,22 @@ std::vector<std::vector<cv::Point>> series_polylines(const Series& s, const Mapp
       continue;
     }
     flush_column();
-    c = Column{.col = col, .first = p, .last = p, .min = p, .max = p, .imin = i, .imax = i,
-               .open = true};
+    c = Column{
+        .col = col, .first = p, .last = p, .min = p, .max = p, .imin = i, .imax = i, .open = true};
   }
   end_line();
   return lines;
 }
 
 struct Layout {
-  int left = 0;    // x of the plot areas
-  int right = 0;   // x one past the plot areas
+  int left = 0;   // x of the plot areas
+  int right = 0;  // x one past the plot areas
   int legend_x = 0;
 };
 
 void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& layout,
                   const AxisTicks* shared_x, bool draw_x_label) {
-  constexpr int kTitleBand = 28;
+  constexpr int kTitleBand = 34;
   constexpr int kTickBand = 22;
   constexpr int kXLabelBand = 22;
   const int bottom = kTickBand + (draw_x_label ? kXLabelBand : 4);
@@ -353,7 +353,7 @@ void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& 
   m.area = area;
 
   // Title.
-  put_text(img, ascii(sp.title), {area.x + area.width / 2, slot.y + kTitleBand / 2},
+  put_text(img, ascii(sp.title), {area.x + area.width / 2, slot.y + kTitleBand / 2 + 3},
            kSubtitleFontScale, HAlign::Center, kText);
 
   // Grid and tick labels.
@@ -426,10 +426,20 @@ void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& 
     const cv::Scalar color = to_bgr(s.color.value_or(palette_color(k)));
     cv::line(img, {layout.legend_x, ly}, {layout.legend_x + 22, ly}, color,
              std::max(2, s.line_width_px), cv::LINE_AA);
-    put_text(img, ascii(s.label), {layout.legend_x + 28, ly}, kLabelFontScale, HAlign::Left,
-             kText);
+    put_text(img, ascii(s.label), {layout.legend_x + 28, ly}, kLabelFontScale, HAlign::Left, kText);
     ly += 20;
   }
+  const auto dashed_entry = [&](const std::string& label, const cv::Scalar& color, bool show) {
+    if (label.empty() || !show) {
+      return;
+    }
+    dashed_line(img, {double(layout.legend_x), double(ly)},
+                {double(layout.legend_x + 22), double(ly)}, color);
+    put_text(img, ascii(label), {layout.legend_x + 28, ly}, kLabelFontScale, HAlign::Left, kText);
+    ly += 20;
+  };
+  dashed_entry(sp.hlines_label, kReference, !sp.hlines.empty());
+  dashed_entry(sp.vlines_label, kMarker, !sp.vlines.empty());
 }
 
 }  // namespace
@@ -521,14 +531,19 @@ cv::Mat render_figure(const Figure& figure) {
   int legend_w = 0;
   for (const auto& sp : figure.subplots) {
     const Range yr = y_range_of(sp);
-    const AxisTicks yt = sp.y_range ? ticks_within(sp.y_range->first, sp.y_range->second)
-                                    : nice_ticks(yr.lo, yr.hi);
+    const AxisTicks yt =
+        sp.y_range ? ticks_within(sp.y_range->first, sp.y_range->second) : nice_ticks(yr.lo, yr.hi);
     for (const double v : yt.values) {
       tick_w = std::max(tick_w, text_size(format_tick(v, yt), kTickFontScale).width);
     }
     for (const auto& s : sp.series) {
       if (!s.label.empty()) {
         legend_w = std::max(legend_w, 28 + text_size(ascii(s.label), kLabelFontScale).width);
+      }
+    }
+    for (const std::string* label : {&sp.hlines_label, &sp.vlines_label}) {
+      if (!label->empty()) {
+        legend_w = std::max(legend_w, 28 + text_size(ascii(*label), kLabelFontScale).width);
       }
     }
   }
@@ -545,14 +560,12 @@ cv::Mat render_figure(const Figure& figure) {
     const cv::Rect slot(0, title_band + i * slot_h, width, slot_h);
     const bool last = i == n - 1;
     const bool use_shared = figure.share_x && !sp.equal_aspect;
-    draw_subplot(img, sp, slot, layout, use_shared ? &shared_x : nullptr,
-                 !use_shared || last);
+    draw_subplot(img, sp, slot, layout, use_shared ? &shared_x : nullptr, !use_shared || last);
   }
   return img;
 }
 
-bool write_figure_png(const std::filesystem::path& file, const Figure& figure,
-                      std::string* error) {
+bool write_figure_png(const std::filesystem::path& file, const Figure& figure, std::string* error) {
   try {
     const cv::Mat img = render_figure(figure);
     if (cv::imwrite(file.string(), img)) {

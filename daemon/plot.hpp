@@ -36,9 +36,9 @@ struct Rgb {
 [[nodiscard]] Rgb palette_color(std::size_t index) noexcept;
 
 struct Series {
-  std::string label;          // legend entry; empty: no legend entry
-  std::vector<double> x, y;   // same length (the shorter one bounds the series)
-  std::optional<Rgb> color;   // default: palette_color(index in the subplot)
+  std::string label;         // legend entry; empty: no legend entry
+  std::vector<double> x, y;  // same length (the shorter one bounds the series)
+  std::optional<Rgb> color;  // default: palette_color(index in the subplot)
   int line_width_px = 2;
 };
 
@@ -49,6 +49,8 @@ struct Subplot {
   std::vector<Series> series;
   std::vector<double> hlines;  // dashed horizontal reference lines, e.g. a +-0.5 deg band
   std::vector<double> vlines;  // dashed vertical markers, e.g. fault onsets
+  std::string hlines_label;    // legend entry for the reference lines (empty: none)
+  std::string vlines_label;    // legend entry for the markers (empty: none)
   std::optional<std::pair<double, double>> y_range;  // fixed y limits instead of auto-scaling
   bool equal_aspect = false;  // x-y plot (trajectory): one scale on both axes, own x range
 };
@@ -57,8 +59,8 @@ struct Figure {
   std::string title;
   std::vector<Subplot> subplots;  // stacked top to bottom
   int width_px = 1200;
-  int height_px = 0;     // 0: 300 px per subplot plus the title band
-  bool share_x = true;   // one x range for all time-series subplots, x label under the last
+  int height_px = 0;    // 0: 300 px per subplot plus the title band
+  bool share_x = true;  // one x range for all time-series subplots, x label under the last
 };
 
 // Axis limits and tick positions.

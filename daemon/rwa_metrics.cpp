@@ -142,14 +142,13 @@ std::array<double, 3> rms_euler_deg_tail_per_axis(std::span<const RwaTelemetry> 
 
 double rms_euler_deg_tail(std::span<const RwaTelemetry> records, double tail_s) {
   const auto per_axis = rms_euler_deg_tail_per_axis(records, tail_s);
-  return std::sqrt((per_axis[0] * per_axis[0] + per_axis[1] * per_axis[1] +
-                    per_axis[2] * per_axis[2]) /
-                   3.0);
+  return std::sqrt(
+      (per_axis[0] * per_axis[0] + per_axis[1] * per_axis[1] + per_axis[2] * per_axis[2]) / 3.0);
 }
 
 double max_abs_wheel_speed_rad_s(std::span<const RwaTelemetry> records) {
-  return max_abs_over_wheels(records,
-                             [](const RwaTelemetry& r) -> const auto& { return r.wheel_speed_rad_s; });
+  return max_abs_over_wheels(
+      records, [](const RwaTelemetry& r) -> const auto& { return r.wheel_speed_rad_s; });
 }
 
 std::array<double, kMaxTelemetryWheels> max_abs_wheel_speed_per_wheel_rad_s(
@@ -165,8 +164,8 @@ std::array<double, kMaxTelemetryWheels> max_abs_wheel_speed_per_wheel_rad_s(
 }
 
 double max_abs_voltage_V(std::span<const RwaTelemetry> records) {
-  return max_abs_over_wheels(records,
-                             [](const RwaTelemetry& r) -> const auto& { return r.voltage_cmd_V; });
+  return max_abs_over_wheels(
+      records, [](const RwaTelemetry& r) -> const auto& { return r.voltage_cmd_V; });
 }
 
 double max_abs_reaction_torque_Nm(std::span<const RwaTelemetry> records) {
@@ -210,7 +209,8 @@ std::optional<double> fault_onset_s(std::span<const RwaTelemetry> records, int f
     return std::nullopt;
   }
   const std::uint32_t bit = 1u << static_cast<unsigned>(fault_index);
-  return first_time_where(records, [bit](const RwaTelemetry& r) { return (r.fault_flags & bit) != 0; });
+  return first_time_where(records,
+                          [bit](const RwaTelemetry& r) { return (r.fault_flags & bit) != 0; });
 }
 
 RwaRunMetrics compute_rwa_metrics(std::span<const RwaTelemetry> records, double band_deg,

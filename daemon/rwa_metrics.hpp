@@ -58,8 +58,7 @@ namespace hilstation::daemon {
 // Time with some wheel command clipped (rwa_status::kVoltageLimited).
 [[nodiscard]] double time_at_voltage_limit_s(std::span<const RwaTelemetry> records);
 // Time with some |commanded voltage| >= limit_V (when the status flag is not trusted or absent).
-[[nodiscard]] double time_at_voltage_limit_s(std::span<const RwaTelemetry> records,
-                                             double limit_V);
+[[nodiscard]] double time_at_voltage_limit_s(std::span<const RwaTelemetry> records, double limit_V);
 
 // First record time at which bit `fault_index` of fault_flags is set; nullopt if never.
 [[nodiscard]] std::optional<double> fault_onset_s(std::span<const RwaTelemetry> records,
@@ -88,7 +87,7 @@ struct RwaRunMetrics {
   double time_at_speed_limit_s = 0.0;
   double time_report_stale_s = 0.0;
   double time_uncontrollable_s = 0.0;
-  std::optional<double> safe_stop_at_s;  // first record with rwa_status::kSafeStop
+  std::optional<double> safe_stop_at_s;               // first record with rwa_status::kSafeStop
   std::vector<std::optional<double>> fault_onsets_s;  // per fault bit 0..31 up to the highest seen
   double max_wake_latency_us = 0.0;
   double max_exec_time_us = 0.0;

@@ -34,8 +34,7 @@ RwaPlotsResult write_rwa_plots(const std::filesystem::path& dir,
                                std::span<const RwaTelemetry> records,
                                const RwaPlotOptions& options);
 RwaPlotsResult write_rwa_plots(const std::filesystem::path& dir,
-                               std::span<const RwaTelemetry> records,
-                               std::string_view profile_name,
+                               std::span<const RwaTelemetry> records, std::string_view profile_name,
                                std::string_view config_name = {});
 
 }  // namespace hilstation::daemon

@@ -214,19 +214,18 @@ void RwaTelemetryRecorder::drain(bool final_pass) {
     const auto now = SteadyTime::now();
     const std::uint64_t drops = queue_.dropped();
     if (drops > logged_drops_ && (now - last_drop_log_ >= std::chrono::seconds{1} || final_pass)) {
-      options_.events->write_at(
-          have_last_ ? last_record_.t_s : 0.0, EventLevel::Warn, "recorder",
-          "telemetry queue full: " + std::to_string(drops - logged_drops_) +
-              " records dropped (" + std::to_string(drops) + " in total)");
+      options_.events->write_at(have_last_ ? last_record_.t_s : 0.0, EventLevel::Warn, "recorder",
+                                "telemetry queue full: " + std::to_string(drops - logged_drops_) +
+                                    " records dropped (" + std::to_string(drops) + " in total)");
       logged_drops_ = drops;
       last_drop_log_ = now;
     }
     const std::uint64_t event_drops = events_queue_.dropped();
     if (event_drops > logged_event_drops_) {
-      options_.events->write_at(have_last_ ? last_record_.t_s : 0.0, EventLevel::Warn,
-                                "recorder",
-                                "event queue full: " + std::to_string(event_drops - logged_event_drops_) +
-                                    " events dropped");
+      options_.events->write_at(
+          have_last_ ? last_record_.t_s : 0.0, EventLevel::Warn, "recorder",
+          "event queue full: " + std::to_string(event_drops - logged_event_drops_) +
+              " events dropped");
       logged_event_drops_ = event_drops;
     }
   }
@@ -343,8 +342,8 @@ void RwaTelemetryRecorder::write_stop_summary() {
     const StatusName* name = status_name(1u << i);
     log->write_at(t_end, EventLevel::Info, "status",
                   std::string(name != nullptr ? name->name : "status bit") + ": " +
-                      std::to_string(e.count) + " episodes, first at " + fmt_s(e.first_s) +
-                      ", " + fmt_s(e.total_s) + " in total");
+                      std::to_string(e.count) + " episodes, first at " + fmt_s(e.first_s) + ", " +
+                      fmt_s(e.total_s) + " in total");
   }
   const RecorderStats s = stats();
   log->write_at(t_end, s.dropped > 0 ? EventLevel::Warn : EventLevel::Info, "recorder",
@@ -377,10 +376,9 @@ void RwaTelemetryRecorder::write_buffer() {
     write_errors_.fetch_add(1, std::memory_order_relaxed);
     if (!logged_write_error_ && options_.events != nullptr) {
       logged_write_error_ = true;
-      options_.events->write_at(have_last_ ? last_record_.t_s : 0.0, EventLevel::Error,
-                                "recorder",
-                                "write to " + options_.csv_path.string() +
-                                    " failed: " + std::strerror(errno));
+      options_.events->write_at(
+          have_last_ ? last_record_.t_s : 0.0, EventLevel::Error, "recorder",
+          "write to " + options_.csv_path.string() + " failed: " + std::strerror(errno));
     }
   } else {
     written_.fetch_add(rows, std::memory_order_relaxed);

@@ -54,9 +54,9 @@ struct RecorderEvent {
 };
 
 struct RecorderOptions {
-  std::filesystem::path csv_path;  // DIR/telemetry.csv (created or truncated)
-  int wheel_count = 3;             // wheel columns in the CSV, 1 .. kMaxTelemetryWheels
-  std::size_t queue_capacity = 8192;       // records (~2.4 MB); > 8 s at 1 kHz of disk stall
+  std::filesystem::path csv_path;     // DIR/telemetry.csv (created or truncated)
+  int wheel_count = 3;                // wheel columns in the CSV, 1 .. kMaxTelemetryWheels
+  std::size_t queue_capacity = 8192;  // records (~2.4 MB); > 8 s at 1 kHz of disk stall
   std::size_t event_queue_capacity = 256;
   std::chrono::milliseconds poll_interval{20};
   std::chrono::milliseconds flush_interval{100};  // fflush at least this often (<= 500 ms)
@@ -69,10 +69,10 @@ struct RecorderOptions {
 };
 
 struct RecorderStats {
-  std::uint64_t pushed = 0;      // records accepted by try_push
-  std::uint64_t dropped = 0;     // records refused because the queue was full
-  std::uint64_t written = 0;     // CSV rows handed to the OS
-  std::uint64_t kept = 0;        // records held in memory
+  std::uint64_t pushed = 0;   // records accepted by try_push
+  std::uint64_t dropped = 0;  // records refused because the queue was full
+  std::uint64_t written = 0;  // CSV rows handed to the OS
+  std::uint64_t kept = 0;     // records held in memory
   std::uint64_t kept_stride = 1;
   std::uint64_t events_dropped = 0;
   std::uint64_t flushes = 0;
@@ -144,7 +144,7 @@ class RwaTelemetryRecorder {
   bool last_kept_ = false;
   std::uint32_t prev_fault_flags_ = 0;
   std::uint32_t prev_status_flags_ = 0;
-  std::uint64_t seen_ = 0;  // records taken from the queue
+  std::uint64_t seen_ = 0;          // records taken from the queue
   std::uint64_t pending_rows_ = 0;  // rows in buffer_
   std::uint64_t logged_drops_ = 0;
   std::uint64_t logged_event_drops_ = 0;
