@@ -57,15 +57,22 @@ double DeadZoneCompensator::apply(int wheel, double voltage_V, double back_emf_V
     }
     return v + std::copysign(dz, v);
   }
-  // Gap: nearest reachable armature current.
-  if (std::abs(v) >= dz) {
+  // Gap: nearest reachable armature current. A command is kept kEdgeMargin_V clear of the band
+  // edge: the voltage crosses the wire as float32 (1.15 becomes 1.1499999762) and a real board's
+  // edge is not sharp, so a command exactly at the edge may leave the windings open.
+  constexpr double kEdgeMargin_V = 0.01;
+  const double outside_V = dz + kEdgeMargin_V;
+  if (std::abs(v) >= outside_V) {
     return v;
+  }
+  if (std::abs(v) >= dz) {
+    return std::copysign(outside_V, v);
   }
   const double drive_V = v - back_emf_V;  // Ra * demanded current
   if (std::abs(drive_V) < ramp_V_) {
     return 0.0;
   }
-  const double edge_V = std::copysign(dz, v);
+  const double edge_V = std::copysign(outside_V, v);
   return std::abs(edge_V - v) < std::abs(drive_V) ? edge_V : 0.0;
 }
 

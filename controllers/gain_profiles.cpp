@@ -114,8 +114,10 @@ Result<SlidingModeAttitudeController> make_sliding_mode_controller(
     for (int i = 0; i < A.wheel_count(); ++i) {
       Jw(i) = motors[static_cast<std::size_t>(i)].rotor_inertia_kg_m2;
     }
-    auto ns = NullSpaceMomentumManager::make(A, profile.null_space_gain_1_s, Jw,
-                                             WheelVector::Zero(A.wheel_count()));
+    const WheelVector target = profile.null_space_target_rad_s.size() == A.wheel_count()
+                                   ? profile.null_space_target_rad_s
+                                   : WheelVector::Zero(A.wheel_count());
+    auto ns = NullSpaceMomentumManager::make(A, profile.null_space_gain_1_s, Jw, target);
     if (!ns) {
       return unexpected(ns.error());
     }

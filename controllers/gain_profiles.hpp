@@ -31,6 +31,9 @@ struct AttitudeControlProfile {
   DeadZoneShape dead_zone_shape = DeadZoneShape::gap;
   double dead_zone_ramp_V = 0.0;
   double null_space_gain_1_s = 0.0;   // 0 = off; only acts when n > rank(A)
+  // Wheel speeds the null-space term steers toward (size n; empty = all zero), e.g. a bias
+  // that keeps the wheels out of the board's dead zone.
+  WheelVector null_space_target_rad_s;
   double nominal_rate_Hz = 0.0;       // the loop rate the gains were sized for (0 = unstated)
 };
 

@@ -7,6 +7,8 @@ int main(int argc, char** argv) {
   CLI::App app{"hilstation: ground-station daemon for spacecraft hardware-in-the-loop testbeds"};
   app.require_subcommand(1);
   int exit_code = 0;
+  hilstation::daemon::add_run_command(app, exit_code);
+  hilstation::daemon::add_simulate_command(app, exit_code);
   hilstation::daemon::add_version_command(app, exit_code);
   hilstation::daemon::add_frame_command(app, exit_code);
   hilstation::daemon::add_ports_command(app, exit_code);

@@ -270,6 +270,7 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
 
   t.number("wheels", "speed_filter_hz", c.speed_filter_Hz, 0.1, 1000.0, "Hz");
   t.number("wheels", "overspeed_rad_s", c.overspeed_rad_s, 1.0, 5000.0, "rad/s");
+  t.optional_number("wheels", "bias_rad_s", c.wheel_bias_rad_s, 0.0, 400.0);
 
   EmulatorOptions& e = c.emulator;
   t.number("emulator", "latency_ms", e.latency_ms, 0.0, 5000.0, "ms");

@@ -56,7 +56,11 @@ struct RwaConfig {
   std::optional<double> disturbance_scale;  // k_d of Eq. 4.13; default from the profile
   bool gravity_gradient = true;
 
-  double speed_filter_Hz = 8.0;       // bandwidth of the tachometer rate estimator
+  double speed_filter_Hz = 4.0;       // bandwidth of the tachometer rate estimator
+  // Wheel speed bias held during the session (spun up before it starts). Absent: the lab
+  // profile biases each wheel where its back-EMF equals its dead band (no torque gap there),
+  // the thesis profile runs zero-bias wheels as the thesis' HIL did (L9630).
+  std::optional<double> wheel_bias_rad_s;
   double overspeed_rad_s = 550.0;     // above the 523.6 rad/s rating -> safe stop
   double settle_band_deg = 0.5;       // summary's settling band
 

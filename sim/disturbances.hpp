@@ -12,9 +12,12 @@ inline constexpr double kEarthGravParam_m3_s2 = 398600.0e9;  // Table 4.2: 39860
 inline constexpr double kThesisOrbitRadius_m = 6878.0e3;     // Table 4.2: Rc = 6878 km
 
 // Scale k_d multiplying the whole of Eq. 4.13 (spec FLAG-4). Thesis: 1 (as printed, >= 0.5 Nm per
-// axis, ~60x the wheels' 8.68 mNm). Lab: 1e-3 (0.5 mNm amplitude, inside the wheels' authority).
+// axis, ~60x the wheels' 8.68 mNm). Lab: 1e-4 (50 uNm amplitude). Torque is not the only limit:
+// the 0.3 rad/s term stores 0.05 mNm / 0.3 rad/s = 1.7e-4 Nms, a +-17 rad/s swing of a 1e-5
+// kg m^2 wheel, which keeps biased wheels clear of zero speed and their dead zone; 1e-3 swings
+// them +-170 rad/s, through zero, every period.
 inline constexpr double kThesisDisturbanceScale = 1.0;
-inline constexpr double kLabDisturbanceScale = 1.0e-3;
+inline constexpr double kLabDisturbanceScale = 1.0e-4;
 
 // omega_0 = sqrt(mu_e / Rc^3) (Eq. 4.11, circular orbit). 1.10682e-3 rad/s for Table 4.2.
 double circular_orbit_rate_rad_s(double grav_param_m3_s2, double orbit_radius_m) noexcept;

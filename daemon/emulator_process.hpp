@@ -1,0 +1,39 @@
+#pragma once
+// Starts `hilstation emulate ...` as a child process (--emulate) and learns its pty from the
+// first stdout line ("pty /dev/pts/N"). The child is a separate process on purpose: the
+// session then exercises the real driver path, and a daemon killed with SIGKILL leaves a board
+// that notices the silence and zeroes its wheels through its own watchdog.
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace hilstation::daemon {
+
+class EmulatorProcess {
+ public:
+  // Throws std::runtime_error if the child cannot start or prints no pty within `timeout`.
+  // The child's stderr goes to `log_file`.
+  EmulatorProcess(const std::filesystem::path& binary, const std::vector<std::string>& args,
+                  const std::filesystem::path& log_file, std::chrono::milliseconds timeout);
+  EmulatorProcess(const EmulatorProcess&) = delete;
+  EmulatorProcess& operator=(const EmulatorProcess&) = delete;
+  // Waits up to 2 s for the child to exit by itself (it does when its pty is closed), then
+  // sends SIGTERM, then SIGKILL.
+  ~EmulatorProcess();
+
+  [[nodiscard]] const std::string& pty_path() const noexcept { return pty_path_; }
+  [[nodiscard]] pid_t pid() const noexcept { return pid_; }
+  // Exit status once the child ended (after wait_for_exit), -1 while running.
+  int wait_for_exit(std::chrono::milliseconds timeout);
+
+ private:
+  pid_t pid_ = -1;
+  int exit_status_ = -1;
+  std::string pty_path_;
+};
+
+}  // namespace hilstation::daemon

@@ -1,0 +1,120 @@
+// `hilstation run CONFIG` (HIL session) and `hilstation simulate CONFIG` (the same session
+// offline, board emulated in process, manual clock).
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "daemon/commands.hpp"
+#include "daemon/rwa_config.hpp"
+#include "daemon/rwa_session.hpp"
+
+namespace hilstation::daemon {
+
+namespace {
+
+struct RunOptions {
+  std::string config_path;
+  std::string profile;
+  double duration_s = 0.0;
+  std::string out_dir;
+  std::vector<std::string> faults;
+  std::vector<std::string> board_faults;
+  std::string scenario;
+  bool emulate = false;
+  bool quiet = false;
+};
+
+std::filesystem::path self_binary() {
+  std::error_code ec;
+  const auto path = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path("hilstation") : path;
+}
+
+int run(const RunOptions& o, SessionMode mode) {
+  RwaRunRequest request;
+  request.config = load_rwa_config(o.config_path);
+  RwaConfig& c = request.config;
+  if (!o.profile.empty()) {
+    c.profile = o.profile == "thesis" ? controllers::GainProfile::thesis
+                                      : controllers::GainProfile::lab;
+  }
+  if (o.duration_s > 0) c.duration_s = o.duration_s;
+  if (!o.out_dir.empty()) c.out_dir = o.out_dir;
+  request.mode = mode;
+  request.start_emulator = o.emulate;
+  request.hilstation_binary = self_binary();
+  std::vector<std::string> host = c.host_faults;
+  if (!o.scenario.empty()) {
+    const auto scenario = thesis_fault_scenario(o.scenario);
+    if (!scenario) {
+      throw std::invalid_argument("unknown scenario \"" + o.scenario + "\" (4.68, 4.69, 4.70)");
+    }
+    if (scenario->configuration != c.configuration) {
+      throw std::invalid_argument("scenario " + o.scenario + " is for the " +
+                                  std::string(configuration_name(scenario->configuration)) +
+                                  " configuration, " + o.config_path + " is " +
+                                  std::string(configuration_name(c.configuration)));
+    }
+    host.insert(host.end(), scenario->faults.begin(), scenario->faults.end());
+    request.scenario = o.scenario;
+  }
+  host.insert(host.end(), o.faults.begin(), o.faults.end());
+  request.host_faults = parse_fault_specs(host);
+  request.board_faults = c.board_faults;
+  request.board_faults.insert(request.board_faults.end(), o.board_faults.begin(),
+                              o.board_faults.end());
+  (void)parse_fault_specs(request.board_faults);  // refuse a typo before anything starts
+  request.progress = !o.quiet;
+  return run_rwa_session(request);
+}
+
+CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
+                              const char* description, SessionMode mode) {
+  auto o = std::make_shared<RunOptions>();
+  auto* cmd = app.add_subcommand(name, description);
+  cmd->add_option("config", o->config_path, "Session file, e.g. config/rwa_orthogonal3.toml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--profile", o->profile, "lab (default: what a real testbed runs) or thesis")
+      ->check(CLI::IsMember({"lab", "thesis"}));
+  cmd->add_option("--duration", o->duration_s, "Session length [s] (overrides the file)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--out", o->out_dir, "Run directory (default runs/<config>-<UTC time>)");
+  cmd->add_option("--fault", o->faults,
+                  "Host-side fault TARGET:KIND[=VALUE]@START[-END], repeatable, e.g. "
+                  "wheel1:bias=0.1@10-30");
+  cmd->add_option("--board-fault", o->board_faults,
+                  "Fault applied inside the (emulated) board, repeatable, e.g. wheel3:short@10");
+  cmd->add_option("--scenario", o->scenario,
+                  "Thesis fault scenario preset: 4.68 (orthogonal3), 4.69 (standard4), "
+                  "4.70 (pyramid4)");
+  cmd->add_flag("--quiet", o->quiet, "No progress line");
+  if (mode == SessionMode::Hil) {
+    cmd->add_flag("--emulate", o->emulate,
+                  "Start the wheel-board emulator and connect to it (same as link.device = "
+                  "\"emulate\")");
+  }
+  cmd->callback([o, mode, &exit_code] { exit_code = run(*o, mode); });
+  return cmd;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  add_session_command(app, exit_code, "run",
+                      "Run an HIL session: spacecraft model and control law at a fixed rate, "
+                      "wheel board over the serial link (or the emulator with --emulate)",
+                      SessionMode::Hil);
+}
+
+void add_simulate_command(CLI::App& app, int& exit_code) {
+  add_session_command(app, exit_code, "simulate",
+                      "Run the same session offline, faster than real time, board emulated in "
+                      "process on a simulated clock",
+                      SessionMode::Simulate);
+}
+
+}  // namespace hilstation::daemon

@@ -1,0 +1,908 @@
+#include "daemon/rwa_session.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <thread>
+#include <variant>
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "controllers/controllability.hpp"
+#include "controllers/gain_profiles.hpp"
+#include "daemon/clock.hpp"
+#include "daemon/emulator_process.hpp"
+#include "daemon/events_log.hpp"
+#include "daemon/realtime.hpp"
+#include "daemon/rwa_metrics.hpp"
+#include "daemon/rwa_plots.hpp"
+#include "daemon/rwa_telemetry.hpp"
+#include "daemon/scheduler.hpp"
+#include "daemon/telemetry_recorder.hpp"
+#include "daemon/wheel_board_emulator.hpp"
+#include "drivers/framed_link.hpp"
+#include "drivers/link_config.hpp"
+#include "drivers/transport_factory.hpp"
+#include "drivers/wheel_board_client.hpp"
+#include "protocol/frame_encoder.hpp"
+#include "sim/quaternion.hpp"
+#include "sim/spacecraft.hpp"
+
+namespace hilstation::daemon {
+
+namespace {
+
+using namespace std::chrono_literals;
+using controllers::GainProfile;
+using drivers::Versioned;
+using drivers::WheelReport;
+using nlohmann::ordered_json;
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+// The only state a signal handler may touch.
+std::atomic<bool> g_stop_requested{false};
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_session_stop_signal(int signal_number) {
+  g_stop_signal.store(signal_number);
+  g_stop_requested.store(true);
+}
+
+sim::ModelProfile model_profile(GainProfile profile) {
+  return profile == GainProfile::thesis ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab;
+}
+
+std::int64_t to_ns(TimePoint t) { return t.time_since_epoch().count(); }
+
+// ---------------------------------------------------------------------------------------------
+// What the control cycle needs from the wheels: send voltages, read the newest speed report,
+// and bring them to a safe 0 V at the end. Two implementations: the board behind a link (HIL,
+// emulator process) and the board emulated in process (simulate).
+class WheelPort {
+ public:
+  virtual ~WheelPort() = default;
+  virtual void command(std::span<const double> voltage_V, TimePoint now) noexcept = 0;
+  virtual std::optional<Versioned<WheelReport>> latest(TimePoint now) noexcept = 0;
+  [[nodiscard]] virtual drivers::LinkStats link_stats() const noexcept = 0;
+  [[nodiscard]] virtual bool failed() const noexcept = 0;
+  [[nodiscard]] virtual std::string failure() const = 0;
+  virtual drivers::DeactivateResult safe_stop() = 0;
+};
+
+class BoardLinkPort final : public WheelPort {
+ public:
+  BoardLinkPort(const drivers::LinkConfig& link, std::uint8_t board_id, int wheel_count,
+                double handshake_timeout_s, spdlog::logger& logger)
+      : work_(io_.get_executor()),
+        transport_(drivers::open_transport(link, io_, logger)),
+        framed_(*transport_, logger),
+        client_(framed_, board_id, wheel_count, logger) {
+    io_thread_ = std::thread([this] { io_.run(); });
+    try {
+      info_ = client_.configure(
+          std::chrono::milliseconds(static_cast<long>(handshake_timeout_s * 1000.0)));
+    } catch (...) {
+      shutdown();
+      throw;
+    }
+    client_.activate();
+  }
+  ~BoardLinkPort() override { shutdown(); }
+
+  void command(std::span<const double> voltage_V, TimePoint) noexcept override {
+    (void)client_.command_voltages(voltage_V);
+  }
+  std::optional<Versioned<WheelReport>> latest(TimePoint) noexcept override {
+    return client_.latest_report();
+  }
+  drivers::LinkStats link_stats() const noexcept override { return framed_.stats(); }
+  bool failed() const noexcept override { return client_.link_failed(); }
+  std::string failure() const override { return client_.link_error(); }
+  drivers::DeactivateResult safe_stop() override {
+    auto result = client_.deactivate(1000ms);
+    // Give the disarm frame its time on the wire before the transport closes.
+    for (int i = 0; i < 100 && transport_->tx_pending_bytes() > 0; ++i) {
+      std::this_thread::sleep_for(2ms);
+    }
+    return result;
+  }
+  [[nodiscard]] const drivers::BoardInfo& info() const noexcept { return info_; }
+
+ private:
+  void shutdown() {
+    transport_->close();
+    work_.reset();
+    io_.stop();
+    if (io_thread_.joinable()) io_thread_.join();
+  }
+
+  boost::asio::io_context io_;
+  boost::asio::executor_work_guard<boost::asio::io_context::executor_type> work_;
+  std::unique_ptr<drivers::Transport> transport_;
+  drivers::FramedLink framed_;
+  drivers::WheelBoardClient client_;
+  drivers::BoardInfo info_;
+  std::thread io_thread_;
+};
+
+// The wheel board of the emulator, driven frame by frame from the control thread on the
+// session's manual clock: same board rules, same wheel physics, no bytes and no radio.
+class InProcessBoardPort final : public WheelPort {
+ public:
+  InProcessBoardPort(WheelBoardConfig config, std::uint64_t seed, TimePoint now)
+      : rng_(seed), board_(std::move(config), rng_, now) {
+    out_.reserve(16);
+    deliver(protocol::Hello{.board_kind = protocol::BoardKind::Host}, now);
+    deliver(protocol::Arm{.armed = true}, now);
+  }
+
+  void command(std::span<const double> voltage_V, TimePoint now) noexcept override {
+    protocol::WheelVoltage cmd;
+    cmd.wheel_count = static_cast<std::uint8_t>(board_.wheel_count());
+    for (std::size_t i = 0; i < board_.wheel_count(); ++i) {
+      cmd.voltage_V[i] = std::isfinite(voltage_V[i]) ? static_cast<float>(voltage_V[i]) : 0.0F;
+    }
+    last_cmd_seq_ = seq_;
+    deliver(cmd, now);
+  }
+  std::optional<Versioned<WheelReport>> latest(TimePoint now) noexcept override {
+    out_.clear();
+    board_.tick(now, out_);
+    absorb(now);
+    if (generation_ == 0) return std::nullopt;
+    return Versioned<WheelReport>{report_, generation_};
+  }
+  drivers::LinkStats link_stats() const noexcept override {
+    drivers::LinkStats s;
+    s.frames_tx = board_.stats().frames_rx;
+    s.frames_rx = board_.stats().frames_tx;
+    return s;
+  }
+  bool failed() const noexcept override { return false; }
+  std::string failure() const override { return {}; }
+  drivers::DeactivateResult safe_stop() override {
+    const std::array<double, protocol::kMaxWheels> zero{};
+    command(zero, last_now_);
+    return drivers::DeactivateResult{.acknowledged = report_.ack_seq == last_cmd_seq_,
+                                     .waited = 0ms};
+  }
+
+ private:
+  void deliver(protocol::Message message, TimePoint now) {
+    out_.clear();
+    board_.tick(now, out_);
+    board_.on_frame(protocol::Frame{.board_id = 1, .seq = seq_++, .message = std::move(message)},
+                    now, out_);
+    absorb(now);
+  }
+  void absorb(TimePoint now) {
+    last_now_ = now;
+    for (const auto& frame : out_) {
+      if (const auto* s = std::get_if<protocol::WheelSpeed>(&frame.message)) {
+        report_ = WheelReport{.wheel_count = s->wheel_count,
+                              .speed_rad_s = s->speed_rad_s,
+                              .status = s->status,
+                              .ack_seq = s->ack_seq,
+                              .t_rx_ns = to_ns(now)};
+        ++generation_;
+      }
+    }
+  }
+
+  std::mt19937_64 rng_;
+  WheelBoardEmulator board_;
+  std::vector<protocol::Frame> out_;
+  WheelReport report_;
+  std::uint64_t generation_ = 0;
+  std::uint16_t seq_ = 0;
+  std::uint16_t last_cmd_seq_ = 0;
+  TimePoint last_now_{};
+};
+
+// Tachometer speed -> smoothed speed and acceleration (thesis §4.3: "smoothed and
+// differentiated"). A critically damped alpha-beta tracker: alpha = 1 - theta^2,
+// beta = (1 - theta)^2, theta = exp(-2 pi f dt); stable for every f and dt.
+class WheelRateEstimator {
+ public:
+  void configure(double bandwidth_Hz, double dt_s) noexcept {
+    const double theta = std::exp(-2.0 * 3.14159265358979323846 * bandwidth_Hz * dt_s);
+    alpha_ = 1.0 - theta * theta;
+    beta_ = (1.0 - theta) * (1.0 - theta);
+  }
+  void update(double measured_rad_s, double dt_s) noexcept {
+    if (!initialised_) {
+      speed_ = measured_rad_s;
+      accel_ = 0.0;
+      initialised_ = true;
+      return;
+    }
+    const double predicted = speed_ + accel_ * dt_s;
+    const double residual = measured_rad_s - predicted;
+    speed_ = predicted + alpha_ * residual;
+    accel_ += beta_ * residual / dt_s;
+  }
+  void coast(double dt_s) noexcept { speed_ += accel_ * dt_s; }
+  [[nodiscard]] double speed_rad_s() const noexcept { return speed_; }
+  [[nodiscard]] double accel_rad_s2() const noexcept { return accel_; }
+
+ private:
+  double alpha_ = 1.0, beta_ = 0.0;
+  double speed_ = 0.0, accel_ = 0.0;
+  bool initialised_ = false;
+};
+
+using AttitudeLawVariant =
+    std::variant<controllers::SlidingModeAttitudeController, controllers::PdAttitudeController>;
+
+template <class T>
+T value_or_throw(controllers::Result<T> result, const char* what) {
+  if (!result) {
+    throw std::runtime_error(std::string(what) + ": " +
+                             std::string(controllers::to_string(result.error())));
+  }
+  return std::move(result).value();
+}
+
+std::string_view params_status_text(sim::SpacecraftParamsStatus s) {
+  switch (s) {
+    case sim::SpacecraftParamsStatus::Ok: return "ok";
+    case sim::SpacecraftParamsStatus::BadWheelCount: return "wheel count out of range";
+    case sim::SpacecraftParamsStatus::WheelAxisNotUnit: return "a wheel axis is not a unit vector";
+    case sim::SpacecraftParamsStatus::NonPositiveWheelInertia: return "a wheel inertia is <= 0";
+    case sim::SpacecraftParamsStatus::InertiaNotSymmetric: return "inertia is not symmetric";
+    case sim::SpacecraftParamsStatus::InertiaNotPositiveDefinite:
+      return "J = Js - A Jw A^T is not positive definite (thesis FLAG-2: Table 4.2's "
+             "Jw = 1e-3 kg m^2 cannot be integrated with this wheel set; use --profile lab)";
+  }
+  return "unknown";
+}
+
+std::string utc_stamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
+  return text;
+}
+
+// Wire bytes of one command and one report for n wheels, from the encoder itself.
+std::size_t cycle_wire_bytes(int wheels) {
+  protocol::WheelVoltage cmd{.wheel_count = static_cast<std::uint8_t>(wheels)};
+  protocol::WheelSpeed rep{.wheel_count = static_cast<std::uint8_t>(wheels)};
+  return protocol::encode({.message = cmd})->size + protocol::encode({.message = rep})->size;
+}
+
+void check_link_budget(const RwaConfig& c) {
+  const double cycle_bytes = static_cast<double>(cycle_wire_bytes(c.wheel_count()));
+  const double status_bytes_s = 19.0;  // board_status at 1 Hz
+  const double needed_B_s = c.rate_Hz * cycle_bytes + status_bytes_s;
+  const double channel_B_s = c.baud_Bd / 10.0;  // 8N1; half-duplex radio: both directions
+  if (needed_B_s > c.max_link_utilisation * channel_B_s) {
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "link budget exceeded: %.0f Hz x %.0f bytes per cycle (command + report) + "
+                  "%.0f B/s status = %.0f B/s, but %u Bd carries %.0f B/s and link.max_utilisation"
+                  " = %.2f allows %.0f B/s; lower loop.rate_hz to %.0f Hz or raise the baud rate",
+                  c.rate_Hz, cycle_bytes, status_bytes_s, needed_B_s, c.baud_Bd, channel_B_s,
+                  c.max_link_utilisation, c.max_link_utilisation * channel_B_s,
+                  std::floor((c.max_link_utilisation * channel_B_s - status_bytes_s) / cycle_bytes));
+    throw std::runtime_error(text);
+  }
+}
+
+std::vector<std::string> emulator_arguments(const RwaRunRequest& r) {
+  const RwaConfig& c = r.config;
+  const EmulatorOptions& e = c.emulator;
+  std::vector<std::string> args = {
+      "emulate", "rwa",
+      "--wheels", std::to_string(c.wheel_count()),
+      "--board-id", std::to_string(c.board_id),
+      "--profile", std::string(controllers::to_string(c.profile)),
+      "--baud", std::to_string(c.baud_Bd),
+      "--latency-ms", std::to_string(e.latency_ms),
+      "--jitter-ms", std::to_string(e.jitter_ms),
+      "--loss", std::to_string(e.loss),
+      "--corrupt", std::to_string(e.corrupt),
+      "--tach-quantum-rad-s", std::to_string(e.tach_quantum_rad_s),
+      "--tach-noise-rad-s", std::to_string(e.tach_noise_rad_s),
+      "--tach-delay-ms", std::to_string(e.tach_delay_ms),
+      "--watchdog-ms", std::to_string(e.watchdog_ms),
+      "--seed", std::to_string(e.seed)};
+  for (const auto& f : r.board_faults) {
+    args.push_back("--fault");
+    args.push_back(f);
+  }
+  return args;
+}
+
+WheelBoardConfig in_process_board(const RwaConfig& c, const std::vector<std::string>& faults) {
+  WheelBoardConfig b;
+  b.board_id = 1;
+  b.wheels.clear();
+  for (int i = 1; i <= c.wheel_count(); ++i) {
+    b.wheels.push_back(sim::wheel_motor_params(i, model_profile(c.profile)));
+  }
+  b.watchdog_timeout = std::chrono::nanoseconds(static_cast<long>(c.emulator.watchdog_ms * 1e6));
+  b.tach_quantum_rad_s = c.emulator.tach_quantum_rad_s;
+  b.tach_noise_rad_s = c.emulator.tach_noise_rad_s;
+  b.tach_delay = std::chrono::nanoseconds(static_cast<long>(c.emulator.tach_delay_ms * 1e6));
+  b.faults = parse_fault_specs(faults);
+  return b;
+}
+
+void validate_host_faults(const std::vector<FaultSpec>& faults, int wheels) {
+  for (const auto& f : faults) {
+    const bool ok =
+        (f.target == FaultTarget::Wheel && f.channel <= wheels && f.kind != FaultKind::Short) ||
+        (f.target == FaultTarget::Link &&
+         (f.kind == FaultKind::Loss || f.kind == FaultKind::Drop)) ||
+        (f.target == FaultTarget::Board && f.kind == FaultKind::Silent);
+    if (!ok) {
+      throw std::runtime_error(
+          "fault \"" + f.text +
+          "\" cannot be applied by the daemon in an RWA session with " + std::to_string(wheels) +
+          " wheels (host side: wheelN bias/scale/fail/stuck, link loss/drop, board:silent; "
+          "shorted windings, link latency and corruption belong on the board: [faults] board "
+          "or `hilstation emulate --fault`)");
+    }
+  }
+}
+
+struct SpinUp {
+  bool ran = false;
+  bool reached = true;
+  double time_s = 0.0;
+};
+
+// Before the session starts (the simulated body is not integrated yet) the wheels are brought
+// to their bias speed with a feed-forward of the back-EMF and friction plus a proportional term.
+SpinUp spin_up(WheelPort& port, Clock& clock, const controllers::WheelVector& bias_rad_s,
+               const std::vector<sim::WheelMotorParams>& motors, std::chrono::nanoseconds period) {
+  SpinUp result;
+  if (bias_rad_s.cwiseAbs().maxCoeff() == 0.0) return result;
+  result.ran = true;
+  result.reached = false;
+  const int n = static_cast<int>(bias_rad_s.size());
+  const TimePoint start = clock.now();
+  TimePoint deadline = start;
+  std::uint64_t generation = 0;
+  int settled_reports = 0;
+  while (clock.now() - start < 10s && !g_stop_requested.load() && !port.failed()) {
+    const TimePoint now = clock.now();
+    std::array<double, sim::kMaxWheels> volts{};
+    if (const auto report = port.latest(now); report && report->generation != generation) {
+      generation = report->generation;
+      bool settled = true;
+      for (int i = 0; i < n; ++i) {
+        const auto& m = motors[i];
+        const double speed = report->value.speed_rad_s[i];
+        const double target = bias_rad_s[i];
+        const double friction_V = m.armature_resistance_ohm / m.torque_constant_Nm_A *
+                                  (m.coulomb_friction_Nm + m.viscous_friction_Nm_s_rad * std::abs(target));
+        volts[i] = std::clamp(m.back_emf_constant_V_s_rad * target +
+                                  std::copysign(friction_V, target) + 0.02 * (target - speed),
+                              -m.voltage_limit_V, m.voltage_limit_V);
+        settled = settled && std::abs(speed - target) < 5.0;
+      }
+      settled_reports = settled ? settled_reports + 1 : 0;
+      if (settled_reports >= 10) {
+        result.reached = true;
+        break;
+      }
+      port.command(volts, now);
+    } else if (generation == 0) {
+      port.command(volts, now);  // 0 V until the first report: keeps the watchdog fed
+    }
+    deadline += period;
+    clock.sleep_until(deadline);
+  }
+  result.time_s = std::chrono::duration<double>(clock.now() - start).count();
+  return result;
+}
+
+ordered_json timing_json(const TimingSummary& s) {
+  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"max", s.max_us}};
+}
+
+ordered_json optional_json(const std::optional<double>& v) {
+  return v ? ordered_json(*v) : ordered_json(nullptr);
+}
+
+}  // namespace
+
+int run_rwa_session(const RwaRunRequest& request) {
+  const RwaConfig& cfg = request.config;
+  const int n = cfg.wheel_count();
+  validate_host_faults(request.host_faults, n);
+  check_link_budget(cfg);
+
+  const std::filesystem::path dir =
+      cfg.out_dir.empty() ? std::filesystem::path("runs") / (cfg.name + "-" + utc_stamp())
+                          : cfg.out_dir;
+  std::filesystem::create_directories(dir);
+  if (!cfg.source.empty() && std::filesystem::exists(cfg.source)) {
+    std::filesystem::copy_file(cfg.source, dir / "config.toml",
+                               std::filesystem::copy_options::overwrite_existing);
+  }
+
+  auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((dir / "daemon.log").string(), true);
+  spdlog::logger logger("hilstation", {console, file_sink});
+  console->set_level(spdlog::level::warn);
+  logger.set_level(spdlog::level::info);
+
+  // ---- Models and control law ----------------------------------------------------------
+  const auto A = controllers::WheelDistribution::of(cfg.configuration);
+  sim::SpacecraftParams params = sim::spacecraft_params(model_profile(cfg.profile), A.matrix());
+  params.inertia_B_kg_m2 =
+      Eigen::Vector3d(cfg.inertia_kg_m2[0], cfg.inertia_kg_m2[1], cfg.inertia_kg_m2[2])
+          .asDiagonal();
+  if (cfg.disturbance_scale) params.disturbance.sinusoid_scale = *cfg.disturbance_scale;
+  params.disturbance.gravity_gradient = cfg.gravity_gradient;
+  if (const auto status = sim::check_params(params); status != sim::SpacecraftParamsStatus::Ok) {
+    throw std::runtime_error("spacecraft model for " + std::string(configuration_name(cfg.configuration)) +
+                             " with the " + std::string(controllers::to_string(cfg.profile)) +
+                             " profile: " + std::string(params_status_text(status)));
+  }
+  const sim::SpacecraftModel model(params);
+  std::vector<sim::WheelMotorParams> motors(params.wheels.begin(), params.wheels.begin() + n);
+
+  // Wheel bias (see RwaConfig::wheel_bias_rad_s). Above the speed where the back-EMF equals the
+  // dead band (band/Kb, about 134 rad/s) every small torque of either sign is reachable with a
+  // voltage outside the band (regenerative braking below K_b*Omega, drive above it); below it
+  // small accelerating torques fall into the gap. 1.4 x band/Kb leaves room for the momentum
+  // the wheels trade with the body. Pyramid wheels alternate in sign so that the bias is
+  // null-space momentum; the other sets spin every wheel the same way.
+  constexpr double kBiasOverBandSpeed = 1.4;
+  controllers::WheelVector bias_rad_s(n);
+  for (int i = 0; i < n; ++i) {
+    const double magnitude = cfg.wheel_bias_rad_s ? *cfg.wheel_bias_rad_s
+                             : cfg.profile == GainProfile::lab
+                                 ? kBiasOverBandSpeed * motors[i].dead_zone_V /
+                                       motors[i].back_emf_constant_V_s_rad
+                                 : 0.0;
+    const bool negative = cfg.configuration == controllers::WheelConfiguration::pyramid4 && i % 2 == 1;
+    bias_rad_s[i] = negative ? -magnitude : magnitude;
+  }
+  auto profile = controllers::control_profile(cfg.profile);
+  profile.null_space_target_rad_s = bias_rad_s;
+  AttitudeLawVariant law = [&]() -> AttitudeLawVariant {
+    if (cfg.law == AttitudeLaw::Pd) {
+      return value_or_throw(controllers::make_pd_controller(profile, A, motors,
+                                                            model.hub_inertia_B_kg_m2(),
+                                                            model.total_inertia_B_kg_m2()),
+                            "PD controller");
+    }
+    return value_or_throw(controllers::make_sliding_mode_controller(profile, A, motors),
+                          "sliding-mode controller");
+  }();
+  const double voltage_limit_V = motors[0].voltage_limit_V;
+
+  // ---- Clock, board, recorder ----------------------------------------------------------
+  SteadyClock steady_clock;
+  ManualClock manual_clock;
+  Clock& clock = request.mode == SessionMode::Simulate ? static_cast<Clock&>(manual_clock)
+                                                       : static_cast<Clock&>(steady_clock);
+  EventsLog events(dir / "events.log", clock);
+  events.write(EventLevel::Info, "session",
+               "RWA session " + cfg.name + ", configuration " +
+                   std::string(configuration_name(cfg.configuration)) + ", profile " +
+                   std::string(controllers::to_string(cfg.profile)) + ", mode " +
+                   (request.mode == SessionMode::Simulate ? "simulate" : "hil"));
+
+  std::unique_ptr<EmulatorProcess> emulator;
+  std::unique_ptr<WheelPort> port;
+  std::string link_name;
+  if (request.mode == SessionMode::Simulate) {
+    port = std::make_unique<InProcessBoardPort>(in_process_board(cfg, request.board_faults),
+                                                cfg.emulator.seed, clock.now());
+    link_name = "in-process";
+  } else {
+    drivers::LinkConfig link;
+    if (request.start_emulator || cfg.link == "emulate") {
+      emulator = std::make_unique<EmulatorProcess>(request.hilstation_binary,
+                                                   emulator_arguments(request),
+                                                   dir / "emulator.log", 10s);
+      events.write(EventLevel::Info, "emulator", "started on " + emulator->pty_path());
+      link = drivers::PtyLink{.path = emulator->pty_path(), .baud_rate_Bd = std::nullopt};
+      link_name = "pty:" + emulator->pty_path();
+    } else {
+      auto parsed = drivers::parse_link_spec(cfg.link);
+      if (!parsed) throw std::runtime_error("link.device: " + parsed.error());
+      link = parsed.value();
+      link_name = cfg.link;
+    }
+    port = std::make_unique<BoardLinkPort>(link, cfg.board_id, n, cfg.handshake_timeout_s, logger);
+  }
+
+  RecorderOptions recorder_options;
+  recorder_options.csv_path = dir / "telemetry.csv";
+  recorder_options.wheel_count = n;
+  recorder_options.events = &events;
+  for (const auto& f : request.host_faults) recorder_options.fault_labels.push_back(f.text);
+  RwaTelemetryRecorder recorder(recorder_options);
+  recorder.start();
+
+  // ---- Real-time setup ------------------------------------------------------------------
+  RealtimeSetup rt;
+  if (request.mode == SessionMode::Hil && cfg.realtime_priority > 0) {
+    rt = try_realtime(cfg.realtime_priority);
+    if (!rt.fully_realtime()) logger.warn("real-time setup incomplete: {}", rt.summary());
+    events.write(rt.fully_realtime() ? EventLevel::Info : EventLevel::Warn, "realtime", rt.summary());
+  }
+
+  g_stop_requested.store(false);
+  g_stop_signal.store(0);
+  struct sigaction action {};
+  action.sa_handler = on_session_stop_signal;
+  sigemptyset(&action.sa_mask);
+  struct sigaction old_int {}, old_term {};
+  sigaction(SIGINT, &action, &old_int);
+  sigaction(SIGTERM, &action, &old_term);
+
+  // ---- The control cycle (design.md §3) -------------------------------------------------
+  const auto period = std::chrono::nanoseconds(static_cast<long>(1e9 / cfg.rate_Hz));
+  const double period_s = 1.0 / cfg.rate_Hz;
+  std::array<WheelRateEstimator, sim::kMaxWheels> estimators;
+  for (auto& e : estimators) e.configure(cfg.speed_filter_Hz, period_s);
+  const int substeps = std::max(1, static_cast<int>(std::ceil(period_s / 0.002)));
+
+  const Eigen::Vector3d qv0(cfg.q0_vector[0], cfg.q0_vector[1], cfg.q0_vector[2]);
+  sim::SpacecraftState x =
+      model.state_held_in_lvlh(sim::Quaternion(qv0.x(), qv0.y(), qv0.z(),
+                                               std::sqrt(std::max(0.0, 1.0 - qv0.squaredNorm()))));
+  Eigen::Vector3d omega_dot_prev = Eigen::Vector3d::Zero();
+  std::array<double, sim::kMaxWheels> held_V{};
+  std::array<double, sim::kMaxWheels> last_V{};
+  std::array<bool, sim::kMaxWheels> was_stuck{};
+  std::mt19937_64 host_rng(cfg.emulator.seed ^ 0x9E3779B97F4A7C15ULL);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::uint64_t last_generation = 0;
+  double last_report_s = 0.0;
+  std::string stop_reason = "completed";
+  controllers::WheelMask believed_healthy;
+  for (int i = 0; i < n; ++i) believed_healthy.set(i);
+  auto controllability = controllers::analyze_controllability(A, believed_healthy);
+  auto worst_controllability = controllability;
+  double worst_controllability_t_s = 0.0;
+  std::uint64_t stale_cycles = 0;
+  drivers::LatestValue<RwaTelemetry> live;
+
+  TimePoint start{};
+  bool started = false;
+  LoopTiming timing{.period = period,
+                    .overrun = cfg.overrun,
+                    .max_duration = std::chrono::nanoseconds(static_cast<long>(cfg.duration_s * 1e9)),
+                    .publish_every_cycles = static_cast<std::uint64_t>(cfg.rate_Hz)};
+  Scheduler scheduler(clock, timing, &g_stop_requested);
+
+  std::atomic<bool> progress_done{false};
+  std::thread progress;
+  if (request.progress) {
+    progress = std::thread([&] {
+      // On a terminal one line updated in place; in a log a line per 5 s of session time.
+      const bool tty = isatty(STDERR_FILENO) != 0;
+      double next_line_s = 0.0;
+      while (!progress_done.load()) {
+        std::this_thread::sleep_for(tty ? 500ms : 100ms);
+        const auto rec = live.try_get();
+        if (!rec || (!tty && rec->value.t_s < next_line_s)) continue;
+        const RwaTelemetry& r = rec->value;
+        next_line_s = r.t_s + 5.0;
+        std::fprintf(stderr,
+                     "%s[%6.1f/%.0f s] euler [%+7.3f %+7.3f %+7.3f] deg  rho %.3f  wheels [",
+                     tty ? "\r" : "", r.t_s, cfg.duration_s, r.euler321_deg[0],
+                     r.euler321_deg[1], r.euler321_deg[2], r.rho);
+        for (int i = 0; i < r.wheel_count; ++i) {
+          std::fprintf(stderr, "%s%+6.0f", i ? " " : "", r.wheel_speed_rad_s[i]);
+        }
+        std::fprintf(stderr, "] rad/s  overruns %llu%s",
+                     static_cast<unsigned long long>(r.overruns), tty ? "   " : "\n");
+      }
+      if (tty) std::fprintf(stderr, "\n");
+    });
+  }
+
+  const SpinUp spin = spin_up(*port, clock, bias_rad_s, motors, period);
+  if (spin.ran) {
+    events.write(spin.reached ? EventLevel::Info : EventLevel::Warn, "spin_up",
+                 spin.reached ? "wheels at their bias speed after " + std::to_string(spin.time_s) + " s"
+                              : "wheels did not reach their bias speed within the spin-up time");
+  }
+  if (!spin.reached) {
+    g_stop_requested.store(true);  // the session does not start; the safe stop below runs
+  }
+
+  std::uint64_t overruns_seen = 0;
+  const auto cycle = [&](TimePoint now, std::chrono::nanoseconds tick_period,
+                         std::uint64_t index) noexcept -> CycleResult {
+    if (!started) {
+      start = now - index * period;
+      started = true;
+    }
+    const double t = std::chrono::duration<double>(now - start).count();
+    const double dt = std::chrono::duration<double>(tick_period).count();
+    RwaTelemetry rec;
+    rec.t_s = std::chrono::duration<double>(index * period).count();
+    rec.wheel_count = n;
+
+    // Faults active this cycle (host side).
+    std::uint32_t fault_flags = 0;
+    bool link_drop = false, board_silent = false, drop_command = false;
+    std::array<double, sim::kMaxWheels> bias_V{}, scale{1, 1, 1, 1};
+    std::array<bool, sim::kMaxWheels> failed{}, stuck{};
+    for (std::size_t k = 0; k < request.host_faults.size(); ++k) {
+      const FaultSpec& f = request.host_faults[k];
+      if (!f.active_at(rec.t_s)) continue;
+      fault_flags |= 1u << k;
+      const int w = f.channel - 1;
+      switch (f.kind) {
+        case FaultKind::Bias: bias_V[w] += f.value; break;
+        case FaultKind::Scale: scale[w] *= f.value; break;
+        case FaultKind::Fail: failed[w] = true; break;
+        case FaultKind::Stuck: stuck[w] = true; break;
+        case FaultKind::Loss: drop_command = drop_command || uniform(host_rng) < f.value; break;
+        case FaultKind::Drop: link_drop = true; break;
+        case FaultKind::Silent: board_silent = true; break;
+        default: break;
+      }
+    }
+    rec.fault_flags = fault_flags;
+
+    // 1. Newest tachometer speeds -> smoothed speed and acceleration -> reaction torque.
+    const auto report = (link_drop || board_silent) ? std::nullopt : port->latest(now);
+    const bool fresh = report && report->generation != last_generation;
+    if (fresh) {
+      last_generation = report->generation;
+      last_report_s = rec.t_s;
+      for (int i = 0; i < n; ++i) estimators[i].update(report->value.speed_rad_s[i], dt);
+      for (int i = 0; i < n; ++i) {
+        const std::uint8_t s = report->value.status[i];
+        if (s & protocol::wheel_flag::kWatchdogZeroed) rec.status_flags |= rwa_status::kWatchdogActive;
+        if (s & protocol::wheel_flag::kVoltageLimited) rec.status_flags |= rwa_status::kVoltageLimited;
+        if (s & protocol::wheel_flag::kSpeedLimited) rec.status_flags |= rwa_status::kSpeedLimited;
+      }
+    } else {
+      ++stale_cycles;
+      rec.status_flags |= rwa_status::kReportStale;
+      for (int i = 0; i < n; ++i) estimators[i].coast(dt);
+    }
+    sim::SpacecraftInput input;
+    input.drive = sim::WheelDrive::ReactionTorque;
+    for (int i = 0; i < n; ++i) {
+      x.wheel_speed_rad_s[i] = estimators[i].speed_rad_s();
+      // S-1 (FLAG-1): tau_rw = -Jw (dOmega/dt + a_i^T domega_BI/dt), previous step's domega.
+      const double tau = -model.wheel_inertia_kg_m2()[i] *
+                         (estimators[i].accel_rad_s2() + A.matrix().col(i).dot(omega_dot_prev));
+      input.reaction_torque_Nm[i] = failed[i] ? 0.0 : scale[i] * tau;
+      rec.wheel_speed_rad_s[i] = estimators[i].speed_rad_s();
+      rec.reaction_torque_Nm[i] = input.reaction_torque_Nm[i];
+    }
+
+    // 2. Integrate the spacecraft over the period (Eqs. 4.4, 4.7) with A tau_rw + tau_e.
+    const Eigen::Vector3d omega_before = x.omega_BI_B_rad_s;
+    const double h = dt / substeps;
+    for (int s = 0; s < substeps; ++s) x = model.step(t + s * h, x, input, h);
+    omega_dot_prev = (x.omega_BI_B_rad_s - omega_before) / dt;
+    const Eigen::Vector3d torque_B = A.matrix().leftCols(n) * input.reaction_torque_Nm.head(n);
+
+    // 3. Controllability of the wheels believed healthy.
+    controllers::WheelMask healthy;
+    for (int i = 0; i < n; ++i) {
+      const bool board_failed = fresh && (report->value.status[i] & protocol::wheel_flag::kFailed);
+      healthy.set(i, !failed[i] && !board_failed);
+    }
+    if (healthy != believed_healthy) {
+      believed_healthy = healthy;
+      controllability = controllers::analyze_controllability(A, healthy);
+      if (auto* smc = std::get_if<controllers::SlidingModeAttitudeController>(&law)) {
+        if (cfg.profile == GainProfile::lab) {
+          smc->set_wheel_effectiveness(controllers::effectiveness_from_mask(healthy, n));
+        }
+      }
+      if (controllability.rank < worst_controllability.rank) {
+        worst_controllability = controllability;
+        worst_controllability_t_s = rec.t_s;
+      }
+      recorder.post_event({.t_s = rec.t_s,
+                           .level = controllability.rank < 3 ? EventLevel::Warn : EventLevel::Info,
+                           .text = controllability.rank < 3
+                                       ? "controllability lost: healthy wheels span fewer than 3 axes, rank"
+                                       : "healthy wheel set changed, rank",
+                           .value = static_cast<double>(controllability.rank)});
+    }
+    if (controllability.rank < 3) rec.status_flags |= rwa_status::kUncontrollable;
+
+    // 4. Attitude law (Eqs. 4.29, 4.39, 4.40 or 4.60) and voltages (Eq. 4.28).
+    const Eigen::Vector3d omega_LI_B = sim::orbit_rate_B_rad_s(x.q_BL, params.orbit_rate_rad_s);
+    const auto error = controllers::make_attitude_error(x.q_BL, model.omega_BL_B_rad_s(x), omega_LI_B);
+    controllers::WheelVector speeds(n);
+    for (int i = 0; i < n; ++i) speeds[i] = estimators[i].speed_rad_s();
+    const controllers::AttitudeCommand command =
+        std::visit([&](auto& l) { return l.update(error, speeds, dt); }, law);
+    if (const auto* smc = std::get_if<controllers::SlidingModeAttitudeController>(&law)) {
+      const auto& st = smc->status();
+      for (int k = 0; k < 3; ++k) rec.sigma_B_rad_s[k] = st.sigma_B_rad_s[k];
+      rec.rho = st.rho;
+    }
+
+    // 5. Host-side faults on the voltages, clamp, send.
+    std::array<double, sim::kMaxWheels> volts{};
+    bool finite = command.valid && x.q_BL.allFinite() && x.omega_BI_B_rad_s.allFinite();
+    for (int i = 0; i < n; ++i) {
+      double v = command.valid ? command.wheel_voltage_V[i] : 0.0;
+      v += bias_V[i];
+      if (failed[i]) v = 0.0;
+      if (stuck[i] && !was_stuck[i]) held_V[i] = last_V[i];
+      if (stuck[i]) v = held_V[i];
+      was_stuck[i] = stuck[i];
+      v = std::clamp(v, -voltage_limit_V, voltage_limit_V);
+      finite = finite && std::isfinite(v);
+      volts[i] = std::isfinite(v) ? v : 0.0;
+      last_V[i] = volts[i];
+      rec.voltage_cmd_V[i] = volts[i];
+    }
+    if (!link_drop && !drop_command) port->command(volts, now);
+
+    // 6. Telemetry.
+    for (int k = 0; k < 4; ++k) rec.q_BL[k] = x.q_BL[k];
+    const Eigen::Vector3d euler = sim::euler321_from_quat(x.q_BL) * kRadToDeg;
+    for (int k = 0; k < 3; ++k) {
+      rec.euler321_deg[k] = euler[k];
+      rec.omega_e_B_rad_s[k] = error.omega_e_B_rad_s[k];
+      rec.torque_B_Nm[k] = torque_B[k];
+    }
+    if (const auto snap = scheduler.live().try_get()) {
+      overruns_seen = snap->value.overruns;
+      rec.exec_time_us = snap->value.execution.max_us;
+    }
+    rec.wake_latency_us = std::chrono::duration<double, std::micro>(now - (start + index * period)).count();
+    rec.overruns = overruns_seen;
+    rec.link_rx_frames = port->link_stats().frames_rx;
+
+    // 7. Safety: anything wrong ends the session in its safe state.
+    double max_speed = 0.0;
+    for (int i = 0; i < n; ++i) max_speed = std::max(max_speed, std::abs(rec.wheel_speed_rad_s[i]));
+    CycleResult result = CycleResult::Ok;
+    if (!finite) {
+      stop_reason = "non_finite";
+    } else if (port->failed()) {
+      stop_reason = "link_failed";
+    } else if (rec.t_s - last_report_s > cfg.report_timeout_s) {
+      stop_reason = "link_lost";
+    } else if (max_speed > cfg.overspeed_rad_s) {
+      stop_reason = "overspeed";
+    }
+    if (stop_reason != "completed") {
+      rec.status_flags |= rwa_status::kSafeStop;
+      result = CycleResult::Error;
+    }
+    (void)recorder.try_push(rec);
+    live.set(rec);
+    return result;
+  };
+
+  const TimingSnapshot loop = scheduler.run(cycle);
+  if (!spin.reached && g_stop_signal.load() == 0) {
+    stop_reason = port->failed() ? "link_failed" : "spin_up_failed";
+  } else if (loop.stop_reason == StopReason::StopRequested && stop_reason == "completed") {
+    stop_reason = "signal";
+  }
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+
+  // ---- Safe stop: 0 V acknowledged by the board (or its watchdog takes over) -------------
+  const auto safe = port->safe_stop();
+  events.write(stop_reason == "completed" ? EventLevel::Info : EventLevel::Error, "safe_stop",
+               "reason " + stop_reason + (safe.acknowledged ? ", 0 V acknowledged by the board"
+                                                            : ", 0 V not acknowledged: the board "
+                                                              "watchdog zeroes the wheels"));
+  if (port->failed()) events.write(EventLevel::Error, "link", port->failure());
+  const drivers::LinkStats link = port->link_stats();
+  port.reset();
+  progress_done.store(true);
+  if (progress.joinable()) progress.join();
+  recorder.stop();
+  const std::vector<RwaTelemetry>& records = recorder.records();
+
+  // ---- Summary and plots ----------------------------------------------------------------
+  ordered_json summary;
+  summary["kind"] = "rwa";
+  summary["config"] = cfg.name;
+  summary["configuration"] = configuration_name(cfg.configuration);
+  summary["profile"] = controllers::to_string(cfg.profile);
+  summary["law"] = cfg.law == AttitudeLaw::Pd ? "pd" : "smc";
+  summary["mode"] = request.mode == SessionMode::Simulate ? "simulate" : "hil";
+  summary["scenario"] = request.scenario.empty() ? ordered_json(nullptr) : ordered_json(request.scenario);
+  summary["duration_s"] = records.empty() ? 0.0 : records.back().t_s;
+  const auto settling = attitude_settling_time_s(records, cfg.settle_band_deg);
+  summary["attitude"] = {
+      {"band_deg", cfg.settle_band_deg},
+      {"settling_time_s", optional_json(settling)},
+      {"max_abs_euler_deg_tail", max_abs_euler_deg_tail(records, 10.0)},
+      {"rms_euler_deg_tail", rms_euler_deg_tail(records, 10.0)},
+  };
+  summary["loop"] = {
+      {"rate_hz", cfg.rate_Hz},
+      {"cycles", loop.cycles},
+      {"overruns", loop.overruns},
+      {"slips", loop.slips},
+      {"overrun_policy", to_string(cfg.overrun)},
+      {"wake_latency_us", timing_json(loop.wake_latency)},
+      {"execution_us", timing_json(loop.execution)},
+      {"drift_ms", loop.drift_ms},
+      {"sched_fifo", rt.sched_fifo},
+      {"memory_locked", rt.memory_locked},
+      {"realtime", request.mode == SessionMode::Simulate ? "manual clock" : rt.summary()},
+      {"stale_report_cycles", stale_cycles},
+  };
+  summary["link"] = {
+      {"device", link_name},
+      {"tx_frames", link.frames_tx},
+      {"rx_frames", link.frames_rx},
+      {"crc_errors", link.crc_errors},
+      {"framing_errors", link.framing_errors},
+      {"lost_frames", link.lost_frames},
+      {"bytes_discarded", link.bytes_discarded},
+      {"rtt_ms", {{"p50", link.rtt.p50_ms}, {"p99", link.rtt.p99_ms}, {"max", link.rtt.max_ms}}},
+  };
+  ordered_json faults = ordered_json::array();
+  for (const auto& f : request.host_faults) faults.push_back({{"spec", f.text}, {"side", "host"}});
+  for (const auto& f : request.board_faults) faults.push_back({{"spec", f}, {"side", "board"}});
+  summary["faults"] = faults;
+  ordered_json axis = nullptr;
+  if (worst_controllability.rank < 3) {
+    const Eigen::Vector3d a = worst_controllability.uncontrollable_axes_B[0];
+    axis = {a.x(), a.y(), a.z()};
+  }
+  summary["controllability"] = {{"rank", worst_controllability.rank},
+                                {"uncontrolled_axis", axis},
+                                {"since_s", worst_controllability.rank < 3
+                                                ? ordered_json(worst_controllability_t_s)
+                                                : ordered_json(nullptr)},
+                                {"converged_claim_valid", worst_controllability.rank == 3}};
+  summary["safe_stop"] = {{"reason", stop_reason}, {"acknowledged", safe.acknowledged}};
+  summary["recorder"] = {{"records", recorder.stats().pushed},
+                         {"dropped", recorder.stats().dropped}};
+  std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
+  try {
+    write_rwa_plots(dir, records, std::string(controllers::to_string(cfg.profile)) + " profile, " + cfg.name);
+  } catch (const std::exception& e) {
+    events.write(EventLevel::Warn, "plots", std::string("plots not written: ") + e.what());
+  }
+  if (emulator) emulator.reset();
+
+  std::fprintf(stderr, "run directory: %s\n", dir.string().c_str());
+  std::fprintf(stderr, "settling (±%.2f deg): %s, tail max |euler| %.3f deg, safe stop: %s%s\n",
+               cfg.settle_band_deg, settling ? (std::to_string(*settling) + " s").c_str() : "never",
+               max_abs_euler_deg_tail(records, 10.0), stop_reason.c_str(),
+               safe.acknowledged ? " (0 V acknowledged)" : "");
+  if (worst_controllability.rank < 3) {
+    const auto& a = worst_controllability.uncontrollable_axes_B[0];
+    std::fprintf(stderr,
+                 "controllability: rank %d from t = %.1f s; no torque about [%+.4f %+.4f %+.4f]: "
+                 "three-axis convergence is not possible\n",
+                 worst_controllability.rank, worst_controllability_t_s, a.x(), a.y(), a.z());
+  }
+  if (stop_reason == "completed") return 0;
+  if (stop_reason == "signal") return 128 + g_stop_signal.load();
+  return 2;
+}
+
+}  // namespace hilstation::daemon
