@@ -112,10 +112,10 @@ double max_abs_euler_deg_tail(std::span<const RwaTelemetry> records, double tail
   double m = 0.0;
   for (const auto& r : window) {
     for (const double a : r.euler321_deg) {
-      m = std::isnan(a) ? a : std::max(m, std::abs(a));
-      if (std::isnan(m)) {
-        return m;
+      if (std::isnan(a)) {
+        return kNaN;  // an unknown attitude is not an accuracy
       }
+      m = std::max(m, std::abs(a));
     }
   }
   return m;
