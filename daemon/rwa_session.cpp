@@ -23,6 +23,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <Eigen/SVD>
+
 #include "controllers/controllability.hpp"
 #include "controllers/gain_profiles.hpp"
 #include "daemon/clock.hpp"
@@ -364,6 +366,40 @@ void validate_host_faults(const std::vector<FaultSpec>& faults, int wheels) {
   }
 }
 
+// Wheel bias (RwaConfig::wheel_bias_rad_s). Above the speed where the back-EMF equals the dead
+// band (band/Kb, about 134 rad/s) every small torque of either sign is reachable with a voltage
+// outside the band (regenerative braking below Kb*Omega, drive above it); below it small
+// accelerating torques fall into the gap. Each wheel gets at least 1.4 x band/Kb, room for the
+// momentum it trades with the body. With a redundant wheel the bias lies along the null space
+// of A Jw, so it stores no momentum and a slew does not move it between wheels; with three
+// wheels it is a momentum bias (all wheels the same way).
+controllers::WheelVector wheel_bias(const RwaConfig& cfg, const controllers::WheelDistribution& A,
+                                    const std::vector<sim::WheelMotorParams>& motors) {
+  constexpr double kBiasOverBandSpeed = 1.4;
+  const int n = cfg.wheel_count();
+  controllers::WheelVector floor_rad_s(n);
+  for (int i = 0; i < n; ++i) {
+    floor_rad_s[i] = cfg.wheel_bias_rad_s ? *cfg.wheel_bias_rad_s
+                     : cfg.profile == GainProfile::lab
+                         ? kBiasOverBandSpeed * motors[i].dead_zone_V /
+                               motors[i].back_emf_constant_V_s_rad
+                         : 0.0;
+  }
+  if (n <= 3 || floor_rad_s.maxCoeff() == 0.0) return floor_rad_s;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> AJw = A.matrix().leftCols(n);
+  for (int i = 0; i < n; ++i) AJw.col(i) *= motors[i].rotor_inertia_kg_m2;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(AJw, Eigen::ComputeFullV);
+  const Eigen::VectorXd null = svd.matrixV().col(n - 1);
+  double scale = 0.0;
+  for (int i = 0; i < n; ++i) {
+    if (std::abs(null[i]) < 1e-9) return floor_rad_s;  // a wheel outside the null space
+    scale = std::max(scale, floor_rad_s[i] / std::abs(null[i]));
+  }
+  controllers::WheelVector bias(n);
+  for (int i = 0; i < n; ++i) bias[i] = scale * null[i];
+  return bias;
+}
+
 struct SpinUp {
   bool ran = false;
   bool reached = true;
@@ -463,23 +499,7 @@ int run_rwa_session(const RwaRunRequest& request) {
   const sim::SpacecraftModel model(params);
   std::vector<sim::WheelMotorParams> motors(params.wheels.begin(), params.wheels.begin() + n);
 
-  // Wheel bias (see RwaConfig::wheel_bias_rad_s). Above the speed where the back-EMF equals the
-  // dead band (band/Kb, about 134 rad/s) every small torque of either sign is reachable with a
-  // voltage outside the band (regenerative braking below K_b*Omega, drive above it); below it
-  // small accelerating torques fall into the gap. 1.4 x band/Kb leaves room for the momentum
-  // the wheels trade with the body. Pyramid wheels alternate in sign so that the bias is
-  // null-space momentum; the other sets spin every wheel the same way.
-  constexpr double kBiasOverBandSpeed = 1.4;
-  controllers::WheelVector bias_rad_s(n);
-  for (int i = 0; i < n; ++i) {
-    const double magnitude = cfg.wheel_bias_rad_s ? *cfg.wheel_bias_rad_s
-                             : cfg.profile == GainProfile::lab
-                                 ? kBiasOverBandSpeed * motors[i].dead_zone_V /
-                                       motors[i].back_emf_constant_V_s_rad
-                                 : 0.0;
-    const bool negative = cfg.configuration == controllers::WheelConfiguration::pyramid4 && i % 2 == 1;
-    bias_rad_s[i] = negative ? -magnitude : magnitude;
-  }
+  const controllers::WheelVector bias_rad_s = wheel_bias(cfg, A, motors);
   auto profile = controllers::control_profile(cfg.profile);
   profile.null_space_target_rad_s = bias_rad_s;
   AttitudeLawVariant law = [&]() -> AttitudeLawVariant {
