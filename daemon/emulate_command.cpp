@@ -242,7 +242,8 @@ class RwaEmulator {
                 o_.watchdog_ms, s.watchdog_trips, speeds_text(board_));
     }
     if (last_watchdog_active_ && !board_.watchdog_active()) {
-      log_.info("watchdog cleared by a valid wheel_voltage");
+      log_.info("watchdog {}",
+                board_.armed() ? "cleared by a valid wheel_voltage" : "released: board disarmed");
     }
     if (board_.armed() != last_armed_) log_.info("board {}", board_.armed() ? "armed" : "disarmed");
     if (s.commands_refused != last_.commands_refused) {

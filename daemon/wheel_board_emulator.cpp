@@ -258,7 +258,10 @@ void WheelBoardEmulator::receive(std::span<const std::byte> bytes, TimePoint now
 void WheelBoardEmulator::on_frame(const protocol::Frame& frame, TimePoint now,
                                   std::vector<protocol::Frame>& out) {
   advance_to(now);
-  if (frame.board_id != config_.board_id && frame.board_id != protocol::kBroadcastBoardId) {
+  const bool hello_to_any = std::holds_alternative<protocol::Hello>(frame.message) &&
+                            frame.board_id == protocol::kHostBoardId;  // "who is there?"
+  if (frame.board_id != config_.board_id && frame.board_id != protocol::kBroadcastBoardId &&
+      !hello_to_any) {
     ++stats_.frames_ignored;
     return;
   }

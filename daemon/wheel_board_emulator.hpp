@@ -12,6 +12,8 @@
 // physics step where they fall, however late tick() is called.
 //
 // Board rules (docs/emulator.md "Board rules"):
+//   * frames for another board id are ignored; broadcast (255) frames are taken, and so is a
+//     Hello addressed to 0 (the host's id: "who is there?", as in the golden vectors);
 //   * power-up disarmed; Arm{true} arms and starts the watchdog, Arm{false} disarms (0 V held);
 //   * WheelVoltage while armed: applied (after board-side faults; sim applies limits and dead
 //     zone), feeds the watchdog, answered with WheelSpeed{ack_seq = its seq};

@@ -108,6 +108,16 @@ TEST(WheelBoardEmulator, AnswersHelloAsAWheelBoardWithItsWheelCount) {
   EXPECT_EQ(d.out[0].board_id, 1);
 }
 
+TEST(WheelBoardEmulator, AnswersAHelloAddressedToTheHostIdOrBroadcast) {
+  BoardDriver d(exact_config());
+  d.board.on_frame(host_frame(0, protocol::Hello{}, protocol::kHostBoardId), d.now, d.out);
+  d.board.on_frame(host_frame(1, protocol::Hello{}, protocol::kBroadcastBoardId), d.now, d.out);
+  EXPECT_EQ(messages_of<protocol::Hello>(d.out).size(), 2u);
+  d.board.on_frame(host_frame(2, protocol::Arm{.armed = true}, protocol::kHostBoardId), d.now,
+                   d.out);
+  EXPECT_FALSE(d.board.armed());  // only a hello is taken from id 0
+}
+
 TEST(WheelBoardEmulator, IgnoresFramesForAnotherBoard) {
   BoardDriver d(exact_config());
   d.board.on_frame(host_frame(0, protocol::Hello{}, 7), d.now, d.out);
