@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -28,6 +29,8 @@
 
 #include "drivers/framed_link.hpp"
 #include "drivers/tty_transport.hpp"
+#include "protocol/frame_decoder.hpp"
+#include "protocol/frame_encoder.hpp"
 #include "protocol/messages.hpp"
 
 extern char** environ;
@@ -299,6 +302,82 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
 
   // The host closes the pty: the emulator notices, zeroes the wheels and exits 0.
   host.close();
+  EXPECT_EQ(emulator.wait_exit(kDeadline), 0);
+}
+
+// The doomed host, in a forked child (no threads, plain fd I/O): arms the board, commands 3 V
+// at ~50 Hz, writes 'S' to `ready_fd` once a report shows the wheel spun up, and goes on
+// commanding until it is killed.
+[[noreturn]] void run_doomed_host(const std::string& path, int ready_fd) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) ::_exit(10);
+  termios tio{};
+  ::tcgetattr(fd, &tio);
+  ::cfmakeraw(&tio);
+  ::tcsetattr(fd, TCSANOW, &tio);
+  const auto send = [fd](std::uint16_t seq, protocol::Message message) {
+    const auto encoded =
+        protocol::encode(protocol::Frame{.board_id = 1, .seq = seq, .message = std::move(message)});
+    if (encoded) (void)!::write(fd, encoded->view().data(), encoded->size);
+  };
+  send(0, protocol::Hello{});
+  send(1, protocol::Arm{.armed = true});
+  protocol::FrameDecoder decoder;
+  bool told = false;
+  const auto give_up = Clock::now() + 2 * kDeadline;
+  for (std::uint16_t seq = 2; Clock::now() < give_up; ++seq) {
+    send(seq, three_volts(3.0f));
+    ::usleep(20000);
+    std::array<std::byte, 1024> buffer{};
+    ssize_t n = 0;
+    while ((n = ::read(fd, buffer.data(), buffer.size())) > 0) {
+      decoder.push(std::span<const std::byte>(buffer.data(), static_cast<std::size_t>(n)),
+                   [&](const protocol::Frame& f) {
+                     const auto* r = as<protocol::WheelSpeed>(f);
+                     if (r && r->speed_rad_s[0] > 250.0f && !told) {
+                       (void)!::write(ready_fd, "S", 1);
+                       told = true;
+                     }
+                   });
+    }
+  }
+  ::_exit(11);
+}
+
+TEST(EmulatorProcess, AHostKilledWithSigkillLeavesTheWheelsAtZeroVolts) {
+  EmulatorProcess emulator({"--stay", "--report-hz", "20", "--watchdog-ms", "250"});
+  const std::string path = pty_path_of(emulator);
+  ASSERT_FALSE(path.empty());
+  int ready[2];
+  ASSERT_EQ(::pipe2(ready, O_CLOEXEC), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) run_doomed_host(path, ready[1]);
+  ::close(ready[1]);
+  pollfd pfd{ready[0], POLLIN, 0};
+  const bool spun_up = ::poll(&pfd, 1, static_cast<int>(kDeadline / 1ms)) == 1;
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ::close(ready[0]);
+  ASSERT_TRUE(spun_up) << "the doomed host never saw the wheel spin up";
+
+  // A new host on the same pty (--stay) sees every wheel zeroed and the wheels coasting down,
+  // whether the emulator saw the hang-up (disarmed) or only stopped hearing commands (watchdog).
+  Host host(path);
+  host.send(protocol::Hello{});
+  const auto stopped = host.inbox.wait_for([](const protocol::Frame& f) {
+    const auto* r = as<protocol::WheelSpeed>(f);
+    if (!r) return false;
+    for (int i = 0; i < 3; ++i) {
+      if (!(r->status[i] & protocol::wheel_flag::kWatchdogZeroed)) return false;
+      if (r->speed_rad_s[i] > 125.0f) return false;
+    }
+    return true;
+  });
+  ASSERT_TRUE(stopped.has_value()) << "the wheels were not zeroed after the host was killed";
+  host.close();
+  ::kill(emulator.pid(), SIGTERM);
   EXPECT_EQ(emulator.wait_exit(kDeadline), 0);
 }
 
