@@ -58,6 +58,7 @@ struct RwaOptions {
   std::vector<std::string> faults;
   std::string fault_clock = "session";
   double time_scale = 1.0;
+  double chunk_ms = 1.0;
   double duration_s = 0.0;
   bool stay = false;
   std::string log_file;
@@ -216,13 +217,15 @@ class RwaEmulator {
         "emulate rwa: exit ({}): frames rx {} tx {} (suppressed {}), commands applied {} "
         "disarmed {} refused {}, watchdog trips {}, crc errors {}, framing errors {}, "
         "host->board lost {} frames {} outage bytes {} corrupted, board->host lost {} frames {} "
-        "outage bytes {} corrupted, tx dropped {} bytes, wheel speeds {} at exit, 0 V applied, "
+        "outage bytes {} corrupted, radio overflow {}/{} bytes, tx dropped {} bytes, wheel speeds "
+        "{} at exit, 0 V applied, "
         "{:.1f} s",
         reason, s.frames_rx, s.frames_tx, s.frames_suppressed, s.commands_applied,
         s.commands_disarmed, s.commands_refused, s.watchdog_trips, s.decoder.crc_errors,
         s.decoder.framing_errors, h2b_.stats().frames_lost, h2b_.stats().bytes_outage,
         h2b_.stats().bytes_corrupted, b2h_.stats().frames_lost, b2h_.stats().bytes_outage,
-        b2h_.stats().bytes_corrupted, tx_dropped_, speeds_text(board_), to_s(now - start_time_));
+        b2h_.stats().bytes_corrupted, h2b_.stats().bytes_overflow, b2h_.stats().bytes_overflow,
+        tx_dropped_, speeds_text(board_), to_s(now - start_time_));
   }
 
   // Encodes the board's frames and hands them to the board->host radio at time t.
@@ -302,12 +305,20 @@ class RwaEmulator {
     }
   }
 
-  std::optional<TimePoint> next_wake() const {
+  // Byte deliveries wake the loop at most once per --chunk-ms (the board still sees every byte
+  // at its own due time; the host gets board bytes in chunks at most chunk late, as through a
+  // USB-serial adapter's latency timer). Board deadlines and the end are exact.
+  std::optional<TimePoint> next_wake(TimePoint woke) const {
     std::optional<TimePoint> next;
-    for (const auto& t :
-         {h2b_.next_delivery(), b2h_.next_delivery(), board_.next_deadline(), end_}) {
+    const auto consider = [&next](std::optional<TimePoint> t) {
       if (t && (!next || *t < *next)) next = t;
+    };
+    const auto chunk = from_ms(o_.chunk_ms);
+    for (const auto& t : {h2b_.next_delivery(), b2h_.next_delivery()}) {
+      if (t) consider(std::max(*t, woke + chunk));
     }
+    consider(board_.next_deadline());
+    consider(end_);
     return next;
   }
 
@@ -337,7 +348,7 @@ class RwaEmulator {
       pollfd pfd{.fd = pty_.master_fd(), .events = POLLIN, .revents = 0};
       timespec timeout{};
       timespec* timeout_ptr = nullptr;
-      if (const auto wake = next_wake()) {
+      if (const auto wake = next_wake(now)) {
         const auto sim_wait = std::max(std::chrono::nanoseconds{0}, *wake - clock_->now());
         const auto real_ns = static_cast<std::int64_t>(
             std::ceil(static_cast<double>(sim_wait.count()) / o_.time_scale));
@@ -462,6 +473,11 @@ void add_rwa_options(CLI::App& cmd, RwaOptions& o) {
   cmd.add_option("--time-scale", o.time_scale,
                  "Emulated seconds per wall-clock second (>1: faster than real time)")
       ->check(CLI::Range(0.01, 1000.0))
+      ->capture_default_str();
+  cmd.add_option("--chunk-ms", o.chunk_ms,
+                 "Byte deliveries wake the loop at most once per this many ms (bytes reach the "
+                 "host at most this late, in chunks; 0: every byte on time)")
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd.add_option("--duration-s", o.duration_s,
                  "Exit after this many emulated seconds (0: until the host closes the pty or "
