@@ -38,9 +38,12 @@ AttitudeControlProfile lab_profile() noexcept {
   p.profile = GainProfile::lab;
   p.smc = SmcConfig{
       .profile = GainProfile::lab,
-      // J ~ 1.5e-3..2e-3 kg m^2: J / alpha ~ 0.08-0.1 s = 4-5 samples at 50 Hz.
-      .alpha_Nm_s = 0.02,
-      .beta_1_s = 0.6,  // thesis manifold slope: same settling on the manifold
+      // Chosen on the emulator at 50 Hz with its 20 ms radio round trip (docs/performance.md,
+      // "RWA gain choice"): alpha dt / J ~ 0.3, and a surface steeper than the thesis' 0.6 for
+      // stiffness; beta = 4 held +-0.5 deg through the bias fault in process but limit-cycled
+      // (0.7 deg) behind the radio delay.
+      .alpha_Nm_s = 0.025,
+      .beta_1_s = 2.0,
       .b1_1_s = 0.5,
       // eta scaled by 5e-4 (p1/p0 = 2 kept) so that (rho + 1) eta ~ 1 mNm, a fraction of the
       // 8.68 mNm rating; b2 scaled by 1/5e-4 so that b2 eta, and with it rho(t), is the thesis'.
@@ -51,12 +54,15 @@ AttitudeControlProfile lab_profile() noexcept {
       .switching = SwitchingFunction::boundary_layer,
       // Inside the layer the loop gain is (alpha + (rho + 1) eta / eps) dt / J ~ 0.3-0.6 at
       // 50 Hz (rho <= 2): stable with margin for a sample of radio delay.
-      .boundary_layer_rad_s = 0.05,
+      .boundary_layer_rad_s = 0.04,
       .allocation = Allocation::pseudo_inverse,
       .rho0 = 0.0,
       .rho_max = 2.0,
       .freeze_rho_when_saturated = true,
       .max_dt_s = 0.5,
+      .surface_rate_limit_rad_s = 0.15,  // slew at <= 0.15 rad/s: 2.4e-4 Nms, ~25 rad/s of wheel
+      .integral_gain_Nm = 0.04,  // k_i on the integral of sigma: rejects the bias fault's 1.37 mNm
+      .integral_limit_Nm = 4e-3,
   };
   p.pd = PdConfig{.profile = GainProfile::lab,
                   .damping_ratio = 0.70,

@@ -25,6 +25,12 @@ Result<SmcGains> SmcGains::make(const SmcConfig& c) {
   if (std::isnan(c.rho_max) || std::isnan(c.boundary_layer_rad_s)) {
     return unexpected(ConfigError::not_finite);
   }
+  if (!(c.integral_gain_Nm >= 0.0) || !(c.integral_limit_Nm >= 0.0)) {
+    return unexpected(ConfigError::gain_negative);
+  }
+  if (!(c.surface_rate_limit_rad_s > 0.0)) {
+    return unexpected(ConfigError::limit_not_positive);
+  }
   if (!(c.alpha_Nm_s > 0.0) || !(c.beta_1_s > 0.0) || !(c.b1_1_s > 0.0) || !(c.p0_Nm > 0.0)) {
     return unexpected(ConfigError::gain_not_positive);
   }
@@ -65,6 +71,8 @@ void SlidingModeAttitudeController::reset() noexcept {
   previous_saturated_ = false;
   previous_eta_Nm_ = 0.0;
   previous_sigma_norm_rad_s_ = 0.0;
+  previous_sigma_B_rad_s_.setZero();
+  sigma_integral_rad_.setZero();
   status_ = SmcStatus{};
   status_.profile = gains_.config().profile;
   status_.rho = rho_;
@@ -123,12 +131,29 @@ AttitudeCommand SlidingModeAttitudeController::update(const AttitudeError& error
       status_.rho_frozen = true;
     }
     rho_ = std::clamp(rho_ + dt * (leakage + growth), 0.0, g.rho_max);  // Eq. 4.40 (Euler)
+    // Lab integral term on sigma, integrated (with the previous sigma) only inside the boundary
+    // layer, so a slew cannot wind it up, and clamped to integral_limit_Nm.
+    if (g.integral_gain_Nm > 0.0) {
+      for (int k = 0; k < 3; ++k) {
+        if (std::abs(previous_sigma_B_rad_s_(k)) < g.boundary_layer_rad_s) {
+          sigma_integral_rad_(k) += dt * previous_sigma_B_rad_s_(k);
+        }
+      }
+      const double limit_rad = g.integral_limit_Nm / g.integral_gain_Nm;
+      sigma_integral_rad_ = sigma_integral_rad_.cwiseMax(-limit_rad).cwiseMin(limit_rad);
+    }
   }
   status_.rho_at_limit = rho_ >= g.rho_max;
 
   const Eigen::Vector3d q_e = error.q_e_BBd.head<3>();
   const double s_q4e = sgn_q4e(error.q_e_BBd.w());                              // Eq. 4.30
-  const Eigen::Vector3d sigma = error.omega_e_B_rad_s + g.beta_1_s * s_q4e * q_e;  // Eq. 4.29
+  // Eq. 4.29; the lab profile caps the rate the surface asks for (surface_rate_limit_rad_s) so
+  // that a steep surface for a stiff hold does not demand a slew the wheels cannot store.
+  Eigen::Vector3d rate_demand = g.beta_1_s * s_q4e * q_e;
+  if (const double norm = rate_demand.norm(); norm > g.surface_rate_limit_rad_s) {
+    rate_demand *= g.surface_rate_limit_rad_s / norm;
+  }
+  const Eigen::Vector3d sigma = error.omega_e_B_rad_s + rate_demand;  // Eq. 4.29
 
   Eigen::Matrix<double, 6, 1> X;  // Eq. 4.38 (FLAG-11)
   if (g.eta_state == EtaState::thesis_qv_omega_BL) {
@@ -145,7 +170,8 @@ AttitudeCommand SlidingModeAttitudeController::update(const AttitudeError& error
                        : sat_unit(sigma(k) / g.boundary_layer_rad_s);  // boundary layer option
   }
   // Eq. 4.39 with A^T factored out: u_r = A^T (-alpha sigma - (rho + 1) eta sgn(sigma)).
-  const Eigen::Vector3d u_B = -g.alpha_Nm_s * sigma - (rho_ + 1.0) * eta * switching;  // Eq. 4.39
+  const Eigen::Vector3d u_B = -g.alpha_Nm_s * sigma - (rho_ + 1.0) * eta * switching  // Eq. 4.39
+                             - g.integral_gain_Nm * sigma_integral_rad_;  // lab: not in the thesis
 
   WheelVector u_r;
   if (g.allocation == Allocation::transpose) {
@@ -176,6 +202,7 @@ AttitudeCommand SlidingModeAttitudeController::update(const AttitudeError& error
   has_previous_ = true;
   previous_eta_Nm_ = eta;
   previous_sigma_norm_rad_s_ = status_.sigma_norm_rad_s;
+  previous_sigma_B_rad_s_ = sigma;
   previous_saturated_ = ((drive.torque_saturated | drive.voltage_saturated) & healthy_mask(effectiveness_)).any();
   return command;
 }

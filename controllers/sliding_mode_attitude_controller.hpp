@@ -75,6 +75,12 @@ struct SmcConfig {
   double rho_max = std::numeric_limits<double>::infinity();
   bool freeze_rho_when_saturated = false;
   double max_dt_s = 0.5;  // largest adaptation step; b1 * max_dt_s < 1 is required
+  // |beta q_e| in Eq. 4.29 is capped at this rate (infinity: as printed).
+  double surface_rate_limit_rad_s = std::numeric_limits<double>::infinity();
+  // Lab addition: -k_i * integral(sigma) rejects a constant torque (a bias fault) that a
+  // boundary layer at 50 Hz leaves as a steady error; 0 = off (the thesis law).
+  double integral_gain_Nm = 0.0;
+  double integral_limit_Nm = 0.0;
 
   bool operator==(const SmcConfig&) const = default;
 };
@@ -153,6 +159,8 @@ class SlidingModeAttitudeController {
   double rho_ = 0.0;
   double previous_eta_Nm_ = 0.0;
   double previous_sigma_norm_rad_s_ = 0.0;
+  Eigen::Vector3d previous_sigma_B_rad_s_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma_integral_rad_ = Eigen::Vector3d::Zero();
 };
 
 // The switching functions, exposed for tests.
