@@ -29,9 +29,10 @@ TEST(DeadZoneCompensator, ZeroStaysZeroAndTheMapIsOdd) {
 
 TEST(DeadZoneCompensator, GapShapeLiftsToTheEdgeOnlyWhenThatIsTheNearestCurrent) {
   const auto dz = DeadZoneCompensator::table_4_1(4, kRamp_V, DeadZoneShape::gap);
-  // Wheel at rest (no back-EMF): 0.8 V is nearer the 1.10 V edge than open (0 current).
-  EXPECT_DOUBLE_EQ(dz.apply(0, 0.8, 0.0), 1.10);
-  EXPECT_DOUBLE_EQ(dz.apply(2, -0.8, 0.0), -1.20);
+  // Wheel at rest (no back-EMF): 0.8 V is nearer the 1.10 V edge than open (0 current); the
+  // lifted command sits 10 mV outside the band (float32 on the wire, a fuzzy board edge).
+  EXPECT_DOUBLE_EQ(dz.apply(0, 0.8, 0.0), 1.11);
+  EXPECT_DOUBLE_EQ(dz.apply(2, -0.8, 0.0), -1.21);
   EXPECT_DOUBLE_EQ(dz.apply(0, 0.3, 0.0), 0.0);  // nearer open than the edge
   EXPECT_DOUBLE_EQ(dz.apply(0, 2.0, 0.0), 2.0);  // outside the band: unchanged
   // Spinning wheel, e_b = 0.94 V (115 rad/s): 0.5 V asks to brake; lifting to +1.10 V would
@@ -40,7 +41,21 @@ TEST(DeadZoneCompensator, GapShapeLiftsToTheEdgeOnlyWhenThatIsTheNearestCurrent)
   // Wanting a little zero-ish current at that speed: open.
   EXPECT_DOUBLE_EQ(dz.apply(0, 0.96, 0.94), 0.0);
   // Wanting more drive than e_b gives: the edge is the nearest current.
-  EXPECT_DOUBLE_EQ(dz.apply(0, 1.05, 0.5), 1.10);
+  EXPECT_DOUBLE_EQ(dz.apply(0, 1.05, 0.5), 1.11);
+}
+
+TEST(DeadZoneCompensator, LiftedCommandStaysOutsideTheBandAfterFloat32Rounding) {
+  // 1.15 V sent as float32 is 1.1499999762 V: a command exactly at wheel 2's 1.15 V edge
+  // would leave its windings open on the board.
+  const auto dz = DeadZoneCompensator::table_4_1(4, kRamp_V, DeadZoneShape::gap);
+  for (int wheel = 0; wheel < 4; ++wheel) {
+    const auto params = sim::wheel_motor_params(wheel + 1, sim::ModelProfile::Lab);
+    for (const double v : {0.9 * params.dead_zone_V, params.dead_zone_V}) {
+      const float sent = static_cast<float>(dz.apply(wheel, v, 0.0));
+      EXPECT_TRUE(sim::wheel_motor(params, sent, 0.0, sim::WheelFailure::Healthy).windings_energised)
+          << "wheel " << wheel + 1 << " command " << v;
+    }
+  }
 }
 
 TEST(DeadZoneCompensator, ShiftShapeAddsTheBandAndIsContinuousAtTheRamp) {
