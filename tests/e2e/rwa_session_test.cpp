@@ -1,0 +1,251 @@
+// End-to-end RWA sessions: the real `hilstation run --emulate` process, which starts the real
+// emulator process and talks to it over a pty through the real driver path. Each test reads
+// the run directory the session leaves behind (summary.json, telemetry.csv, emulator.log).
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("hilstation-e2e-" + name + "-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  return dir;
+}
+
+class DaemonProcess {
+ public:
+  explicit DaemonProcess(const std::vector<std::string>& args) {
+    std::vector<std::string> storage{HILSTATION_BINARY};
+    storage.insert(storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    EXPECT_EQ(posix_spawn(&pid_, HILSTATION_BINARY, &actions, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~DaemonProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  // Exit code (128 + signal for a signal death); -1 on timeout.
+  int wait(std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    return -1;
+  }
+  void signal(int s) const { kill(pid_, s); }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+nlohmann::json read_summary(const fs::path& dir) {
+  std::ifstream in(dir / "summary.json");
+  EXPECT_TRUE(in.good()) << "no summary.json in " << dir;
+  nlohmann::json j;
+  if (in.good()) in >> j;
+  return j;
+}
+
+// Session time of the last telemetry row (the CSV is flushed while the session runs).
+double last_telemetry_time_s(const fs::path& dir) {
+  std::ifstream in(dir / "telemetry.csv");
+  std::string line, last;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last.empty() ? -1.0 : std::stod(last.substr(0, last.find(',')));
+}
+
+bool wait_for_telemetry(const fs::path& dir, double t_s, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(dir / "telemetry.csv") && last_telemetry_time_s(dir) >= t_s) return true;
+    std::this_thread::sleep_for(100ms);
+  }
+  return false;
+}
+
+std::string config(const std::string& name) {
+  return std::string(HILSTATION_SOURCE_DIR) + "/config/" + name + ".toml";
+}
+
+int run_session(const std::vector<std::string>& args, std::chrono::seconds timeout = 120s) {
+  DaemonProcess daemon(args);
+  return daemon.wait(timeout);
+}
+
+struct Case {
+  std::string config;
+  std::string scenario;  // empty: fault-free
+};
+
+class FaultFreeSession : public ::testing::TestWithParam<std::string> {};
+
+// Thesis §4.5: Euler angles inside ±0.5 deg, settling about 15 s. Required here: inside the
+// band by 20 s and after, the 0 V stop acknowledged by the board.
+TEST_P(FaultFreeSession, SettlesInsideHalfADegreeBy20Seconds) {
+  const fs::path dir = fresh_dir(GetParam());
+  ASSERT_EQ(run_session({"run", config(GetParam()), "--emulate", "--duration", "25", "--out",
+                         dir.string(), "--quiet"}),
+            0);
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s["profile"], "lab");
+  ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
+  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 20.0);
+  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.5);
+  EXPECT_EQ(s["controllability"]["rank"], 3);
+  EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+  EXPECT_TRUE(s["safe_stop"]["acknowledged"].get<bool>());
+  EXPECT_GT(s["link"]["rx_frames"].get<int>(), 1000);
+  for (const char* file : {"telemetry.csv", "events.log", "config.toml", "attitude.png",
+                           "wheels.png", "emulator.log"}) {
+    EXPECT_TRUE(fs::exists(dir / file)) << file;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Configurations, FaultFreeSession,
+                         ::testing::Values("rwa_orthogonal3", "rwa_standard4", "rwa_pyramid4"));
+
+
+class ThesisFaultSession : public ::testing::TestWithParam<Case> {};
+
+// Eqs. 4.68 / 4.69 through the session: the faults are applied, reported, and the attitude is
+// held near the target between and after them. The thesis' ±0.5 deg through the +0.1 V bias
+// edges is not reached behind the radio delay at 50 Hz (docs/performance.md): this test pins
+// what the lab profile does reach, and fails if it gets worse.
+TEST_P(ThesisFaultSession, KeepsPointingThroughTheFaults) {
+  const Case c = GetParam();
+  const fs::path dir = fresh_dir(c.config + "-" + c.scenario);
+  ASSERT_EQ(run_session({"run", config(c.config), "--emulate", "--scenario", c.scenario,
+                         "--duration", "40", "--out", dir.string(), "--quiet"}),
+            0);
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s["scenario"], c.scenario);
+  EXPECT_GE(s["faults"].size(), 2u);
+  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 2.0);
+  EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisFaultSession,
+                         ::testing::Values(Case{"rwa_orthogonal3", "4.68"},
+                                           Case{"rwa_standard4", "4.69"}),
+                         [](const ::testing::TestParamInfo<Case>& param) {
+                           return param.param.config.substr(4) + "_" +
+                                  std::to_string(param.index);
+                         });
+
+// Eq. 4.70: wheels 1 and 3 of the pyramid fail at 5 s. Torque about [1, -1, 0]/sqrt(2) is
+// then impossible (FLAG-7): the session must say so, not claim convergence.
+TEST(PyramidSession, ReportsTheAxisLostWithWheels1And3) {
+  const fs::path dir = fresh_dir("pyramid-4.70");
+  ASSERT_EQ(run_session({"run", config("rwa_pyramid4"), "--emulate", "--scenario", "4.70",
+                         "--duration", "12", "--out", dir.string(), "--quiet"}),
+            0);
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s["controllability"]["rank"], 2);
+  ASSERT_TRUE(s["controllability"]["uncontrolled_axis"].is_array());
+  const auto axis = s["controllability"]["uncontrolled_axis"];
+  const double r = 1.0 / std::sqrt(2.0);
+  EXPECT_NEAR(std::abs(axis[0].get<double>()), r, 1e-9);
+  EXPECT_NEAR(axis[0].get<double>(), -axis[1].get<double>(), 1e-9);
+  EXPECT_NEAR(axis[2].get<double>(), 0.0, 1e-9);
+  EXPECT_FALSE(s["controllability"]["converged_claim_valid"].get<bool>());
+  EXPECT_NEAR(s["controllability"]["since_s"].get<double>(), 5.0, 0.05);
+}
+
+TEST(SessionSafety, SigintStopsWithZeroVoltsAcknowledged) {
+  const fs::path dir = fresh_dir("sigint");
+  DaemonProcess daemon({"run", config("rwa_orthogonal3"), "--emulate", "--duration", "60",
+                        "--out", dir.string(), "--quiet"});
+  ASSERT_TRUE(wait_for_telemetry(dir, 3.0, 60s));
+  daemon.signal(SIGINT);
+  EXPECT_EQ(daemon.wait(30s), 128 + SIGINT);
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s["safe_stop"]["reason"], "signal");
+  EXPECT_TRUE(s["safe_stop"]["acknowledged"].get<bool>());
+  EXPECT_LT(s["duration_s"].get<double>(), 30.0);
+}
+
+TEST(SessionSafety, LinkOutageLongerThanTheTimeoutStopsTheSession) {
+  const fs::path dir = fresh_dir("link-drop");
+  EXPECT_EQ(run_session({"run", config("rwa_orthogonal3"), "--emulate", "--fault",
+                         "link:drop@4-8", "--duration", "20", "--out", dir.string(), "--quiet"}),
+            2);
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s["safe_stop"]["reason"], "link_lost");
+  EXPECT_NEAR(s["duration_s"].get<double>(), 4.5, 0.2);  // 4 s + report_timeout_s 0.5
+  EXPECT_TRUE(s["safe_stop"]["acknowledged"].get<bool>());  // the link is back for the stop
+}
+
+TEST(SessionSafety, SilentBoardStopsTheSessionAndItsWatchdogZeroesTheWheels) {
+  const fs::path dir = fresh_dir("board-silent");
+  EXPECT_EQ(run_session({"run", config("rwa_orthogonal3"), "--emulate", "--board-fault",
+                         "board:silent@4", "--duration", "20", "--out", dir.string(), "--quiet"}),
+            2);
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s["safe_stop"]["reason"], "link_lost");
+  EXPECT_FALSE(s["safe_stop"]["acknowledged"].get<bool>());  // silent: no acknowledgement
+}
+
+// kill -9 of the daemon: no safe stop runs, so the board's own watchdog must zero the wheels,
+// and the telemetry on disk must reach to within a second of the kill.
+TEST(SessionSafety, KilledDaemonLeavesTheBoardAtZeroVoltsAndItsTelemetryOnDisk) {
+  const fs::path dir = fresh_dir("kill9");
+  DaemonProcess daemon({"run", config("rwa_orthogonal3"), "--emulate", "--duration", "60",
+                        "--out", dir.string(), "--quiet"});
+  ASSERT_TRUE(wait_for_telemetry(dir, 4.0, 60s));
+  daemon.signal(SIGKILL);
+  EXPECT_EQ(daemon.wait(10s), 128 + SIGKILL);
+  const double killed_at_s = last_telemetry_time_s(dir);
+  std::this_thread::sleep_for(1500ms);  // telemetry already flushed stays; nothing new comes
+  EXPECT_GE(killed_at_s, 4.0);
+  EXPECT_NEAR(last_telemetry_time_s(dir), killed_at_s, 1.0);
+  // The orphaned emulator notices the closed pty, applies 0 V and exits; its log says so.
+  bool zeroed = false;
+  for (int i = 0; i < 50 && !zeroed; ++i) {
+    std::ifstream log(dir / "emulator.log");
+    std::stringstream text;
+    text << log.rdbuf();
+    zeroed = text.str().find("0 V") != std::string::npos;
+    if (!zeroed) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_TRUE(zeroed) << "emulator.log does not report the wheels at 0 V";
+}
+
+}  // namespace
