@@ -851,12 +851,12 @@ int run_rwa_session(const RwaRunRequest& request) {
   summary["mode"] = request.mode == SessionMode::Simulate ? "simulate" : "hil";
   summary["scenario"] = request.scenario.empty() ? ordered_json(nullptr) : ordered_json(request.scenario);
   summary["duration_s"] = records.empty() ? 0.0 : records.back().t_s;
-  const auto settling = attitude_settling_time_s(records, cfg.settle_band_deg);
+  const RwaRunMetrics metrics = compute_rwa_metrics(records, cfg.settle_band_deg, 10.0);
   summary["attitude"] = {
       {"band_deg", cfg.settle_band_deg},
-      {"settling_time_s", optional_json(settling)},
-      {"max_abs_euler_deg_tail", max_abs_euler_deg_tail(records, 10.0)},
-      {"rms_euler_deg_tail", rms_euler_deg_tail(records, 10.0)},
+      {"settling_time_s", optional_json(metrics.settling_time_s)},
+      {"max_abs_euler_deg_tail", metrics.max_abs_euler_tail_deg},
+      {"rms_euler_deg_tail", metrics.rms_euler_tail_deg},
   };
   summary["loop"] = {
       {"rate_hz", cfg.rate_Hz},
@@ -898,20 +898,22 @@ int run_rwa_session(const RwaRunRequest& request) {
                                                 : ordered_json(nullptr)},
                                 {"converged_claim_valid", worst_controllability.rank == 3}};
   summary["safe_stop"] = {{"reason", stop_reason}, {"acknowledged", safe.acknowledged}};
+  nlohmann::json metrics_json;
+  to_json(metrics_json, metrics);
+  summary["metrics"] = ordered_json::parse(metrics_json.dump());
   summary["recorder"] = {{"records", recorder.stats().pushed},
                          {"dropped", recorder.stats().dropped}};
   std::ofstream(dir / "summary.json") << summary.dump(2) << '\n';
-  try {
-    write_rwa_plots(dir, records, std::string(controllers::to_string(cfg.profile)) + " profile, " + cfg.name);
-  } catch (const std::exception& e) {
-    events.write(EventLevel::Warn, "plots", std::string("plots not written: ") + e.what());
-  }
+  const auto plots = write_rwa_plots(dir, records, std::string(controllers::to_string(cfg.profile)),
+                                     cfg.name);
+  for (const auto& error : plots.errors) events.write(EventLevel::Warn, "plots", error);
   if (emulator) emulator.reset();
 
   std::fprintf(stderr, "run directory: %s\n", dir.string().c_str());
+  const auto& settling = metrics.settling_time_s;
   std::fprintf(stderr, "settling (±%.2f deg): %s, tail max |euler| %.3f deg, safe stop: %s%s\n",
                cfg.settle_band_deg, settling ? (std::to_string(*settling) + " s").c_str() : "never",
-               max_abs_euler_deg_tail(records, 10.0), stop_reason.c_str(),
+               metrics.max_abs_euler_tail_deg, stop_reason.c_str(),
                safe.acknowledged ? " (0 V acknowledged)" : "");
   if (worst_controllability.rank < 3) {
     const auto& a = worst_controllability.uncontrollable_axes_B[0];
