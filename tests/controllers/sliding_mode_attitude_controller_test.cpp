@@ -58,6 +58,47 @@ TEST(SlidingModeAttitudeController, SurfaceFlipsWithTheSignOfQ4eEq4_29) {
   EXPECT_EQ(c.status().sgn_q4e, -1.0);
 }
 
+TEST(SlidingModeAttitudeController, LabSurfaceCapsTheRateItDemands) {
+  // Eq. 4.29 with |beta q_e| limited to surface_rate_limit_rad_s (lab): at the thesis initial
+  // attitude beta q_v0 = 2 * 0.4 per axis, capped to 0.15 rad/s along the same direction.
+  auto profile = lab_profile();
+  auto c = make_controller(profile, WheelConfiguration::orthogonal3);
+  const Eigen::Vector3d w(0.01, 0.0, -0.02);
+  c.update(error_at(thesis_q0(), w), WheelVector::Constant(3, 200.0), kDt_s);
+  const Eigen::Vector3d expected =
+      w + profile.smc.surface_rate_limit_rad_s * Eigen::Vector3d::Constant(1.0).normalized();
+  EXPECT_LT((c.status().sigma_B_rad_s - expected).norm(), 1e-12);
+  // Near the target the cap is inactive and the printed surface applies.
+  const sim::Quaternion small(0.001, -0.002, 0.0005, std::sqrt(1.0 - 5.25e-6));
+  c.update(error_at(small, w), WheelVector::Constant(3, 200.0), kDt_s);
+  EXPECT_LT((c.status().sigma_B_rad_s - (w + profile.smc.beta_1_s * small.head<3>())).norm(),
+            1e-12);
+}
+
+TEST(SlidingModeAttitudeController, IntegralTermAccumulatesSigmaInsideTheLayerOnly) {
+  // u_B -= k_i * integral(sigma dt), integrated with the previous update's sigma and only while
+  // |sigma_k| < epsilon. Compared with the same law without the term.
+  auto with = lab_profile();
+  auto without = lab_profile();
+  without.smc.integral_gain_Nm = 0.0;
+  auto a = make_controller(with, WheelConfiguration::orthogonal3);
+  auto b = make_controller(without, WheelConfiguration::orthogonal3);
+  const sim::Quaternion q(0.0005, 0.0, 0.0, std::sqrt(1.0 - 2.5e-7));
+  const Eigen::Vector3d w(0.0, 0.0, 0.1);  // sigma_z = 0.1 > epsilon: never integrated
+  constexpr int kSteps = 50;
+  AttitudeCommand ca, cb;
+  for (int k = 0; k < kSteps; ++k) {
+    ca = a.update(error_at(q, w), WheelVector::Constant(3, 200.0), kDt_s);
+    cb = b.update(error_at(q, w), WheelVector::Constant(3, 200.0), kDt_s);
+  }
+  const double sigma_x = a.status().sigma_B_rad_s.x();
+  ASSERT_LT(std::abs(sigma_x), with.smc.boundary_layer_rad_s);
+  const Eigen::Vector3d du = ca.torque_request_B_Nm - cb.torque_request_B_Nm;
+  EXPECT_NEAR(du.x(), -with.smc.integral_gain_Nm * sigma_x * (kSteps - 1) * kDt_s, 1e-12);
+  EXPECT_NEAR(du.y(), 0.0, 1e-15);
+  EXPECT_NEAR(du.z(), 0.0, 1e-15);
+}
+
 TEST(SlidingModeAttitudeController, SignOfQ4eIsPlusOneAtZeroEq4_30) {
   // U11.
   EXPECT_EQ(sgn_q4e(0.0), 1.0);
