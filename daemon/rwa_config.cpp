@@ -286,6 +286,14 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   t.strings("faults", "host", c.host_faults);
   t.strings("faults", "board", c.board_faults);
 
+  const double period_ms = 1000.0 / c.rate_Hz;
+  t.check(e.watchdog_ms >= 2.0 * period_ms, "emulator", "watchdog_ms",
+          "emulator.watchdog_ms = " + std::to_string(e.watchdog_ms) +
+              " is shorter than two control periods (" + std::to_string(2.0 * period_ms) +
+              " ms at loop.rate_hz): the board would zero the wheels between commands");
+  t.check(c.report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",
+          "link.report_timeout_s must cover at least three control periods (" +
+              std::to_string(3.0 * period_ms / 1000.0) + " s), or one lost report stops the session");
   t.reject_unknown();
   t.throw_if_errors();
   return c;

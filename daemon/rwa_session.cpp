@@ -102,7 +102,12 @@ class BoardLinkPort final : public WheelPort {
       shutdown();
       throw;
     }
-    client_.activate();
+    try {
+      client_.activate(std::chrono::milliseconds(static_cast<long>(handshake_timeout_s * 1000.0)));
+    } catch (...) {
+      shutdown();
+      throw;
+    }
   }
   ~BoardLinkPort() override { shutdown(); }
 
@@ -349,6 +354,10 @@ WheelBoardConfig in_process_board(const RwaConfig& c, const std::vector<std::str
 }
 
 void validate_host_faults(const std::vector<FaultSpec>& faults, int wheels) {
+  if (faults.size() > 32) {
+    throw std::runtime_error(std::to_string(faults.size()) +
+                             " host faults given; a session takes at most 32 (one telemetry bit each)");
+  }
   for (const auto& f : faults) {
     const bool ok =
         (f.target == FaultTarget::Wheel && f.channel <= wheels && f.kind != FaultKind::Short) ||
@@ -419,9 +428,11 @@ SpinUp spin_up(WheelPort& port, Clock& clock, const controllers::WheelVector& bi
   TimePoint deadline = start;
   std::uint64_t generation = 0;
   int settled_reports = 0;
+  // The last command is repeated every period (it keeps the board's watchdog fed through a
+  // lost frame) and recomputed whenever a fresh report arrives.
+  std::array<double, sim::kMaxWheels> volts{};
   while (clock.now() - start < 10s && !g_stop_requested.load() && !port.failed()) {
     const TimePoint now = clock.now();
-    std::array<double, sim::kMaxWheels> volts{};
     if (const auto report = port.latest(now); report && report->generation != generation) {
       generation = report->generation;
       bool settled = true;
@@ -441,10 +452,8 @@ SpinUp spin_up(WheelPort& port, Clock& clock, const controllers::WheelVector& bi
         result.reached = true;
         break;
       }
-      port.command(volts, now);
-    } else if (generation == 0) {
-      port.command(volts, now);  // 0 V until the first report: keeps the watchdog fed
     }
+    port.command(volts, now);
     deadline += period;
     clock.sleep_until(deadline);
   }
@@ -602,6 +611,7 @@ int run_rwa_session(const RwaRunRequest& request) {
   auto worst_controllability = controllability;
   double worst_controllability_t_s = 0.0;
   std::uint64_t stale_cycles = 0;
+  std::array<bool, sim::kMaxWheels> board_reports_failed{};  // from the newest fresh report
   drivers::LatestValue<RwaTelemetry> live;
 
   TimePoint start{};
@@ -650,11 +660,13 @@ int run_rwa_session(const RwaRunRequest& request) {
   }
 
   std::uint64_t overruns_seen = 0;
+  std::uint64_t link_rx_frames = 0;
   const auto cycle = [&](TimePoint now, std::chrono::nanoseconds tick_period,
                          std::uint64_t index) noexcept -> CycleResult {
     if (!started) {
       start = now - index * period;
       started = true;
+      events.set_session_start(start);
     }
     const double t = std::chrono::duration<double>(now - start).count();
     const double dt = std::chrono::duration<double>(tick_period).count();
@@ -694,6 +706,7 @@ int run_rwa_session(const RwaRunRequest& request) {
       for (int i = 0; i < n; ++i) estimators[i].update(report->value.speed_rad_s[i], dt);
       for (int i = 0; i < n; ++i) {
         const std::uint8_t s = report->value.status[i];
+        board_reports_failed[i] = (s & protocol::wheel_flag::kFailed) != 0;
         if (s & protocol::wheel_flag::kWatchdogZeroed) rec.status_flags |= rwa_status::kWatchdogActive;
         if (s & protocol::wheel_flag::kVoltageLimited) rec.status_flags |= rwa_status::kVoltageLimited;
         if (s & protocol::wheel_flag::kSpeedLimited) rec.status_flags |= rwa_status::kSpeedLimited;
@@ -725,8 +738,7 @@ int run_rwa_session(const RwaRunRequest& request) {
     // 3. Controllability of the wheels believed healthy.
     controllers::WheelMask healthy;
     for (int i = 0; i < n; ++i) {
-      const bool board_failed = fresh && (report->value.status[i] & protocol::wheel_flag::kFailed);
-      healthy.set(i, !failed[i] && !board_failed);
+      healthy.set(i, !failed[i] && !board_reports_failed[i]);
     }
     if (healthy != believed_healthy) {
       believed_healthy = healthy;
@@ -781,8 +793,12 @@ int run_rwa_session(const RwaRunRequest& request) {
     if (!link_drop && !drop_command) port->command(volts, now);
 
     // 6. Telemetry.
-    for (int k = 0; k < 4; ++k) rec.q_BL[k] = x.q_BL[k];
-    const Eigen::Vector3d euler = sim::euler321_from_quat(x.q_BL) * kRadToDeg;
+    // A state that went non-finite is recorded as NaN, not as the identity the quaternion
+    // normalisation makes of it.
+    const bool state_finite = x.q_BL.allFinite() && x.omega_BI_B_rad_s.allFinite();
+    for (int k = 0; k < 4; ++k) rec.q_BL[k] = state_finite ? x.q_BL[k] : std::nan("");
+    const Eigen::Vector3d euler = state_finite ? Eigen::Vector3d(sim::euler321_from_quat(x.q_BL) * kRadToDeg)
+                                               : Eigen::Vector3d::Constant(std::nan(""));
     for (int k = 0; k < 3; ++k) {
       rec.euler321_deg[k] = euler[k];
       rec.omega_e_B_rad_s[k] = error.omega_e_B_rad_s[k];
@@ -794,7 +810,8 @@ int run_rwa_session(const RwaRunRequest& request) {
     }
     rec.wake_latency_us = std::chrono::duration<double, std::micro>(now - (start + index * period)).count();
     rec.overruns = overruns_seen;
-    rec.link_rx_frames = port->link_stats().frames_rx;
+    if (index % 25 == 0) link_rx_frames = port->link_stats().frames_rx;  // a histogram pass
+    rec.link_rx_frames = link_rx_frames;
 
     // 7. Safety: anything wrong ends the session in its safe state.
     double max_speed = 0.0;

@@ -92,10 +92,29 @@ BoardInfo WheelBoardClient::configure(std::chrono::milliseconds timeout) {
                            ", CRC errors: " + std::to_string(stats.crc_errors) + ")");
 }
 
-void WheelBoardClient::activate() {
+void WheelBoardClient::activate(std::chrono::milliseconds timeout) {
   if (state_.load() != BoardState::Inactive) return;
-  (void)send(protocol::Arm{.armed = true});
-  state_.store(BoardState::Active);
+  const auto start = std::chrono::steady_clock::now();
+  const std::uint64_t status_before = board_status_.generation();
+  auto next_arm = start;
+  while (std::chrono::steady_clock::now() - start < timeout && !link_failed_.load()) {
+    if (std::chrono::steady_clock::now() >= next_arm) {
+      (void)send(protocol::Arm{.armed = true});
+      next_arm += std::chrono::milliseconds(100);
+    }
+    if (const auto status = board_status_.try_get();
+        status && status->generation != status_before &&
+        (status->value.flags & protocol::board_flag::kArmed) != 0) {
+      BoardState expected = BoardState::Inactive;
+      state_.compare_exchange_strong(expected, BoardState::Active);
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  throw std::runtime_error("wheel board " + std::to_string(board_id_) +
+                           " did not confirm arming within " + std::to_string(timeout.count()) +
+                           " ms (no board_status with the armed flag)" +
+                           (link_failed_.load() ? ": " + link_error() : std::string()));
 }
 
 SendStatus WheelBoardClient::command_voltages(std::span<const double> voltage_V) noexcept {
@@ -144,7 +163,8 @@ DeactivateResult WheelBoardClient::deactivate(std::chrono::milliseconds timeout)
   (void)send(protocol::Arm{.armed = false});
   result.waited = std::chrono::duration_cast<std::chrono::milliseconds>(
       std::chrono::steady_clock::now() - start);
-  state_.store(link_failed_.load() ? BoardState::Failed : BoardState::Inactive);
+  BoardState expected = BoardState::Active;
+  state_.compare_exchange_strong(expected, BoardState::Inactive);
   return result;
 }
 

@@ -60,7 +60,9 @@ class WheelBoardClient {
   // Starts the link and exchanges hello frames. Throws std::runtime_error naming the cause:
   // no answer, wrong board kind, wrong wheel count, other protocol version.
   BoardInfo configure(std::chrono::milliseconds timeout);
-  void activate();
+  // Arms the board and waits for a board_status that says so (re-sending the arm frame);
+  // throws std::runtime_error if none comes within `timeout`.
+  void activate(std::chrono::milliseconds timeout);
   DeactivateResult deactivate(std::chrono::milliseconds timeout);
 
   // Control thread. NaN or Inf entries are sent as 0 V and counted. Only in Active.

@@ -42,6 +42,10 @@ struct FakeBoard {
       (void)link.send({.board_id = 1, .seq = seq++, .message = s});
     } else if (const auto* a = std::get_if<protocol::Arm>(&f.message)) {
       armed.store(a->armed);
+      if (!confirm_arm.load()) return;
+      (void)link.send({.board_id = 1, .seq = seq++,
+                       .message = protocol::BoardStatus{
+                           .flags = a->armed ? protocol::board_flag::kArmed : std::uint8_t{0}}});
     }
   }
   FramedLink link;
@@ -52,6 +56,7 @@ struct FakeBoard {
   std::atomic<float> last_volts_1{-1.0F};
   std::atomic<bool> armed{false};
   std::atomic<bool> answer{true};
+  std::atomic<bool> confirm_arm{true};
 };
 
 struct ClientFixture : ::testing::Test {
@@ -69,7 +74,7 @@ TEST_F(ClientFixture, HandshakeArmsAndCommandsAreAcknowledged) {
   const auto info = client.configure(5s);
   EXPECT_EQ(info.channel_count, 3);
   EXPECT_EQ(client.state(), BoardState::Inactive);
-  client.activate();
+  client.activate(5s);
   const std::array<double, 3> volts{1.5, -2.0, 0.25};
   ASSERT_EQ(client.command_voltages(volts), SendStatus::Ok);
   const auto deadline = std::chrono::steady_clock::now() + test::kDeadline;
@@ -82,6 +87,24 @@ TEST_F(ClientFixture, HandshakeArmsAndCommandsAreAcknowledged) {
   EXPECT_FLOAT_EQ(report->value.speed_rad_s[1], -200.0F);
   EXPECT_TRUE(board.armed.load());
   EXPECT_GE(host.stats().rtt.count, 1u);
+}
+
+TEST_F(ClientFixture, ArmingThatIsNeverConfirmedIsRefused) {
+  FakeBoard board(*pair.second, *logger, protocol::BoardKind::WheelBoard, 3);
+  board.confirm_arm.store(false);
+  board.link.start();
+  test::IoThread thread(io);
+  WheelBoardClient client(host, 1, 3, *logger);
+  (void)client.configure(5s);
+  try {
+    client.activate(300ms);
+    ADD_FAILURE() << "activate without confirmation succeeded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("did not confirm arming within 300 ms"));
+  }
+  EXPECT_EQ(client.state(), BoardState::Inactive);
+  const std::array<double, 3> volts{1.0, 1.0, 1.0};
+  EXPECT_EQ(client.command_voltages(volts), SendStatus::Error);
 }
 
 TEST_F(ClientFixture, InactiveClientSendsNoVoltageFrames) {
@@ -102,7 +125,7 @@ TEST_F(ClientFixture, NonFiniteCommandGoesOutAsZeroVoltsAndIsCounted) {
   test::IoThread thread(io);
   WheelBoardClient client(host, 1, 3, *logger);
   (void)client.configure(5s);
-  client.activate();
+  client.activate(5s);
   const std::array<double, 3> volts{std::numeric_limits<double>::quiet_NaN(), 1.0, 1.0};
   ASSERT_EQ(client.command_voltages(volts), SendStatus::Ok);
   const auto deadline = std::chrono::steady_clock::now() + test::kDeadline;
@@ -119,7 +142,7 @@ TEST_F(ClientFixture, DeactivateWaitsForTheZeroVoltAcknowledgementThenDisarms) {
   test::IoThread thread(io);
   WheelBoardClient client(host, 1, 3, *logger);
   (void)client.configure(5s);
-  client.activate();
+  client.activate(5s);
   const auto result = client.deactivate(5s);
   EXPECT_TRUE(result.acknowledged);
   EXPECT_FLOAT_EQ(board.last_volts_1.load(), 0.0F);
@@ -137,7 +160,7 @@ TEST_F(ClientFixture, SilentBoardLeavesTheStopUnacknowledgedAfterTheTimeout) {
   test::IoThread thread(io);
   WheelBoardClient client(host, 1, 3, *logger);
   (void)client.configure(5s);
-  client.activate();
+  client.activate(5s);
   board.answer.store(false);
   const auto result = client.deactivate(200ms);
   EXPECT_FALSE(result.acknowledged);
