@@ -223,6 +223,17 @@ TEST(SessionSafety, SilentBoardStopsTheSessionAndItsWatchdogZeroesTheWheels) {
   EXPECT_FALSE(s["safe_stop"]["acknowledged"].get<bool>());  // silent: no acknowledgement
 }
 
+TEST(SessionSafety, RunawayWheelStopsTheSessionForOverspeed) {
+  // +5 V added inside the board from 3 s drives wheel 1 past wheels.overspeed_rad_s.
+  const fs::path dir = fresh_dir("overspeed");
+  EXPECT_EQ(run_session({"run", config("rwa_orthogonal3"), "--emulate", "--board-fault",
+                         "wheel1:bias=5@3", "--duration", "30", "--out", dir.string(), "--quiet"}),
+            2);
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s["safe_stop"]["reason"], "overspeed");
+  EXPECT_LT(s["duration_s"].get<double>(), 25.0);
+}
+
 // kill -9 of the daemon: no safe stop runs, so the board's own watchdog must zero the wheels,
 // and the telemetry on disk must reach to within a second of the kill.
 TEST(SessionSafety, KilledDaemonLeavesTheBoardAtZeroVoltsAndItsTelemetryOnDisk) {

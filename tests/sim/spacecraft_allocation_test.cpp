@@ -13,17 +13,24 @@ std::atomic<long> g_malloc_calls{0};  // test-only instrumentation
 }  // namespace
 
 // Eigen allocates through std::malloc (and operator new ends there too), so interpose malloc
-// for this test binary (glibc: forward to __libc_malloc).
+// for this test binary (glibc: forward to __libc_malloc). AddressSanitizer owns malloc itself
+// (memory from __libc_malloc would reach its free()), so the sanitizer build skips the count.
+#if defined(__SANITIZE_ADDRESS__)
+#define HILSTATION_COUNTS_MALLOC 0
+#else
+#define HILSTATION_COUNTS_MALLOC 1
 extern "C" void* __libc_malloc(std::size_t size);  // NOLINT(bugprone-reserved-identifier)
 extern "C" void* malloc(std::size_t size) {        // NOLINT(misc-definitions-in-headers)
   g_malloc_calls.fetch_add(1, std::memory_order_relaxed);
   return __libc_malloc(size);
 }
+#endif
 
 namespace hilstation::sim {
 namespace {
 
 TEST(Spacecraft, DerivativesAndStepDoNotAllocateOnTheHeap) {
+  if (!HILSTATION_COUNTS_MALLOC) GTEST_SKIP() << "malloc is AddressSanitizer's in this build";
   WheelAxes_B A(3, 4);
   A << 1, 0, 0, -0.5, 0, 1, 0, -0.5, 0, 0, 1, std::sqrt(0.5);
   const SpacecraftModel m(spacecraft_params(ModelProfile::Lab, A));
