@@ -224,14 +224,26 @@ TEST(SessionSafety, SilentBoardStopsTheSessionAndItsWatchdogZeroesTheWheels) {
 }
 
 TEST(SessionSafety, RunawayWheelStopsTheSessionForOverspeed) {
-  // +5 V added inside the board from 3 s drives wheel 1 past wheels.overspeed_rad_s.
+  // From 3 s wheel 1's torque no longer reaches the simulated body (effectiveness 0): the
+  // controller keeps asking wheel 1 for x torque and winds it up. The board's own limiter holds
+  // it at 523.6 rad/s, so the session's limit is set below that for the test.
   const fs::path dir = fresh_dir("overspeed");
-  EXPECT_EQ(run_session({"run", config("rwa_orthogonal3"), "--emulate", "--board-fault",
-                         "wheel1:bias=5@3", "--duration", "30", "--out", dir.string(), "--quiet"}),
+  const fs::path file = fs::temp_directory_path() / ("overspeed-" + std::to_string(getpid()) + ".toml");
+  {
+    std::ifstream in(config("rwa_orthogonal3"));
+    std::ofstream out(file);
+    std::string line;
+    while (std::getline(in, line)) {
+      out << (line.rfind("overspeed_rad_s", 0) == 0 ? "overspeed_rad_s = 400.0" : line) << '\n';
+    }
+  }
+  EXPECT_EQ(run_session({"run", file.string(), "--emulate", "--fault", "wheel1:scale=0@3",
+                         "--duration", "40", "--out", dir.string(), "--quiet"}),
             2);
   const auto s = read_summary(dir);
   EXPECT_EQ(s["safe_stop"]["reason"], "overspeed");
-  EXPECT_LT(s["duration_s"].get<double>(), 25.0);
+  EXPECT_LT(s["duration_s"].get<double>(), 39.0);
+  EXPECT_GT(s["metrics"]["max_abs_wheel_speed_rad_s"].get<double>(), 400.0);
 }
 
 // kill -9 of the daemon: no safe stop runs, so the board's own watchdog must zero the wheels,
