@@ -22,7 +22,10 @@ if(HILSTATION_WERROR)
   target_compile_options(hilstation_warnings INTERFACE -Werror)
 endif()
 if(HILSTATION_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::regex, std::function)
+  # once ASan instruments it; the plain build keeps the warning.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+                      $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
