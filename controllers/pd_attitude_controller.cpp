@@ -62,18 +62,13 @@ AttitudeCommand PdAttitudeController::update(const AttitudeError& error,
   const int n = A_.wheel_count();
   assert(wheel_speed_rad_s.size() == n);
   ++status_.update_count;
-  AttitudeCommand command;
-  command.profile = gains_.config().profile;
   if (!all_finite(error) || !wheel_speed_rad_s.allFinite()) {
-    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-    command.torque_request_B_Nm.setConstant(kNaN);
-    command.wheel_torque_Nm = WheelVector::Constant(n, kNaN);
-    command.wheel_voltage_V = WheelVector::Constant(n, kNaN);
-    command.torque_delivered_B_Nm.setConstant(kNaN);
     status_.input_rejected = true;
     ++status_.input_rejected_count;
-    return command;
+    return rejected_command(gains_.config().profile, n);
   }
+  AttitudeCommand command;
+  command.profile = gains_.config().profile;
   status_.input_rejected = false;
 
   const Eigen::Vector3d& w = error.omega_BI_B_rad_s;

@@ -92,20 +92,13 @@ AttitudeCommand SlidingModeAttitudeController::update(const AttitudeError& error
   const int n = A_.wheel_count();
   assert(wheel_speed_rad_s.size() == n);
   ++status_.update_count;
-  AttitudeCommand command;
-  command.profile = g.profile;
-
   if (!all_finite(error) || !wheel_speed_rad_s.allFinite()) {
-    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-    command.valid = false;
-    command.torque_request_B_Nm.setConstant(kNaN);
-    command.wheel_torque_Nm = WheelVector::Constant(n, kNaN);
-    command.wheel_voltage_V = WheelVector::Constant(n, kNaN);
-    command.torque_delivered_B_Nm.setConstant(kNaN);
     status_.input_rejected = true;
     ++status_.input_rejected_count;
-    return command;
+    return rejected_command(g.profile, n);
   }
+  AttitudeCommand command;
+  command.profile = g.profile;
   status_.input_rejected = false;
 
   // Adaptation over the elapsed interval, with the sigma and eta held during it.

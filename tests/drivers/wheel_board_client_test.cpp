@@ -60,17 +60,28 @@ struct FakeBoard {
 };
 
 struct ClientFixture : ::testing::Test {
+  // A fake board of `kind` with `wheels` channels on the other end, the I/O thread running,
+  // and a client for board 1 with 3 wheels.
+  WheelBoardClient& connect(protocol::BoardKind kind, int wheels, bool confirm_arm = true) {
+    fake_board = std::make_unique<FakeBoard>(*pair.second, *logger, kind, wheels);
+    fake_board->confirm_arm.store(confirm_arm);
+    fake_board->link.start();
+    io_thread = std::make_unique<test::IoThread>(io);
+    wheel_client = std::make_unique<WheelBoardClient>(host, 1, 3, *logger);
+    return *wheel_client;
+  }
+
   boost::asio::io_context io;
   std::shared_ptr<spdlog::logger> logger = test::make_null_logger();
   LoopbackTransport::Pair pair = LoopbackTransport::make_pair(io);
   FramedLink host{*pair.first, *logger};
+  std::unique_ptr<FakeBoard> fake_board;
+  std::unique_ptr<test::IoThread> io_thread;  // stopped before the board goes away
+  std::unique_ptr<WheelBoardClient> wheel_client;
 };
 
 TEST_F(ClientFixture, HandshakeArmsAndCommandsAreAcknowledged) {
-  FakeBoard board(*pair.second, *logger, protocol::BoardKind::WheelBoard, 3);
-  board.link.start();
-  test::IoThread thread(io);
-  WheelBoardClient client(host, 1, 3, *logger);
+  WheelBoardClient& client = connect(protocol::BoardKind::WheelBoard, 3);
   const auto info = client.configure(5s);
   EXPECT_EQ(info.channel_count, 3);
   EXPECT_EQ(client.state(), BoardState::Inactive);
@@ -85,16 +96,12 @@ TEST_F(ClientFixture, HandshakeArmsAndCommandsAreAcknowledged) {
   ASSERT_TRUE(report.has_value());
   EXPECT_EQ(report->value.ack_seq, client.last_command_seq());
   EXPECT_FLOAT_EQ(report->value.speed_rad_s[1], -200.0F);
-  EXPECT_TRUE(board.armed.load());
+  EXPECT_TRUE(fake_board->armed.load());
   EXPECT_GE(host.stats().rtt.count, 1u);
 }
 
 TEST_F(ClientFixture, ArmingThatIsNeverConfirmedIsRefused) {
-  FakeBoard board(*pair.second, *logger, protocol::BoardKind::WheelBoard, 3);
-  board.confirm_arm.store(false);
-  board.link.start();
-  test::IoThread thread(io);
-  WheelBoardClient client(host, 1, 3, *logger);
+  WheelBoardClient& client = connect(protocol::BoardKind::WheelBoard, 3, false);
   (void)client.configure(5s);
   try {
     client.activate(300ms);
@@ -108,71 +115,56 @@ TEST_F(ClientFixture, ArmingThatIsNeverConfirmedIsRefused) {
 }
 
 TEST_F(ClientFixture, InactiveClientSendsNoVoltageFrames) {
-  FakeBoard board(*pair.second, *logger, protocol::BoardKind::WheelBoard, 3);
-  board.link.start();
-  test::IoThread thread(io);
-  WheelBoardClient client(host, 1, 3, *logger);
+  WheelBoardClient& client = connect(protocol::BoardKind::WheelBoard, 3);
   (void)client.configure(5s);
   const std::array<double, 3> volts{1.0, 1.0, 1.0};
   EXPECT_EQ(client.command_voltages(volts), SendStatus::Error);
   std::this_thread::sleep_for(50ms);
-  EXPECT_EQ(board.commands.load(), 0);
+  EXPECT_EQ(fake_board->commands.load(), 0);
 }
 
 TEST_F(ClientFixture, NonFiniteCommandGoesOutAsZeroVoltsAndIsCounted) {
-  FakeBoard board(*pair.second, *logger, protocol::BoardKind::WheelBoard, 3);
-  board.link.start();
-  test::IoThread thread(io);
-  WheelBoardClient client(host, 1, 3, *logger);
+  WheelBoardClient& client = connect(protocol::BoardKind::WheelBoard, 3);
   (void)client.configure(5s);
   client.activate(5s);
   const std::array<double, 3> volts{std::numeric_limits<double>::quiet_NaN(), 1.0, 1.0};
   ASSERT_EQ(client.command_voltages(volts), SendStatus::Ok);
   const auto deadline = std::chrono::steady_clock::now() + test::kDeadline;
-  while (board.commands.load() == 0 && std::chrono::steady_clock::now() < deadline) {
+  while (fake_board->commands.load() == 0 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(1ms);
   }
-  EXPECT_FLOAT_EQ(board.last_volts_1.load(), 0.0F);
+  EXPECT_FLOAT_EQ(fake_board->last_volts_1.load(), 0.0F);
   EXPECT_EQ(client.non_finite_commands(), 1u);
 }
 
 TEST_F(ClientFixture, DeactivateWaitsForTheZeroVoltAcknowledgementThenDisarms) {
-  FakeBoard board(*pair.second, *logger, protocol::BoardKind::WheelBoard, 3);
-  board.link.start();
-  test::IoThread thread(io);
-  WheelBoardClient client(host, 1, 3, *logger);
+  WheelBoardClient& client = connect(protocol::BoardKind::WheelBoard, 3);
   (void)client.configure(5s);
   client.activate(5s);
   const auto result = client.deactivate(5s);
   EXPECT_TRUE(result.acknowledged);
-  EXPECT_FLOAT_EQ(board.last_volts_1.load(), 0.0F);
+  EXPECT_FLOAT_EQ(fake_board->last_volts_1.load(), 0.0F);
   const auto deadline = std::chrono::steady_clock::now() + test::kDeadline;
-  while (board.armed.load() && std::chrono::steady_clock::now() < deadline) {
+  while (fake_board->armed.load() && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(1ms);
   }
-  EXPECT_FALSE(board.armed.load());
+  EXPECT_FALSE(fake_board->armed.load());
   EXPECT_EQ(client.state(), BoardState::Inactive);
 }
 
 TEST_F(ClientFixture, SilentBoardLeavesTheStopUnacknowledgedAfterTheTimeout) {
-  FakeBoard board(*pair.second, *logger, protocol::BoardKind::WheelBoard, 3);
-  board.link.start();
-  test::IoThread thread(io);
-  WheelBoardClient client(host, 1, 3, *logger);
+  WheelBoardClient& client = connect(protocol::BoardKind::WheelBoard, 3);
   (void)client.configure(5s);
   client.activate(5s);
-  board.answer.store(false);
+  fake_board->answer.store(false);
   const auto result = client.deactivate(200ms);
   EXPECT_FALSE(result.acknowledged);
   EXPECT_GE(result.waited, 200ms);
-  EXPECT_GE(board.commands.load(), 1);  // the 0 V frames still went out
+  EXPECT_GE(fake_board->commands.load(), 1);  // the 0 V frames still went out
 }
 
 TEST_F(ClientFixture, RefusesAWheelBoardWithAnotherWheelCount) {
-  FakeBoard board(*pair.second, *logger, protocol::BoardKind::WheelBoard, 4);
-  board.link.start();
-  test::IoThread thread(io);
-  WheelBoardClient client(host, 1, 3, *logger);
+  WheelBoardClient& client = connect(protocol::BoardKind::WheelBoard, 4);
   try {
     (void)client.configure(5s);
     FAIL() << "a 4-wheel board was accepted for 3 wheels";
@@ -182,17 +174,12 @@ TEST_F(ClientFixture, RefusesAWheelBoardWithAnotherWheelCount) {
 }
 
 TEST_F(ClientFixture, RefusesABoardOfAnotherKind) {
-  {
-    FakeBoard board(*pair.second, *logger, protocol::BoardKind::ValveBoard, 8);
-    board.link.start();
-    test::IoThread thread(io);
-    WheelBoardClient client(host, 1, 3, *logger);
-    try {
-      (void)client.configure(5s);
-      FAIL() << "a valve board was accepted";
-    } catch (const std::runtime_error& e) {
-      EXPECT_THAT(e.what(), HasSubstr("is a valve board, not a wheel board"));
-    }
+  WheelBoardClient& client = connect(protocol::BoardKind::ValveBoard, 8);
+  try {
+    (void)client.configure(5s);
+    FAIL() << "a valve board was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("is a valve board, not a wheel board"));
   }
 }
 
