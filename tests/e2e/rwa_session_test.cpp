@@ -115,6 +115,8 @@ struct Case {
   std::string scenario;  // empty: fault-free
 };
 
+void PrintTo(const Case& c, std::ostream* os) { *os << c.config << " --scenario " << c.scenario; }
+
 class FaultFreeSession : public ::testing::TestWithParam<std::string> {};
 
 // Thesis §4.5: Euler angles inside ±0.5 deg, settling about 15 s. Required here: inside the
