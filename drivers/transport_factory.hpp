@@ -1,8 +1,7 @@
 #pragma once
-// Opens the transport a LinkConfig names (serial: or pty:). Throws TransportOpenError with a
-// message naming the device and the cause. loop: links are in-process pairs: make them with
-// LoopbackTransport::make_pair. tcp: is parsed but not implemented yet
-// (OpenErrorKind::Unsupported).
+// Opens the transport a LinkConfig names (serial:, pty: or tcp:). Throws TransportOpenError
+// with a message naming the device and the cause. loop: links are in-process pairs: make them
+// with LoopbackTransport::make_pair (asking this function for one is OpenErrorKind::Unsupported).
 
 #include <memory>
 
