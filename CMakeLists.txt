@@ -57,7 +57,7 @@ function(hilstation_library folder)
 endfunction()
 
 # Each folder is one library; dependencies flow one way:
-# protocol, sim -> controllers -> vision -> drivers -> daemon (see docs/architecture.md).
+# protocol, sim -> controllers -> vision -> drivers -> daemon (README, "What is here").
 add_subdirectory(protocol)
 add_subdirectory(sim)
 add_subdirectory(controllers)
