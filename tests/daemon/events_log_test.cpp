@@ -2,11 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <stdlib.h>
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
@@ -14,37 +12,21 @@
 #include <thread>
 #include <vector>
 
+#include "support/scratch_dir.hpp"
+
 namespace hilstation::daemon {
 namespace {
 
 using namespace std::chrono_literals;
 
-struct TempDir {
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "events_log_test.XXXXXX").string();
-    path = mkdtemp(tmpl.data());
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::filesystem::path path;
-};
-
-std::vector<std::string> read_lines(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) {
-    lines.push_back(line);
-  }
-  return lines;
-}
-
 TEST(EventsLog, WritesWallClockSessionTimeLevelCategoryAndMessage) {
-  TempDir dir;
+  test::ScratchDir dir("events_log_test");
   ManualClock clock(TimePoint{5s});
-  EventsLog log(dir.path / "events.log", clock);
+  EventsLog log(dir / "events.log", clock);
   clock.advance(1500ms);
   log.write(EventLevel::Warn, "realtime", "SCHED_FIFO refused (EPERM), running anyway");
 
-  const auto lines = read_lines(dir.path / "events.log");  // file still open: flushed per line
+  const auto lines = test::read_lines(dir / "events.log");  // file still open: flushed per line
   ASSERT_EQ(lines.size(), 1U);
   const std::regex format(
       R"(^\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}\.\d{3}Z t=1\.500000 WARN realtime: SCHED_FIFO refused \(EPERM\), running anyway$)");
@@ -53,33 +35,33 @@ TEST(EventsLog, WritesWallClockSessionTimeLevelCategoryAndMessage) {
 }
 
 TEST(EventsLog, SessionTimeCountsFromTheSessionStart) {
-  TempDir dir;
+  test::ScratchDir dir("events_log_test");
   ManualClock clock(TimePoint{100s});
-  EventsLog log(dir.path / "events.log", clock);
+  EventsLog log(dir / "events.log", clock);
   log.set_session_start(TimePoint{102s});
   clock.advance_to(TimePoint{104250ms});
   log.write(EventLevel::Info, "session", "started");
   log.write_at(7.125, EventLevel::Error, "fault", "wheel 2 dead");
-  const auto lines = read_lines(dir.path / "events.log");
+  const auto lines = test::read_lines(dir / "events.log");
   ASSERT_EQ(lines.size(), 2U);
   EXPECT_NE(lines[0].find(" t=2.250000 INFO session: started"), std::string::npos) << lines[0];
   EXPECT_NE(lines[1].find(" t=7.125000 ERROR fault: wheel 2 dead"), std::string::npos) << lines[1];
 }
 
 TEST(EventsLog, KeepsEveryEventOnOneLine) {
-  TempDir dir;
+  test::ScratchDir dir("events_log_test");
   ManualClock clock;
-  EventsLog log(dir.path / "events.log", clock);
+  EventsLog log(dir / "events.log", clock);
   log.write(EventLevel::Info, "link", "state changed\nto degraded\r\n");
-  const auto lines = read_lines(dir.path / "events.log");
+  const auto lines = test::read_lines(dir / "events.log");
   ASSERT_EQ(lines.size(), 1U);
   EXPECT_NE(lines[0].find("link: state changed to degraded"), std::string::npos) << lines[0];
 }
 
 TEST(EventsLog, ConcurrentWritersProduceWholeLines) {
-  TempDir dir;
+  test::ScratchDir dir("events_log_test");
   ManualClock clock;
-  EventsLog log(dir.path / "events.log", clock);
+  EventsLog log(dir / "events.log", clock);
   constexpr int kThreads = 4;
   constexpr int kLines = 250;
   std::vector<std::thread> writers;
@@ -94,7 +76,7 @@ TEST(EventsLog, ConcurrentWritersProduceWholeLines) {
   for (auto& t : writers) {
     t.join();
   }
-  const auto lines = read_lines(dir.path / "events.log");
+  const auto lines = test::read_lines(dir / "events.log");
   ASSERT_EQ(lines.size(), static_cast<std::size_t>(kThreads * kLines));
   const std::regex whole(
       R"(^\S+ t=0\.000000 INFO writer\d: line \d+ of a message long enough to interleave$)");

@@ -2,7 +2,6 @@
 
 #include <gtest/gtest.h>
 
-#include <stdlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -18,17 +17,10 @@
 #include "daemon/rwa_plots.hpp"
 #include "daemon/rwa_telemetry.hpp"
 
+#include "support/scratch_dir.hpp"
+
 namespace hilstation::daemon {
 namespace {
-
-struct TempDir {
-  TempDir() {
-    std::string tmpl = (std::filesystem::temp_directory_path() / "plot_test.XXXXXX").string();
-    path = mkdtemp(tmpl.data());
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::filesystem::path path;
-};
 
 // Set HILSTATION_KEEP_PLOTS=DIR to keep the figures for looking at them.
 void keep(const std::filesystem::path& file) {
@@ -115,7 +107,7 @@ TEST(NiceTicks, TicksWithinFixedLimitsStayInside) {
 }
 
 TEST(Plot, WritesAStackedFigureWithEverySeriesColour) {
-  TempDir dir;
+  test::ScratchDir dir("plot_test");
   Subplot top;
   top.title = "Euler angles";
   top.y_label = "angle [deg]";
@@ -130,7 +122,7 @@ TEST(Plot, WritesAStackedFigureWithEverySeriesColour) {
   rho.color = Rgb{10, 20, 30};
   bottom.series = {rho};
 
-  const auto file = dir.path / "figure.png";
+  const auto file = dir / "figure.png";
   std::string error;
   ASSERT_TRUE(write_figure_png(file, "Test figure", {top, bottom}, 900, 700, &error)) << error;
   const cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
@@ -167,9 +159,9 @@ TEST(Plot, DrawsATrajectoryWithEqualAxisScale) {
   fig.height_px = 500;
   const cv::Mat img = render_figure(fig);
   {
-    TempDir dir;
-    ASSERT_TRUE(cv::imwrite((dir.path / "trajectory.png").string(), img));
-    keep(dir.path / "trajectory.png");
+    test::ScratchDir dir("plot_test");
+    ASSERT_TRUE(cv::imwrite((dir / "trajectory.png").string(), img));
+    keep(dir / "trajectory.png");
   }
   // The unit circle must come out round: its bounding box of series pixels is square.
   const Rgb c = palette_color(0);
@@ -198,7 +190,7 @@ TEST(Plot, ReportsAnUnwritablePath) {
 }
 
 TEST(RwaPlots, WritesAttitudeAndWheelFigures) {
-  TempDir dir;
+  test::ScratchDir dir("plot_test");
   std::vector<RwaTelemetry> records;
   for (int i = 0; i <= 2000; ++i) {
     RwaTelemetry r;
@@ -217,19 +209,19 @@ TEST(RwaPlots, WritesAttitudeAndWheelFigures) {
     r.fault_flags = r.t_s >= 40.0 ? 1u : 0u;
     records.push_back(r);
   }
-  const RwaPlotsResult result = write_rwa_plots(dir.path, records, "lab", "rwa_pyramid");
+  const RwaPlotsResult result = write_rwa_plots(dir.path(), records, "lab", "rwa_pyramid");
   ASSERT_TRUE(result.ok()) << result.errors.front();
   ASSERT_EQ(result.written.size(), 2U);
   for (const char* name : {"attitude.png", "wheels.png"}) {
-    const cv::Mat img = cv::imread((dir.path / name).string(), cv::IMREAD_COLOR);
+    const cv::Mat img = cv::imread((dir / name).string(), cv::IMREAD_COLOR);
     ASSERT_FALSE(img.empty()) << name;
     EXPECT_EQ(img.cols, 1400);
     for (std::size_t k = 0; k < 3; ++k) {
       EXPECT_GT(count_color(img, palette_color(k)), 100) << name << " series " << k;
     }
   }
-  keep(dir.path / "attitude.png");
-  keep(dir.path / "wheels.png");
+  keep(dir / "attitude.png");
+  keep(dir / "wheels.png");
 }
 
 }  // namespace

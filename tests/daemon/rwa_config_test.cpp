@@ -3,22 +3,18 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <fstream>
+
+#include "support/scratch_dir.hpp"
 
 namespace hilstation::daemon {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::filesystem::path write_config(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / (name + ".toml");
-  std::ofstream(path) << text;
-  return path;
-}
-
 std::string error_of(const std::string& text) {
+  const test::ScratchDir dir("rwa_config_test");
   try {
-    (void)load_rwa_config(write_config("bad_config", text));
+    (void)load_rwa_config(dir.write("bad_config.toml", text));
   } catch (const ConfigError& e) {
     return e.what();
   }
@@ -39,7 +35,8 @@ TEST(RwaConfig, LoadsEveryShippedConfig) {
 }
 
 TEST(RwaConfig, EmptyFileGivesDefaults) {
-  const auto c = load_rwa_config(write_config("empty_config", ""));
+  const test::ScratchDir dir("rwa_config_test");
+  const auto c = load_rwa_config(dir.write("empty_config.toml", ""));
   EXPECT_EQ(c.wheel_count(), 3);
   EXPECT_DOUBLE_EQ(c.rate_Hz, 50.0);
   EXPECT_FALSE(c.disturbance_scale.has_value());

@@ -2,13 +2,11 @@
 
 #include <gtest/gtest.h>
 
-#include <stdlib.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -17,29 +15,12 @@
 #include "daemon/clock.hpp"
 #include "daemon/events_log.hpp"
 
+#include "support/scratch_dir.hpp"
+
 namespace hilstation::daemon {
 namespace {
 
 using namespace std::chrono_literals;
-
-struct TempDir {
-  TempDir() {
-    std::string tmpl =
-        (std::filesystem::temp_directory_path() / "telemetry_recorder_test.XXXXXX").string();
-    path = mkdtemp(tmpl.data());
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::filesystem::path path;
-};
-
-std::vector<std::string> read_lines(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) {
-    lines.push_back(line);
-  }
-  return lines;
-}
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> fields;
@@ -73,9 +54,9 @@ RwaTelemetry make_record(std::uint64_t i) {
   return r;
 }
 
-RecorderOptions options_for(const TempDir& dir) {
+RecorderOptions options_for(const test::ScratchDir& dir) {
   RecorderOptions o;
-  o.csv_path = dir.path / "telemetry.csv";
+  o.csv_path = dir / "telemetry.csv";
   o.wheel_count = 3;
   return o;
 }
@@ -103,7 +84,7 @@ TEST(RwaTelemetryRecorder, HeaderNamesUnitsAndOnlyTheConfiguredWheels) {
 }
 
 TEST(RwaTelemetryRecorder, WritesEveryPushedRecordInOrderAndKeepsThem) {
-  TempDir dir;
+  test::ScratchDir dir("telemetry_recorder_test");
   constexpr std::uint64_t kRecords = 1000;
   RwaTelemetryRecorder recorder(options_for(dir));
   recorder.start();
@@ -112,7 +93,7 @@ TEST(RwaTelemetryRecorder, WritesEveryPushedRecordInOrderAndKeepsThem) {
   }
   recorder.stop();
 
-  const auto lines = read_lines(dir.path / "telemetry.csv");
+  const auto lines = test::read_lines(dir / "telemetry.csv");
   ASSERT_EQ(lines.size(), kRecords + 1);
   EXPECT_EQ(lines[0] + "\n", RwaTelemetryRecorder::csv_header(3));
   for (std::uint64_t i = 0; i < kRecords; ++i) {
@@ -145,7 +126,7 @@ TEST(RwaTelemetryRecorder, WritesEveryPushedRecordInOrderAndKeepsThem) {
 }
 
 TEST(RwaTelemetryRecorder, RecordsWhileTheProducerPushesConcurrently) {
-  TempDir dir;
+  test::ScratchDir dir("telemetry_recorder_test");
   RecorderOptions o = options_for(dir);
   o.queue_capacity = 64;
   o.poll_interval = 1ms;
@@ -166,7 +147,7 @@ TEST(RwaTelemetryRecorder, RecordsWhileTheProducerPushesConcurrently) {
   const RecorderStats stats = recorder.stats();
   EXPECT_EQ(stats.pushed + stats.dropped, kRecords);
   EXPECT_EQ(stats.written, stats.pushed);
-  const auto lines = read_lines(dir.path / "telemetry.csv");
+  const auto lines = test::read_lines(dir / "telemetry.csv");
   ASSERT_EQ(lines.size(), stats.pushed + 1);
   double previous = -1.0;
   for (std::size_t i = 1; i < lines.size(); ++i) {
@@ -178,7 +159,7 @@ TEST(RwaTelemetryRecorder, RecordsWhileTheProducerPushesConcurrently) {
 }
 
 TEST(RwaTelemetryRecorder, StopDrainsEverythingStillQueued) {
-  TempDir dir;
+  test::ScratchDir dir("telemetry_recorder_test");
   RecorderOptions o = options_for(dir);
   o.poll_interval = 10s;  // the thread would not wake by itself during the test
   RwaTelemetryRecorder recorder(o);
@@ -187,15 +168,15 @@ TEST(RwaTelemetryRecorder, StopDrainsEverythingStillQueued) {
     ASSERT_TRUE(recorder.try_push(make_record(i)));
   }
   recorder.stop();  // returns promptly: stop() wakes the thread
-  EXPECT_EQ(read_lines(dir.path / "telemetry.csv").size(), 501U);
+  EXPECT_EQ(test::read_lines(dir / "telemetry.csv").size(), 501U);
   EXPECT_EQ(recorder.stats().written, 500U);
   recorder.stop();  // idempotent
 }
 
 TEST(RwaTelemetryRecorder, CountsDropsWhenTheQueueIsFullAndLogsThem) {
-  TempDir dir;
+  test::ScratchDir dir("telemetry_recorder_test");
   ManualClock clock;
-  EventsLog events(dir.path / "events.log", clock);
+  EventsLog events(dir / "events.log", clock);
   RecorderOptions o = options_for(dir);
   o.queue_capacity = 8;
   o.events = &events;
@@ -208,10 +189,10 @@ TEST(RwaTelemetryRecorder, CountsDropsWhenTheQueueIsFullAndLogsThem) {
   EXPECT_EQ(recorder.stats().dropped, 12U);
   recorder.stop();
   EXPECT_EQ(recorder.stats().written, 8U);
-  EXPECT_EQ(read_lines(dir.path / "telemetry.csv").size(), 9U);
+  EXPECT_EQ(test::read_lines(dir / "telemetry.csv").size(), 9U);
 
   bool logged = false;
-  for (const auto& line : read_lines(dir.path / "events.log")) {
+  for (const auto& line : test::read_lines(dir / "events.log")) {
     logged |=
         line.find("WARN recorder: telemetry queue full: 12 records dropped") != std::string::npos;
   }
@@ -219,7 +200,7 @@ TEST(RwaTelemetryRecorder, CountsDropsWhenTheQueueIsFullAndLogsThem) {
 }
 
 TEST(RwaTelemetryRecorder, RowsReachTheFileWhileRunningSoKillLosesAtMostASecond) {
-  TempDir dir;
+  test::ScratchDir dir("telemetry_recorder_test");
   RwaTelemetryRecorder recorder(options_for(dir));
   recorder.start();
   for (std::uint64_t i = 0; i < 10; ++i) {
@@ -229,7 +210,7 @@ TEST(RwaTelemetryRecorder, RowsReachTheFileWhileRunningSoKillLosesAtMostASecond)
   const auto deadline = std::chrono::steady_clock::now() + 1s;
   std::size_t lines = 0;
   while (std::chrono::steady_clock::now() < deadline) {
-    lines = read_lines(dir.path / "telemetry.csv").size();
+    lines = test::read_lines(dir / "telemetry.csv").size();
     if (lines == 11) {
       break;
     }
@@ -240,9 +221,9 @@ TEST(RwaTelemetryRecorder, RowsReachTheFileWhileRunningSoKillLosesAtMostASecond)
 }
 
 TEST(RwaTelemetryRecorder, LogsFaultAndStatusChangesFromTheFlags) {
-  TempDir dir;
+  test::ScratchDir dir("telemetry_recorder_test");
   ManualClock clock;
-  EventsLog events(dir.path / "events.log", clock);
+  EventsLog events(dir / "events.log", clock);
   RecorderOptions o = options_for(dir);
   o.events = &events;
   o.fault_labels = {"wheel2:dead@1"};
@@ -268,7 +249,7 @@ TEST(RwaTelemetryRecorder, LogsFaultAndStatusChangesFromTheFlags) {
                                    .value = 3.0}));
   recorder.stop();
 
-  const auto lines = read_lines(dir.path / "events.log");
+  const auto lines = test::read_lines(dir / "events.log");
   const auto has = [&](const std::string& text) {
     for (const auto& line : lines) {
       if (line.find(text) != std::string::npos) {
@@ -287,7 +268,7 @@ TEST(RwaTelemetryRecorder, LogsFaultAndStatusChangesFromTheFlags) {
 }
 
 TEST(RwaTelemetryRecorder, ThinsTheKeptRecordsPastTheCapButWritesThemAll) {
-  TempDir dir;
+  test::ScratchDir dir("telemetry_recorder_test");
   RecorderOptions o = options_for(dir);
   o.max_kept_records = 100;
   o.queue_capacity = 2000;
