@@ -57,6 +57,7 @@ enum class ConfigError : std::uint8_t {
   adaptation_step_unstable,  // b1 * max_dt_s must be < 1 for the forward-Euler rho update
   motor_constant_not_positive,
   inertia_not_positive_definite,
+  bandwidth_above_nyquist,   // a filter bandwidth >= half the sampling rate
 };
 
 constexpr std::string_view to_string(ConfigError error) noexcept {
@@ -83,6 +84,8 @@ constexpr std::string_view to_string(ConfigError error) noexcept {
       return "motor constant must be > 0";
     case ConfigError::inertia_not_positive_definite:
       return "inertia matrix must be symmetric positive definite";
+    case ConfigError::bandwidth_above_nyquist:
+      return "bandwidth must be below half the sampling rate";
   }
   return "unknown";
 }
