@@ -37,22 +37,44 @@ Result<WheelOffsetObserver> WheelOffsetObserver::make(const sim::WheelMotorParam
   return o;
 }
 
-void WheelOffsetObserver::correct(double measured_rad_s) noexcept {
-  if (!enabled_ || !std::isfinite(measured_rad_s)) return;
-  if (!initialised_) {
-    speed_hat_rad_s_ = measured_rad_s;
-    initialised_ = true;
-    return;
-  }
-  const double innovation = measured_rad_s - speed_hat_rad_s_;
-  speed_hat_rad_s_ += l1_ * innovation;
-  offset_V_ = std::clamp(offset_V_ + l2_ * innovation, -limit_V_, limit_V_);
+double WheelOffsetObserver::step(double speed_rad_s, double commanded_V) const noexcept {
+  return sim::wheel_bench_step(motor_, sim::WheelFailure::Healthy, speed_rad_s,
+                               commanded_V + offset_V_, dt_s_);
 }
 
-void WheelOffsetObserver::predict(double commanded_V) noexcept {
-  if (!enabled_ || !initialised_ || !std::isfinite(commanded_V)) return;
-  speed_hat_rad_s_ = sim::wheel_bench_step(motor_, sim::WheelFailure::Healthy, speed_hat_rad_s_,
-                                           commanded_V + offset_V_, dt_s_);
+void WheelOffsetObserver::predict(double commanded_V, std::uint16_t seq) noexcept {
+  if (!enabled_ || !std::isfinite(commanded_V)) return;
+  // Recorded before the first sample too, so that the first answer is placed in time.
+  newest_ = sent_count_ == 0 ? 0 : (newest_ + 1) % kHistory;
+  sent_count_ = std::min(sent_count_ + 1, kHistory);
+  sent_[newest_] = SentCommand{.seq = seq, .commanded_V = commanded_V,
+                               .speed_before_rad_s = speed_hat_rad_s_};
+  if (initialised_) speed_hat_rad_s_ = step(speed_hat_rad_s_, commanded_V);
+}
+
+void WheelOffsetObserver::correct(double measured_rad_s, std::uint16_t ack_seq) noexcept {
+  if (!enabled_ || !std::isfinite(measured_rad_s)) return;
+  // Commands since ack_seq; age == sent_count_ if it is unknown (then: correct the newest).
+  std::size_t age = 0;
+  while (age < sent_count_ && sent_[(newest_ + kHistory - age) % kHistory].seq != ack_seq) ++age;
+  const bool placed = age < sent_count_;
+  double speed = measured_rad_s;
+  if (initialised_) {
+    const double predicted =
+        placed ? sent_[(newest_ + kHistory - age) % kHistory].speed_before_rad_s : speed_hat_rad_s_;
+    const double innovation = measured_rad_s - predicted;
+    offset_V_ = std::clamp(offset_V_ + l2_ * innovation, -limit_V_, limit_V_);
+    speed = predicted + l1_ * innovation;
+  }
+  initialised_ = true;
+  if (placed) {
+    for (std::size_t k = age + 1; k-- > 0;) {
+      SentCommand& c = sent_[(newest_ + kHistory - k) % kHistory];
+      c.speed_before_rad_s = speed;
+      speed = step(speed, c.commanded_V);
+    }
+  }
+  speed_hat_rad_s_ = speed;
 }
 
 }  // namespace hilstation::controllers

@@ -15,10 +15,18 @@
 //     Omega_hat = bench_step(Omega_hat, v_cmd + b, dt)
 // L1, L2 place both error poles at p = exp(-2 pi f dt) on the linearised wheel
 // (a = exp(-dt / tau_m), g = (1 - a) / Kb per volt):  L1 = 1 - p^2 / a,  L2 = (1 - p)^2 / g.
-// At 50 Hz and f = 5 Hz the observer stays stable with the measurement two samples late (the
-// radio's round trip), so it needs no model of the delay. The caller subtracts b from the
+// The tachometer answer to command s (its ack_seq) is the speed the board measured when s
+// arrived, one or two periods before the daemon reads it behind the radio. Comparing it with
+// the prediction for now would read the wheel's own acceleration as an offset (and spin the
+// wheels up behind a 20 ms round trip), so the observer keeps the last kHistory commands with
+// the speed it predicted at each, corrects at command s and predicts forward again through the
+// commands sent since: the poles above hold whatever the delay. The caller subtracts b from the
 // voltage it sends; a failed or stuck wheel drives b to its limit, which is harmless (its
 // commands do nothing) and visible (a failure indicator).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
 
 #include "controllers/controller_types.hpp"
 #include "sim/wheel_motor.hpp"
@@ -37,11 +45,13 @@ class WheelOffsetObserver {
   static Result<WheelOffsetObserver> make(const sim::WheelMotorParams& motor,
                                           const WheelOffsetObserverConfig& config, double dt_s);
 
-  // A fresh tachometer sample (the first one only initialises the predicted speed).
-  void correct(double measured_rad_s) noexcept;
-  // The command sent this period, as the controller meant it (before any fault downstream);
-  // advances the prediction by one period.
-  void predict(double commanded_V) noexcept;
+  // The command sent this period with its sequence number, as the controller meant it (before
+  // any fault downstream); advances the prediction by one period.
+  void predict(double commanded_V, std::uint16_t seq) noexcept;
+  // A fresh tachometer sample, measured when command ack_seq reached the board. The first one
+  // only initialises the predicted speed; one for a command older than the history (or never
+  // sent) is compared with the newest prediction.
+  void correct(double measured_rad_s, std::uint16_t ack_seq) noexcept;
 
   [[nodiscard]] double offset_V() const noexcept { return offset_V_; }
   [[nodiscard]] double predicted_speed_rad_s() const noexcept { return speed_hat_rad_s_; }
@@ -50,7 +60,15 @@ class WheelOffsetObserver {
   [[nodiscard]] bool enabled() const noexcept { return enabled_; }
 
  private:
+  static constexpr std::size_t kHistory = 16;  // commands: 320 ms at 50 Hz
+  struct SentCommand {
+    std::uint16_t seq = 0;
+    double commanded_V = 0.0;
+    double speed_before_rad_s = 0.0;  // predicted speed when this command reached the board
+  };
+
   WheelOffsetObserver() = default;
+  [[nodiscard]] double step(double speed_rad_s, double commanded_V) const noexcept;
 
   sim::WheelMotorParams motor_;
   double dt_s_ = 0.0;
@@ -60,6 +78,9 @@ class WheelOffsetObserver {
   bool initialised_ = false;
   double speed_hat_rad_s_ = 0.0;
   double offset_V_ = 0.0;
+  std::array<SentCommand, kHistory> sent_{};
+  std::size_t sent_count_ = 0;  // commands in sent_ (<= kHistory)
+  std::size_t newest_ = 0;      // index of the newest command in sent_
 };
 
 }  // namespace hilstation::controllers

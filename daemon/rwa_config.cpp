@@ -271,6 +271,12 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   t.number("wheels", "speed_filter_hz", c.speed_filter_Hz, 0.1, 1000.0, "Hz");
   t.number("wheels", "overspeed_rad_s", c.overspeed_rad_s, 1.0, 5000.0, "rad/s");
   t.optional_number("wheels", "bias_rad_s", c.wheel_bias_rad_s, 0.0, 400.0);
+  t.optional_number("wheels", "offset_observer_hz", c.offset_observer_Hz, 0.0, 1000.0);
+  if (c.offset_observer_Hz) {
+    t.check(*c.offset_observer_Hz * 2.0 < c.rate_Hz, "wheels", "offset_observer_hz",
+            "wheels.offset_observer_hz = " + std::to_string(*c.offset_observer_Hz) +
+                " must be below half of loop.rate_hz (" + std::to_string(c.rate_Hz / 2.0) + " Hz)");
+  }
 
   EmulatorOptions& e = c.emulator;
   t.number("emulator", "latency_ms", e.latency_ms, 0.0, 5000.0, "ms");

@@ -61,6 +61,9 @@ struct RwaConfig {
   // profile biases each wheel where its back-EMF equals its dead band (no torque gap there),
   // the thesis profile runs zero-bias wheels as the thesis' HIL did (L9630).
   std::optional<double> wheel_bias_rad_s;
+  // Bandwidth of the per-wheel voltage-offset observer (controllers/wheel_offset_observer.hpp).
+  // Absent: 5 Hz in the lab profile, off (0) in the thesis profile.
+  std::optional<double> offset_observer_Hz;
   double overspeed_rad_s = 550.0;     // above the 523.6 rad/s rating -> safe stop
   double settle_band_deg = 0.5;       // summary's settling band
 

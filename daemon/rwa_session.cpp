@@ -27,6 +27,7 @@
 
 #include "controllers/controllability.hpp"
 #include "controllers/gain_profiles.hpp"
+#include "controllers/wheel_offset_observer.hpp"
 #include "daemon/clock.hpp"
 #include "daemon/emulator_process.hpp"
 #include "daemon/events_log.hpp"
@@ -80,6 +81,8 @@ class WheelPort {
   virtual ~WheelPort() = default;
   virtual void command(std::span<const double> voltage_V, TimePoint now) noexcept = 0;
   virtual std::optional<Versioned<WheelReport>> latest(TimePoint now) noexcept = 0;
+  // Sequence number of the newest command sent (a report's ack_seq names the one it answers).
+  [[nodiscard]] virtual std::uint16_t last_command_seq() const noexcept = 0;
   [[nodiscard]] virtual drivers::LinkStats link_stats() const noexcept = 0;
   [[nodiscard]] virtual bool failed() const noexcept = 0;
   [[nodiscard]] virtual std::string failure() const = 0;
@@ -117,6 +120,7 @@ class BoardLinkPort final : public WheelPort {
   std::optional<Versioned<WheelReport>> latest(TimePoint) noexcept override {
     return client_.latest_report();
   }
+  std::uint16_t last_command_seq() const noexcept override { return client_.last_command_seq(); }
   drivers::LinkStats link_stats() const noexcept override { return framed_.stats(); }
   bool failed() const noexcept override { return client_.link_failed(); }
   std::string failure() const override { return client_.link_error(); }
@@ -174,6 +178,7 @@ class InProcessBoardPort final : public WheelPort {
     if (generation_ == 0) return std::nullopt;
     return Versioned<WheelReport>{report_, generation_};
   }
+  std::uint16_t last_command_seq() const noexcept override { return last_cmd_seq_; }
   drivers::LinkStats link_stats() const noexcept override {
     drivers::LinkStats s;
     s.frames_tx = board_.stats().frames_rx;
@@ -522,6 +527,19 @@ int run_rwa_session(const RwaRunRequest& request) {
                           "sliding-mode controller");
   }();
   const double voltage_limit_V = motors[0].voltage_limit_V;
+  // Lab: each wheel's voltage offset is estimated from its tachometer and taken off its
+  // commands (controllers/wheel_offset_observer.hpp); thesis: off, the law alone copes.
+  const double offset_observer_Hz =
+      cfg.offset_observer_Hz.value_or(cfg.profile == GainProfile::lab ? 5.0 : 0.0);
+  std::vector<controllers::WheelOffsetObserver> offset_observers;
+  for (int i = 0; i < n; ++i) {
+    offset_observers.push_back(value_or_throw(
+        controllers::WheelOffsetObserver::make(motors[i], {.bandwidth_Hz = offset_observer_Hz},
+                                               1.0 / cfg.rate_Hz),
+        "wheel offset observer"));
+  }
+  std::array<bool, sim::kMaxWheels> offset_reported{};
+  std::array<double, sim::kMaxWheels> offset_max_abs_V{};
 
   // ---- Clock, board, recorder ----------------------------------------------------------
   SteadyClock steady_clock;
@@ -703,7 +721,10 @@ int run_rwa_session(const RwaRunRequest& request) {
     if (fresh) {
       last_generation = report->generation;
       last_report_s = rec.t_s;
-      for (int i = 0; i < n; ++i) estimators[i].update(report->value.speed_rad_s[i], dt);
+      for (int i = 0; i < n; ++i) {
+        estimators[i].update(report->value.speed_rad_s[i], dt);
+        offset_observers[i].correct(report->value.speed_rad_s[i], report->value.ack_seq);
+      }
       for (int i = 0; i < n; ++i) {
         const std::uint8_t s = report->value.status[i];
         board_reports_failed[i] = (s & protocol::wheel_flag::kFailed) != 0;
@@ -775,10 +796,22 @@ int run_rwa_session(const RwaRunRequest& request) {
     }
 
     // 5. Host-side faults on the voltages, clamp, send.
-    std::array<double, sim::kMaxWheels> volts{};
+    std::array<double, sim::kMaxWheels> volts{}, intended_V{};
     bool finite = command.valid && x.q_BL.allFinite() && x.omega_BI_B_rad_s.allFinite();
     for (int i = 0; i < n; ++i) {
-      double v = command.valid ? command.wheel_voltage_V[i] : 0.0;
+      const double offset_V = offset_observers[i].offset_V();
+      double v = command.valid ? command.wheel_voltage_V[i] - offset_V : 0.0;
+      intended_V[i] = std::clamp(v, -voltage_limit_V, voltage_limit_V);
+      offset_max_abs_V[i] = std::max(offset_max_abs_V[i], std::abs(offset_V));
+      if (offset_reported[i] != (std::abs(offset_V) > (offset_reported[i] ? 0.025 : 0.05))) {
+        offset_reported[i] = !offset_reported[i];
+        recorder.post_event({.t_s = rec.t_s,
+                             .level = offset_reported[i] ? EventLevel::Warn : EventLevel::Info,
+                             .text = offset_reported[i]
+                                         ? "voltage offset estimated on a wheel (compensated), wheel"
+                                         : "wheel voltage offset back below 25 mV, wheel",
+                             .value = static_cast<double>(i + 1)});
+      }
       v += bias_V[i];
       if (failed[i]) v = 0.0;
       if (stuck[i] && !was_stuck[i]) held_V[i] = last_V[i];
@@ -791,6 +824,8 @@ int run_rwa_session(const RwaRunRequest& request) {
       rec.voltage_cmd_V[i] = volts[i];
     }
     if (!link_drop && !drop_command) port->command(volts, now);
+    // The observers predict with what the controller meant: the faults act downstream.
+    for (int i = 0; i < n; ++i) offset_observers[i].predict(intended_V[i], port->last_command_seq());
 
     // 6. Telemetry.
     // A state that went non-finite is recorded as NaN, not as the identity the quaternion
@@ -903,6 +938,14 @@ int run_rwa_session(const RwaRunRequest& request) {
   for (const auto& f : request.host_faults) faults.push_back({{"spec", f.text}, {"side", "host"}});
   for (const auto& f : request.board_faults) faults.push_back({{"spec", f}, {"side", "board"}});
   summary["faults"] = faults;
+  ordered_json offsets = ordered_json::array(), offset_peaks = ordered_json::array();
+  for (int i = 0; i < n; ++i) {
+    offsets.push_back(offset_observers[i].offset_V());
+    offset_peaks.push_back(offset_max_abs_V[i]);
+  }
+  summary["wheels"] = {{"offset_observer_hz", offset_observer_Hz},
+                       {"offset_estimate_V_final", offsets},
+                       {"offset_estimate_V_max_abs", offset_peaks}};
   ordered_json axis = nullptr;
   if (worst_controllability.rank < 3) {
     const Eigen::Vector3d a = worst_controllability.uncontrollable_axes_B[0];

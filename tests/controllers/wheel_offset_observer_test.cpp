@@ -5,6 +5,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <algorithm>
+#include <cstdint>
 #include <deque>
 #include <numbers>
 #include <random>
@@ -23,34 +25,50 @@ WheelOffsetObserver observer(double bandwidth_Hz = 5.0) {
       .value();
 }
 
-// A bench wheel held at its speed by a constant command, a bias added downstream of the
-// observer from t = 0.1 s, the observer's estimate subtracted from the command (as the session
-// does), and the tachometer sample reaching the observer delay_samples late.
+// A bench wheel answering each command with the speed it measured when the command arrived
+// (ack_seq = the command's seq, as the boards do); the answer reaches the observer
+// extra_delay_samples periods later than the next cycle. A bias is added downstream of the
+// observer from t = 0.1 s, and the observer's estimate subtracted from the command as the
+// session does.
 struct BiasRun {
   double final_offset_V = 0.0;
   double offset_at_half_second_V = 0.0;
+  double max_abs_offset_V = 0.0;
   double speed_error_integral_rad = 0.0;  // integral of |Omega - Omega_0| dt: momentum moved
 };
 
-BiasRun run_bias(double bias_V, int delay_samples, bool compensate, double noise_rad_s = 0.0) {
+struct Scenario {
+  double bias_V = 0.1;
+  int extra_delay_samples = 0;
+  bool compensate = true;
+  double noise_rad_s = 0.0;
+  double command_swing_V = 0.0;  // a 2 Hz sinusoid on the 2.3 V command (a slewing law)
+};
+
+BiasRun run(const Scenario& sc) {
   const double command_V = 2.3;
   sim::WheelBench wheel(kMotor, 0.0);
   for (int k = 0; k < 500; ++k) wheel.step(command_V, kDt_s);  // settle at the command's speed
   const double speed0 = wheel.wheel_speed_rad_s();
   WheelOffsetObserver obs = observer();
-  std::deque<double> tach(static_cast<std::size_t>(delay_samples + 1), speed0);
+  std::deque<std::pair<double, std::uint16_t>> in_flight;
   std::mt19937_64 rng(7);
-  std::normal_distribution<double> noise(0.0, noise_rad_s > 0 ? noise_rad_s : 1.0);
+  std::normal_distribution<double> noise(0.0, 1.0);
   BiasRun r;
   for (int k = 0; k < 150; ++k) {
     const double t = k * kDt_s;
-    obs.correct(tach.front() + (noise_rad_s > 0 ? noise(rng) : 0.0));
-    const double sent_V = compensate ? command_V - obs.offset_V() : command_V;
-    obs.predict(sent_V);
-    wheel.step(sent_V + (t >= 0.1 ? bias_V : 0.0), kDt_s);
-    tach.pop_front();
-    tach.push_back(wheel.wheel_speed_rad_s());
+    if (in_flight.size() > static_cast<std::size_t>(sc.extra_delay_samples)) {
+      obs.correct(in_flight.front().first + sc.noise_rad_s * noise(rng), in_flight.front().second);
+      in_flight.pop_front();
+    }
+    const double law_V = command_V + sc.command_swing_V * std::sin(2.0 * std::numbers::pi * 2.0 * t);
+    const double sent_V = sc.compensate ? law_V - obs.offset_V() : law_V;
+    const auto seq = static_cast<std::uint16_t>(k);
+    obs.predict(sent_V, seq);
+    in_flight.emplace_back(wheel.wheel_speed_rad_s(), seq);
+    wheel.step(sent_V + (t >= 0.1 ? sc.bias_V : 0.0), kDt_s);
     r.speed_error_integral_rad += std::abs(wheel.wheel_speed_rad_s() - speed0) * kDt_s;
+    r.max_abs_offset_V = std::max(r.max_abs_offset_V, std::abs(obs.offset_V()));
     if (k == 25) r.offset_at_half_second_V = obs.offset_V();
   }
   r.final_offset_V = obs.offset_V();
@@ -73,33 +91,44 @@ TEST(WheelOffsetObserver, GainsPlaceBothErrorPolesAtTheRequestedBandwidth) {
   }
 }
 
-TEST(WheelOffsetObserver, FindsADownstreamBiasWithTheTachometerUpToTwoSamplesLate) {
-  for (const int delay : {0, 1, 2}) {
-    const BiasRun r = run_bias(0.1, delay, /*compensate=*/true);
+TEST(WheelOffsetObserver, FindsADownstreamBiasHoweverLateTheTachometerAnswers) {
+  for (const int delay : {0, 1, 2, 4}) {
+    const BiasRun r = run({.extra_delay_samples = delay});
     EXPECT_NEAR(r.final_offset_V, 0.1, 1e-3) << "delay " << delay;
     EXPECT_NEAR(r.offset_at_half_second_V, 0.1, 0.01) << "delay " << delay;
   }
 }
 
 TEST(WheelOffsetObserver, CompensationReturnsMostOfTheMomentumTheBiasWouldMove) {
-  const BiasRun open = run_bias(0.1, 1, /*compensate=*/false);
-  const BiasRun closed = run_bias(0.1, 1, /*compensate=*/true);
+  const BiasRun open = run({.extra_delay_samples = 1, .compensate = false});
+  const BiasRun closed = run({.extra_delay_samples = 1});
   // Uncompensated, the wheel sits 0.1 / Kb = 12.2 rad/s faster for the remaining 2.9 s.
   EXPECT_GT(open.speed_error_integral_rad, 30.0);
   EXPECT_LT(closed.speed_error_integral_rad, 1.5);
 }
 
 TEST(WheelOffsetObserver, TachometerNoiseAloneLeavesTheEstimateNearZero) {
-  const BiasRun r = run_bias(0.0, 1, /*compensate=*/true, /*noise_rad_s=*/0.05);
-  EXPECT_LT(std::abs(r.final_offset_V), 0.01);
+  const BiasRun r = run({.bias_V = 0.0, .extra_delay_samples = 1, .noise_rad_s = 0.05});
+  EXPECT_LT(r.max_abs_offset_V, 0.01);
+}
+
+TEST(WheelOffsetObserver, ALateTachometerOnAnAcceleratingWheelIsNotTakenForAnOffset) {
+  // Regression: compared with the newest prediction, the answers of a wheel that a slewing law
+  // drives at +-1 V read as a +-0.1 V offset and the compensation spun the wheels up.
+  for (const int delay : {0, 1, 3}) {
+    const BiasRun r = run({.bias_V = 0.0, .extra_delay_samples = delay, .command_swing_V = 1.0});
+    EXPECT_LT(r.max_abs_offset_V, 1e-3) << "delay " << delay;
+  }
+  const BiasRun biased = run({.extra_delay_samples = 1, .command_swing_V = 1.0});
+  EXPECT_NEAR(biased.final_offset_V, 0.1, 1e-3);
 }
 
 TEST(WheelOffsetObserver, AWheelThatDoesNotRespondDrivesTheEstimateToItsLimitAndNoFurther) {
   WheelOffsetObserver obs = observer();
-  obs.correct(100.0);
-  for (int k = 0; k < 200; ++k) {
-    obs.predict(2.0);
-    obs.correct(100.0);  // stuck: the commands change nothing
+  obs.correct(100.0, 0);
+  for (std::uint16_t k = 0; k < 200; ++k) {
+    obs.predict(2.0, k);
+    obs.correct(100.0, k);  // stuck: the commands change nothing
   }
   EXPECT_DOUBLE_EQ(std::abs(obs.offset_V()), 0.5);
 }
@@ -107,9 +136,9 @@ TEST(WheelOffsetObserver, AWheelThatDoesNotRespondDrivesTheEstimateToItsLimitAnd
 TEST(WheelOffsetObserver, ZeroBandwidthSwitchesItOff) {
   WheelOffsetObserver obs = observer(0.0);
   EXPECT_FALSE(obs.enabled());
-  obs.correct(10.0);
-  obs.predict(3.0);
-  obs.correct(50.0);
+  obs.correct(10.0, 0);
+  obs.predict(3.0, 1);
+  obs.correct(50.0, 1);
   EXPECT_EQ(obs.offset_V(), 0.0);
 }
 

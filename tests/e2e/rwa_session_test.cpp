@@ -147,11 +147,10 @@ INSTANTIATE_TEST_SUITE_P(Configurations, FaultFreeSession,
 
 class ThesisFaultSession : public ::testing::TestWithParam<Case> {};
 
-// Eqs. 4.68 / 4.69 through the session: the faults are applied, reported, and the attitude is
-// held near the target between and after them. The thesis' ±0.5 deg through the +0.1 V bias
-// edges is not reached behind the radio delay at 50 Hz (docs/performance.md): this test pins
-// what the lab profile does reach, and fails if it gets worse.
-TEST_P(ThesisFaultSession, KeepsPointingThroughTheFaults) {
+// Eqs. 4.68 / 4.69 through the session, thesis §4.5: every Euler angle inside ±0.5 deg by
+// 20 s and after, through the +0.1 V bias on wheel 1 ending at 30 s; the bias found by the
+// wheel-offset observer while it lasts, and gone after it.
+TEST_P(ThesisFaultSession, HoldsHalfADegreeFrom20SecondsThroughTheFaults) {
   const Case c = GetParam();
   const fs::path dir = fresh_dir(c.config + "-" + c.scenario);
   ASSERT_EQ(run_session({"run", config(c.config), "--emulate", "--scenario", c.scenario,
@@ -160,7 +159,11 @@ TEST_P(ThesisFaultSession, KeepsPointingThroughTheFaults) {
   const auto s = read_summary(dir);
   EXPECT_EQ(s["scenario"], c.scenario);
   EXPECT_GE(s["faults"].size(), 2u);
-  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 2.0);
+  ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
+  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 20.0);
+  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.5);
+  EXPECT_NEAR(s["wheels"]["offset_estimate_V_max_abs"][0].get<double>(), 0.1, 0.03);
+  EXPECT_LT(std::abs(s["wheels"]["offset_estimate_V_final"][0].get<double>()), 0.02);
   EXPECT_EQ(s["safe_stop"]["reason"], "completed");
 }
 
@@ -171,6 +174,26 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisFaultSession,
                            return param.param.config.substr(4) + "_" +
                                   std::to_string(param.index);
                          });
+
+// The same bias offline, with and without the offset observer: the attitude law alone lets the
+// bias removal at 30 s push an angle past 0.5 deg (docs/performance.md), the observer does not.
+TEST(SimulatedFaultSession, TheOffsetObserverIsWhatHoldsTheBandThroughTheBiasEdges) {
+  const fs::path dir = fresh_dir("observer-ablation");
+  fs::create_directories(dir);
+  double tail_deg[2] = {0.0, 0.0};
+  for (const int hz : {0, 5}) {
+    const fs::path file = dir / ("o3-" + std::to_string(hz) + ".toml");
+    std::ofstream(file) << "[session]\nconfiguration = \"orthogonal3\"\nduration_s = 40\n"
+                        << "[wheels]\noffset_observer_hz = " << hz << "\n";
+    const fs::path out = dir / ("run-" + std::to_string(hz));
+    ASSERT_EQ(run_session({"simulate", file.string(), "--scenario", "4.68", "--out", out.string(),
+                           "--quiet"}),
+              0);
+    tail_deg[hz == 0 ? 0 : 1] = read_summary(out)["attitude"]["max_abs_euler_deg_tail"];
+  }
+  EXPECT_GT(tail_deg[0], 0.5);
+  EXPECT_LT(tail_deg[1], 0.5);
+}
 
 // Eq. 4.70: wheels 1 and 3 of the pyramid fail at 5 s. Torque about [1, -1, 0]/sqrt(2) is
 // then impossible (FLAG-7): the session must say so, not claim convergence.
