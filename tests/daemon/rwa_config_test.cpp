@@ -59,6 +59,8 @@ TEST(RwaConfig, RefusesOutOfRangeValueWithTheAllowedRange) {
               HasSubstr(":2: session.profile = \"fast\" is not allowed (allowed: lab, thesis)"));
   EXPECT_THAT(error_of("[link]\nboard_id = 1.5\n"), HasSubstr("link.board_id must be an integer"));
   EXPECT_THAT(error_of("[initial]\nq_vector = [0.9, 0.9, 0.9]\n"), HasSubstr("norm <= 1"));
+  EXPECT_THAT(error_of("[wheels]\noffset_observer_hz = 30\n"),
+              HasSubstr(":2: wheels.offset_observer_hz = 30.000000 must be below half of loop.rate_hz"));
 }
 
 TEST(RwaConfig, ReportsEveryProblemAtOnce) {
