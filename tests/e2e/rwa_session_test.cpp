@@ -110,6 +110,18 @@ int run_session(const std::vector<std::string>& args, std::chrono::seconds timeo
   return daemon.wait(timeout);
 }
 
+// `hilstation simulate` on a session file written from toml into dir/name.toml; the summary.
+nlohmann::json simulate(const fs::path& dir, const std::string& name, const std::string& toml,
+                        const std::vector<std::string>& extra_args = {}) {
+  fs::create_directories(dir);
+  const fs::path file = dir / (name + ".toml"), out = dir / ("run-" + name);
+  std::ofstream(file) << toml;
+  std::vector<std::string> args{"simulate", file.string(), "--out", out.string(), "--quiet"};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  EXPECT_EQ(run_session(args), 0) << name;
+  return read_summary(out);
+}
+
 struct Case {
   std::string config;
   std::string scenario;  // empty: fault-free
@@ -179,20 +191,34 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisFaultSession,
 // bias removal at 30 s push an angle past 0.5 deg (docs/performance.md), the observer does not.
 TEST(SimulatedFaultSession, TheOffsetObserverIsWhatHoldsTheBandThroughTheBiasEdges) {
   const fs::path dir = fresh_dir("observer-ablation");
-  fs::create_directories(dir);
+  const auto tail_deg = [&](int hz) {
+    return simulate(dir, "observer-" + std::to_string(hz),
+                    "[session]\nconfiguration = \"orthogonal3\"\nduration_s = 40\n"
+                    "[wheels]\noffset_observer_hz = " + std::to_string(hz) + "\n",
+                    {"--scenario", "4.68"})["attitude"]["max_abs_euler_deg_tail"]
+        .get<double>();
+  };
+  EXPECT_GT(tail_deg(0), 0.5);
+  EXPECT_LT(tail_deg(5), 0.5);
+}
+
+// The PD baseline (Eqs. 4.60-4.62, thesis gains zeta = 0.7, omega_n = 0.35) in the same loop:
+// it runs and stops safely, and the proposed law points better, as the thesis reports. Without
+// an integral, the PD's K = omega_n^2 J ~ 1.8e-4 N m/rad turns the wheels' ~1e-4 N m of
+// unmodelled friction into degrees of error (docs/performance.md).
+TEST(SimulatedPdSession, RunsAndTheSlidingModeLawPointsBetter) {
+  const fs::path dir = fresh_dir("pd-vs-smc");
   double tail_deg[2] = {0.0, 0.0};
-  for (const int hz : {0, 5}) {
-    const fs::path file = dir / ("o3-" + std::to_string(hz) + ".toml");
-    std::ofstream(file) << "[session]\nconfiguration = \"orthogonal3\"\nduration_s = 40\n"
-                        << "[wheels]\noffset_observer_hz = " << hz << "\n";
-    const fs::path out = dir / ("run-" + std::to_string(hz));
-    ASSERT_EQ(run_session({"simulate", file.string(), "--scenario", "4.68", "--out", out.string(),
-                           "--quiet"}),
-              0);
-    tail_deg[hz == 0 ? 0 : 1] = read_summary(out)["attitude"]["max_abs_euler_deg_tail"];
+  for (const char* law : {"smc", "pd"}) {
+    const auto s = simulate(dir, law,
+                            std::string("[session]\nconfiguration = \"orthogonal3\"\n") +
+                                "duration_s = 40\nlaw = \"" + law + "\"\n");
+    EXPECT_EQ(s["law"], law);
+    EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+    tail_deg[std::string(law) == "pd"] = s["attitude"]["max_abs_euler_deg_tail"];
   }
-  EXPECT_GT(tail_deg[0], 0.5);
-  EXPECT_LT(tail_deg[1], 0.5);
+  EXPECT_LT(tail_deg[0], 0.5);
+  EXPECT_GT(tail_deg[1], 2.0 * tail_deg[0]);
 }
 
 // Eq. 4.70: wheels 1 and 3 of the pyramid fail at 5 s. Torque about [1, -1, 0]/sqrt(2) is
