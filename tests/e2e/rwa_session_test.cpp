@@ -240,6 +240,29 @@ TEST(PyramidSession, ReportsTheAxisLostWithWheels1And3) {
   EXPECT_NEAR(s["controllability"]["since_s"].get<double>(), 5.0, 0.05);
 }
 
+// A poor radio (design.md §7): 2 % of the frames lost and 1e-3 of the bytes corrupted each way
+// (~10 % of the cycles without a fresh report), and a 300 ms outage inside the board at 15 s,
+// shorter than the 0.5 s report timeout. The session rides through, counts what it lost and
+// still points inside the band.
+TEST(ImpairedLink, RidesThroughLossCorruptionAndAShortOutage) {
+  const fs::path dir = fresh_dir("impaired");
+  fs::create_directories(dir);
+  const fs::path file = dir / "impaired.toml";
+  std::ofstream(file) << "[session]\nconfiguration = \"orthogonal3\"\n"
+                      << "[emulator]\nloss = 0.02\ncorrupt = 0.001\n";
+  ASSERT_EQ(run_session({"run", file.string(), "--emulate", "--duration", "25", "--board-fault",
+                         "link:drop@15-15.3", "--out", (dir / "run").string(), "--quiet"}),
+            0);
+  const auto s = read_summary(dir / "run");
+  EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+  EXPECT_GT(s["link"]["crc_errors"].get<int>(), 0);
+  EXPECT_GT(s["link"]["lost_frames"].get<int>(), 0);
+  EXPECT_GT(s["loop"]["stale_report_cycles"].get<int>(), 50);
+  ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
+  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 20.0);
+  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.5);
+}
+
 TEST(SessionSafety, SigintStopsWithZeroVoltsAcknowledged) {
   const fs::path dir = fresh_dir("sigint");
   DaemonProcess daemon({"run", config("rwa_orthogonal3"), "--emulate", "--duration", "60",
