@@ -13,9 +13,11 @@ Result<WheelOffsetObserver> WheelOffsetObserver::make(const sim::WheelMotorParam
       !std::isfinite(config.offset_limit_V)) {
     return unexpected(ConfigError::not_finite);
   }
-  if (dt_s <= 0.0 || config.offset_limit_V <= 0.0) return unexpected(ConfigError::limit_not_positive);
+  if (dt_s <= 0.0 || config.offset_limit_V <= 0.0)
+    return unexpected(ConfigError::limit_not_positive);
   if (config.bandwidth_Hz < 0.0) return unexpected(ConfigError::gain_negative);
-  if (config.bandwidth_Hz * 2.0 * dt_s >= 1.0) return unexpected(ConfigError::bandwidth_above_nyquist);
+  if (config.bandwidth_Hz * 2.0 * dt_s >= 1.0)
+    return unexpected(ConfigError::bandwidth_above_nyquist);
   const double kt = motor.torque_constant_Nm_A, kb = motor.back_emf_constant_V_s_rad;
   const double ra = motor.armature_resistance_ohm, jw = motor.rotor_inertia_kg_m2;
   if (!(kt > 0.0 && kb > 0.0 && ra > 0.0 && jw > 0.0)) {
@@ -47,8 +49,8 @@ void WheelOffsetObserver::predict(double commanded_V, std::uint16_t seq) noexcep
   // Recorded before the first sample too, so that the first answer is placed in time.
   newest_ = sent_count_ == 0 ? 0 : (newest_ + 1) % kHistory;
   sent_count_ = std::min(sent_count_ + 1, kHistory);
-  sent_[newest_] = SentCommand{.seq = seq, .commanded_V = commanded_V,
-                               .speed_before_rad_s = speed_hat_rad_s_};
+  sent_[newest_] =
+      SentCommand{.seq = seq, .commanded_V = commanded_V, .speed_before_rad_s = speed_hat_rad_s_};
   if (initialised_) speed_hat_rad_s_ = step(speed_hat_rad_s_, commanded_V);
 }
 

@@ -43,18 +43,10 @@ struct RwaOptions {
   int board_id = 1;
   std::string profile = "lab";
   double baud_Bd = 57600.0;
-  double latency_ms = 5.0;
-  double jitter_ms = 0.0;
-  double loss = 0.0;
-  double corrupt = 0.0;
-  double tach_quantum_rad_s = 0.1;
-  double tach_noise_rad_s = 0.05;
-  double tach_delay_ms = 0.0;
-  double watchdog_ms = 250.0;
+  EmulatorOptions board;  // radio, tachometer, watchdog, seed (shared with the in-process board)
   double physics_Hz = 1000.0;
   double report_Hz = 0.0;
   double status_Hz = 1.0;
-  std::uint64_t seed = 1;
   std::vector<std::string> faults;
   std::string fault_clock = "session";
   double time_scale = 1.0;
@@ -124,9 +116,9 @@ class RwaEmulator {
       : o_(o),
         log_(log),
         clock_(make_clock(o.time_scale)),
-        board_rng_(engine(o.seed, 1)),
-        h2b_rng_(engine(o.seed, 2)),
-        b2h_rng_(engine(o.seed, 3)),
+        board_rng_(engine(o.board.seed, 1)),
+        h2b_rng_(engine(o.board.seed, 2)),
+        b2h_rng_(engine(o.board.seed, 3)),
         faults_(rwa_faults(o)),
         board_(board_config(), board_rng_, clock_->now()),
         h2b_(link_config(), h2b_rng_),
@@ -156,30 +148,23 @@ class RwaEmulator {
   }
 
   WheelBoardConfig board_config() const {
-    WheelBoardConfig c;
+    WheelBoardConfig c = wheel_board_config(
+        o_.wheels, o_.profile == "thesis" ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab,
+        o_.board, faults_);
     c.board_id = static_cast<std::uint8_t>(o_.board_id);
-    const auto profile =
-        o_.profile == "thesis" ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab;
-    c.wheels.clear();
-    for (int i = 1; i <= o_.wheels; ++i) c.wheels.push_back(sim::wheel_motor_params(i, profile));
-    c.watchdog_timeout = from_ms(o_.watchdog_ms);
     c.physics_rate_Hz = o_.physics_Hz;
     c.report_rate_Hz = o_.report_Hz;
     c.status_rate_Hz = o_.status_Hz;
-    c.tach_quantum_rad_s = o_.tach_quantum_rad_s;
-    c.tach_noise_rad_s = o_.tach_noise_rad_s;
-    c.tach_delay = from_ms(o_.tach_delay_ms);
-    c.faults = faults_;
     c.fault_clock = o_.fault_clock == "start" ? FaultClock::Start : FaultClock::Session;
     return c;
   }
 
   LinkImpairmentConfig link_config() const {
     return LinkImpairmentConfig{.baud_rate_Bd = o_.baud_Bd,
-                                .latency = from_ms(o_.latency_ms),
-                                .jitter = from_ms(o_.jitter_ms),
-                                .loss_probability = o_.loss,
-                                .corrupt_probability = o_.corrupt,
+                                .latency = from_ms(o_.board.latency_ms),
+                                .jitter = from_ms(o_.board.jitter_ms),
+                                .loss_probability = o_.board.loss,
+                                .corrupt_probability = o_.board.corrupt,
                                 .faults = faults_};
   }
 
@@ -204,10 +189,10 @@ class RwaEmulator {
         "emulate rwa: pty {}, board id {}, {} wheels ({} profile), seed {}, {} Bd, latency {} ms "
         "+ jitter {} ms, loss {}, corrupt {}, watchdog {} ms, physics {} Hz, report {} Hz, tach "
         "quantum {} rad/s noise {} rad/s delay {} ms, time scale {}, fault clock {}",
-        pty_.slave_path(), o_.board_id, o_.wheels, o_.profile, o_.seed, o_.baud_Bd, o_.latency_ms,
-        o_.jitter_ms, o_.loss, o_.corrupt, o_.watchdog_ms, o_.physics_Hz, o_.report_Hz,
-        o_.tach_quantum_rad_s, o_.tach_noise_rad_s, o_.tach_delay_ms, o_.time_scale,
-        o_.fault_clock);
+        pty_.slave_path(), o_.board_id, o_.wheels, o_.profile, o_.board.seed, o_.baud_Bd,
+        o_.board.latency_ms, o_.board.jitter_ms, o_.board.loss, o_.board.corrupt,
+        o_.board.watchdog_ms, o_.physics_Hz, o_.report_Hz, o_.board.tach_quantum_rad_s,
+        o_.board.tach_noise_rad_s, o_.board.tach_delay_ms, o_.time_scale, o_.fault_clock);
     for (const FaultSpec& f : faults_) log_.info("emulate rwa: fault {}", f.text);
   }
 
@@ -242,7 +227,7 @@ class RwaEmulator {
     const WheelBoardStats& s = board_.stats();
     if (s.watchdog_trips != last_.watchdog_trips) {
       log_.warn("watchdog: no valid wheel_voltage for {} ms: 0 V on every wheel (trip {}), {}",
-                o_.watchdog_ms, s.watchdog_trips, speeds_text(board_));
+                o_.board.watchdog_ms, s.watchdog_trips, speeds_text(board_));
     }
     if (last_watchdog_active_ && !board_.watchdog_active()) {
       log_.info("watchdog {}",
@@ -417,32 +402,32 @@ void add_rwa_options(CLI::App& cmd, RwaOptions& o) {
   cmd.add_option("--baud", o.baud_Bd, "Radio baud rate [Bd]; a byte takes 10/baud s (0: no pacing)")
       ->check(CLI::Range(0.0, 1e8))
       ->capture_default_str();
-  cmd.add_option("--latency-ms", o.latency_ms, "One-way radio latency [ms], each direction")
+  cmd.add_option("--latency-ms", o.board.latency_ms, "One-way radio latency [ms], each direction")
       ->check(CLI::Range(0.0, 1e5))
       ->capture_default_str();
-  cmd.add_option("--jitter-ms", o.jitter_ms,
+  cmd.add_option("--jitter-ms", o.board.jitter_ms,
                  "Extra one-way latency, uniform in [0, J] per frame [ms]")
       ->check(CLI::Range(0.0, 1e5))
       ->capture_default_str();
-  cmd.add_option("--loss", o.loss, "Probability that a frame is lost, each direction")
+  cmd.add_option("--loss", o.board.loss, "Probability that a frame is lost, each direction")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  cmd.add_option("--corrupt", o.corrupt, "Probability that a byte gets one bit flipped")
+  cmd.add_option("--corrupt", o.board.corrupt, "Probability that a byte gets one bit flipped")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  cmd.add_option("--tach-quantum-rad-s", o.tach_quantum_rad_s,
+  cmd.add_option("--tach-quantum-rad-s", o.board.tach_quantum_rad_s,
                  "Tachometer resolution [rad/s] (0: none)")
       ->check(CLI::Range(0.0, 1e4))
       ->capture_default_str();
-  cmd.add_option("--tach-noise-rad-s", o.tach_noise_rad_s,
+  cmd.add_option("--tach-noise-rad-s", o.board.tach_noise_rad_s,
                  "Tachometer Gaussian noise sigma [rad/s] (0: none)")
       ->check(CLI::Range(0.0, 1e4))
       ->capture_default_str();
-  cmd.add_option("--tach-delay-ms", o.tach_delay_ms,
+  cmd.add_option("--tach-delay-ms", o.board.tach_delay_ms,
                  "Delay from tachometer measurement to report [ms]")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
-  cmd.add_option("--watchdog-ms", o.watchdog_ms,
+  cmd.add_option("--watchdog-ms", o.board.watchdog_ms,
                  "Command watchdog: no valid wheel_voltage for this long -> 0 V [ms]")
       ->check(CLI::Range(1.0, 1e6))
       ->capture_default_str();
@@ -457,7 +442,7 @@ void add_rwa_options(CLI::App& cmd, RwaOptions& o) {
   cmd.add_option("--status-hz", o.status_Hz, "board_status rate [Hz] (0: never)")
       ->check(CLI::Range(0.0, 1e3))
       ->capture_default_str();
-  cmd.add_option("--seed", o.seed, "Seed of the noise, loss and corruption generators")
+  cmd.add_option("--seed", o.board.seed, "Seed of the noise, loss and corruption generators")
       ->capture_default_str();
   cmd.add_option("--fault", o.faults,
                  "Board-side fault TARGET:KIND[=VALUE]@START[-END], repeatable: wheelN:bias=V, "

@@ -12,24 +12,12 @@
 
 #include "controllers/controller_types.hpp"
 #include "controllers/wheel_distribution.hpp"
+#include "daemon/emulator_options.hpp"
 #include "daemon/scheduler.hpp"
 
 namespace hilstation::daemon {
 
 enum class AttitudeLaw { SlidingMode, Pd };
-
-// What the emulator process is started with when the link is "emulate" (docs/emulator.md).
-struct EmulatorOptions {
-  double latency_ms = 5.0;
-  double jitter_ms = 2.0;
-  double loss = 0.0;
-  double corrupt = 0.0;
-  double tach_quantum_rad_s = 0.1;
-  double tach_noise_rad_s = 0.05;
-  double tach_delay_ms = 0.0;
-  double watchdog_ms = 250.0;
-  std::uint64_t seed = 1;
-};
 
 struct RwaConfig {
   std::filesystem::path source;  // the TOML file it came from

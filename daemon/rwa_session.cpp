@@ -343,21 +343,6 @@ std::vector<std::string> emulator_arguments(const RwaRunRequest& r) {
   return args;
 }
 
-WheelBoardConfig in_process_board(const RwaConfig& c, const std::vector<std::string>& faults) {
-  WheelBoardConfig b;
-  b.board_id = 1;
-  b.wheels.clear();
-  for (int i = 1; i <= c.wheel_count(); ++i) {
-    b.wheels.push_back(sim::wheel_motor_params(i, model_profile(c.profile)));
-  }
-  b.watchdog_timeout = std::chrono::nanoseconds(static_cast<long>(c.emulator.watchdog_ms * 1e6));
-  b.tach_quantum_rad_s = c.emulator.tach_quantum_rad_s;
-  b.tach_noise_rad_s = c.emulator.tach_noise_rad_s;
-  b.tach_delay = std::chrono::nanoseconds(static_cast<long>(c.emulator.tach_delay_ms * 1e6));
-  b.faults = parse_fault_specs(faults);
-  return b;
-}
-
 void validate_host_faults(const std::vector<FaultSpec>& faults, int wheels) {
   if (faults.size() > 32) {
     throw std::runtime_error(std::to_string(faults.size()) +
@@ -557,7 +542,8 @@ int run_rwa_session(const RwaRunRequest& request) {
   std::unique_ptr<WheelPort> port;
   std::string link_name;
   if (request.mode == SessionMode::Simulate) {
-    port = std::make_unique<InProcessBoardPort>(in_process_board(cfg, request.board_faults),
+    port = std::make_unique<InProcessBoardPort>(wheel_board_config(n, model_profile(cfg.profile), cfg.emulator,
+                                                                   parse_fault_specs(request.board_faults)),
                                                 cfg.emulator.seed, clock.now());
     link_name = "in-process";
   } else {

@@ -370,4 +370,20 @@ WheelBoardWheel WheelBoardEmulator::wheel(std::size_t index) const {
       .speed_rad_s = w.speed_rad_s, .voltage_cmd_V = voltage_of(w), .status = wheel_status(w)};
 }
 
+WheelBoardConfig wheel_board_config(int wheel_count, sim::ModelProfile profile,
+                                    const EmulatorOptions& options, std::vector<FaultSpec> faults) {
+  const auto from_ms = [](double ms) {
+    return std::chrono::nanoseconds{static_cast<std::int64_t>(std::llround(ms * 1e6))};
+  };
+  WheelBoardConfig c;
+  c.wheels.clear();
+  for (int i = 1; i <= wheel_count; ++i) c.wheels.push_back(sim::wheel_motor_params(i, profile));
+  c.watchdog_timeout = from_ms(options.watchdog_ms);
+  c.tach_quantum_rad_s = options.tach_quantum_rad_s;
+  c.tach_noise_rad_s = options.tach_noise_rad_s;
+  c.tach_delay = from_ms(options.tach_delay_ms);
+  c.faults = std::move(faults);
+  return c;
+}
+
 }  // namespace hilstation::daemon

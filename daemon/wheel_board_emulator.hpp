@@ -39,6 +39,7 @@
 #include <vector>
 
 #include "daemon/clock.hpp"
+#include "daemon/emulator_options.hpp"
 #include "daemon/fault_spec.hpp"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/messages.hpp"
@@ -183,5 +184,11 @@ class WheelBoardEmulator {
   protocol::FrameDecoder decoder_;
   WheelBoardStats stats_;
 };
+
+// The board of `wheel_count` wheels (Table 4.1 constants in the given profile) with the
+// watchdog and tachometer of `options`, faults on the board side. Physics, report and status
+// rates keep WheelBoardConfig's defaults.
+WheelBoardConfig wheel_board_config(int wheel_count, sim::ModelProfile profile,
+                                    const EmulatorOptions& options, std::vector<FaultSpec> faults);
 
 }  // namespace hilstation::daemon

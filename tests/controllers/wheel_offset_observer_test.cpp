@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <deque>
 #include <numbers>
@@ -61,7 +61,8 @@ BiasRun run(const Scenario& sc) {
       obs.correct(in_flight.front().first + sc.noise_rad_s * noise(rng), in_flight.front().second);
       in_flight.pop_front();
     }
-    const double law_V = command_V + sc.command_swing_V * std::sin(2.0 * std::numbers::pi * 2.0 * t);
+    const double law_V =
+        command_V + sc.command_swing_V * std::sin(2.0 * std::numbers::pi * 2.0 * t);
     const double sent_V = sc.compensate ? law_V - obs.offset_V() : law_V;
     const auto seq = static_cast<std::uint16_t>(k);
     obs.predict(sent_V, seq);

@@ -1,0 +1,22 @@
+#pragma once
+// The wheel board's and the radio's settings shared by the two places a board is emulated: the
+// `hilstation emulate rwa` process (command-line options) and the session's in-process board
+// (`[emulator]` of the session file). docs/emulator.md describes each.
+
+#include <cstdint>
+
+namespace hilstation::daemon {
+
+struct EmulatorOptions {
+  double latency_ms = 5.0;          // one-way radio latency, each direction
+  double jitter_ms = 2.0;           // extra one-way latency, uniform in [0, jitter] per frame
+  double loss = 0.0;                // probability a frame is lost, each direction
+  double corrupt = 0.0;             // probability a byte gets a bit flipped, each direction
+  double tach_quantum_rad_s = 0.1;  // tachometer resolution (0: none)
+  double tach_noise_rad_s = 0.05;   // tachometer Gaussian noise sigma (0: none)
+  double tach_delay_ms = 0.0;       // tachometer measurement to report
+  double watchdog_ms = 250.0;       // no valid command for this long -> 0 V on every wheel
+  std::uint64_t seed = 1;           // noise, loss, corruption and jitter
+};
+
+}  // namespace hilstation::daemon
