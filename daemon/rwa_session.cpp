@@ -1,13 +1,10 @@
 #include "daemon/rwa_session.hpp"
 
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -19,8 +16,6 @@
 
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
-#include <spdlog/sinks/basic_file_sink.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <Eigen/SVD>
@@ -36,6 +31,7 @@
 #include "daemon/rwa_plots.hpp"
 #include "daemon/rwa_telemetry.hpp"
 #include "daemon/scheduler.hpp"
+#include "daemon/session_support.hpp"
 #include "daemon/telemetry_recorder.hpp"
 #include "daemon/wheel_board_emulator.hpp"
 #include "drivers/framed_link.hpp"
@@ -57,14 +53,6 @@ using drivers::WheelReport;
 using nlohmann::ordered_json;
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
-// The only state a signal handler may touch.
-std::atomic<bool> g_stop_requested{false};
-std::atomic<int> g_stop_signal{0};
-extern "C" void on_session_stop_signal(int signal_number) {
-  g_stop_signal.store(signal_number);
-  g_stop_requested.store(true);
-}
 
 sim::ModelProfile model_profile(GainProfile profile) {
   return profile == GainProfile::thesis ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab;
@@ -284,15 +272,6 @@ std::string_view params_status_text(sim::SpacecraftParamsStatus s) {
   return "unknown";
 }
 
-std::string utc_stamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
-  return text;
-}
-
 // Wire bytes of one command and one report for n wheels, from the encoder itself.
 std::size_t cycle_wire_bytes(int wheels) {
   protocol::WheelVoltage cmd{.wheel_count = static_cast<std::uint8_t>(wheels)};
@@ -421,7 +400,7 @@ SpinUp spin_up(WheelPort& port, Clock& clock, const controllers::WheelVector& bi
   // The last command is repeated every period (it keeps the board's watchdog fed through a
   // lost frame) and recomputed whenever a fresh report arrives.
   std::array<double, sim::kMaxWheels> volts{};
-  while (clock.now() - start < 10s && !g_stop_requested.load() && !port.failed()) {
+  while (clock.now() - start < 10s && !StopSignals::flag().load() && !port.failed()) {
     const TimePoint now = clock.now();
     if (const auto report = port.latest(now); report && report->generation != generation) {
       generation = report->generation;
@@ -451,14 +430,6 @@ SpinUp spin_up(WheelPort& port, Clock& clock, const controllers::WheelVector& bi
   return result;
 }
 
-ordered_json timing_json(const TimingSummary& s) {
-  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"max", s.max_us}};
-}
-
-ordered_json optional_json(const std::optional<double>& v) {
-  return v ? ordered_json(*v) : ordered_json(nullptr);
-}
-
 }  // namespace
 
 int run_rwa_session(const RwaRunRequest& request) {
@@ -467,20 +438,9 @@ int run_rwa_session(const RwaRunRequest& request) {
   validate_host_faults(request.host_faults, n);
   check_link_budget(cfg);
 
-  const std::filesystem::path dir =
-      cfg.out_dir.empty() ? std::filesystem::path("runs") / (cfg.name + "-" + utc_stamp())
-                          : cfg.out_dir;
-  std::filesystem::create_directories(dir);
-  if (!cfg.source.empty() && std::filesystem::exists(cfg.source)) {
-    std::filesystem::copy_file(cfg.source, dir / "config.toml",
-                               std::filesystem::copy_options::overwrite_existing);
-  }
-
-  auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
-  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((dir / "daemon.log").string(), true);
-  spdlog::logger logger("hilstation", {console, file_sink});
-  console->set_level(spdlog::level::warn);
-  logger.set_level(spdlog::level::info);
+  const std::filesystem::path dir = prepare_run_directory(cfg.out_dir, cfg.name, cfg.source);
+  const auto session_logger = make_session_logger(dir);
+  spdlog::logger& logger = *session_logger;
 
   // ---- Models and control law ----------------------------------------------------------
   const auto A = controllers::WheelDistribution::of(cfg.configuration);
@@ -580,14 +540,7 @@ int run_rwa_session(const RwaRunRequest& request) {
     events.write(rt.fully_realtime() ? EventLevel::Info : EventLevel::Warn, "realtime", rt.summary());
   }
 
-  g_stop_requested.store(false);
-  g_stop_signal.store(0);
-  struct sigaction action {};
-  action.sa_handler = on_session_stop_signal;
-  sigemptyset(&action.sa_mask);
-  struct sigaction old_int {}, old_term {};
-  sigaction(SIGINT, &action, &old_int);
-  sigaction(SIGTERM, &action, &old_term);
+  std::optional<StopSignals> stop_signals(std::in_place);
 
   // ---- The control cycle (design.md §3) -------------------------------------------------
   const auto period = std::chrono::nanoseconds(static_cast<long>(1e9 / cfg.rate_Hz));
@@ -624,32 +577,27 @@ int run_rwa_session(const RwaRunRequest& request) {
                     .overrun = cfg.overrun,
                     .max_duration = std::chrono::nanoseconds(static_cast<long>(cfg.duration_s * 1e9)),
                     .publish_every_cycles = static_cast<std::uint64_t>(cfg.rate_Hz)};
-  Scheduler scheduler(clock, timing, &g_stop_requested);
+  Scheduler scheduler(clock, timing, &StopSignals::flag());
 
-  std::atomic<bool> progress_done{false};
-  std::thread progress;
+  std::optional<ProgressLine> progress;
   if (request.progress) {
-    progress = std::thread([&] {
-      // On a terminal one line updated in place; in a log a line per 5 s of session time.
-      const bool tty = isatty(STDERR_FILENO) != 0;
-      double next_line_s = 0.0;
-      while (!progress_done.load()) {
-        std::this_thread::sleep_for(tty ? 500ms : 100ms);
-        const auto rec = live.try_get();
-        if (!rec || (!tty && rec->value.t_s < next_line_s)) continue;
-        const RwaTelemetry& r = rec->value;
-        next_line_s = r.t_s + 5.0;
-        std::fprintf(stderr,
-                     "%s[%6.1f/%.0f s] euler [%+7.3f %+7.3f %+7.3f] deg  rho %.3f  wheels [",
-                     tty ? "\r" : "", r.t_s, cfg.duration_s, r.euler321_deg[0],
-                     r.euler321_deg[1], r.euler321_deg[2], r.rho);
-        for (int i = 0; i < r.wheel_count; ++i) {
-          std::fprintf(stderr, "%s%+6.0f", i ? " " : "", r.wheel_speed_rad_s[i]);
-        }
-        std::fprintf(stderr, "] rad/s  overruns %llu%s",
-                     static_cast<unsigned long long>(r.overruns), tty ? "   " : "\n");
+    progress.emplace([&live, &cfg](std::string& text, double& t_s) {
+      const auto rec = live.try_get();
+      if (!rec) return false;
+      const RwaTelemetry& r = rec->value;
+      t_s = r.t_s;
+      char line[256];
+      int used = std::snprintf(line, sizeof line,
+                               "[%6.1f/%.0f s] euler [%+7.3f %+7.3f %+7.3f] deg  rho %.3f  wheels [",
+                               r.t_s, cfg.duration_s, r.euler321_deg[0], r.euler321_deg[1],
+                               r.euler321_deg[2], r.rho);
+      for (int i = 0; i < r.wheel_count && used > 0 && used < 200; ++i) {
+        used += std::snprintf(line + used, sizeof line - static_cast<std::size_t>(used), "%s%+6.0f",
+                              i ? " " : "", r.wheel_speed_rad_s[i]);
       }
-      if (tty) std::fprintf(stderr, "\n");
+      text = line;
+      text += "] rad/s  overruns " + std::to_string(r.overruns);
+      return true;
     });
   }
 
@@ -660,7 +608,7 @@ int run_rwa_session(const RwaRunRequest& request) {
                               : "wheels did not reach their bias speed within the spin-up time");
   }
   if (!spin.reached) {
-    g_stop_requested.store(true);  // the session does not start; the safe stop below runs
+    StopSignals::request();  // the session does not start; the safe stop below runs
   }
 
   std::uint64_t overruns_seen = 0;
@@ -857,13 +805,13 @@ int run_rwa_session(const RwaRunRequest& request) {
   };
 
   const TimingSnapshot loop = scheduler.run(cycle);
-  if (!spin.reached && g_stop_signal.load() == 0) {
+  if (!spin.reached && StopSignals::signal_number() == 0) {
     stop_reason = port->failed() ? "link_failed" : "spin_up_failed";
   } else if (loop.stop_reason == StopReason::StopRequested && stop_reason == "completed") {
     stop_reason = "signal";
   }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
+  const int stop_signal = StopSignals::signal_number();
+  stop_signals.reset();
 
   // ---- Safe stop: 0 V acknowledged by the board (or its watchdog takes over) -------------
   const auto safe = port->safe_stop();
@@ -874,8 +822,7 @@ int run_rwa_session(const RwaRunRequest& request) {
   if (port->failed()) events.write(EventLevel::Error, "link", port->failure());
   const drivers::LinkStats link = port->link_stats();
   port.reset();
-  progress_done.store(true);
-  if (progress.joinable()) progress.join();
+  progress.reset();
   recorder.stop();
   const std::vector<RwaTelemetry>& records = recorder.records();
 
@@ -896,30 +843,9 @@ int run_rwa_session(const RwaRunRequest& request) {
       {"max_abs_euler_deg_tail", metrics.max_abs_euler_tail_deg},
       {"rms_euler_deg_tail", metrics.rms_euler_tail_deg},
   };
-  summary["loop"] = {
-      {"rate_hz", cfg.rate_Hz},
-      {"cycles", loop.cycles},
-      {"overruns", loop.overruns},
-      {"slips", loop.slips},
-      {"overrun_policy", to_string(cfg.overrun)},
-      {"wake_latency_us", timing_json(loop.wake_latency)},
-      {"execution_us", timing_json(loop.execution)},
-      {"drift_ms", loop.drift_ms},
-      {"sched_fifo", rt.sched_fifo},
-      {"memory_locked", rt.memory_locked},
-      {"realtime", request.mode == SessionMode::Simulate ? "manual clock" : rt.summary()},
-      {"stale_report_cycles", stale_cycles},
-  };
-  summary["link"] = {
-      {"device", link_name},
-      {"tx_frames", link.frames_tx},
-      {"rx_frames", link.frames_rx},
-      {"crc_errors", link.crc_errors},
-      {"framing_errors", link.framing_errors},
-      {"lost_frames", link.lost_frames},
-      {"bytes_discarded", link.bytes_discarded},
-      {"rtt_ms", {{"p50", link.rtt.p50_ms}, {"p99", link.rtt.p99_ms}, {"max", link.rtt.max_ms}}},
-  };
+  summary["loop"] = loop_summary_json(loop, cfg.rate_Hz, cfg.overrun, rt,
+                                      request.mode == SessionMode::Simulate, stale_cycles);
+  summary["link"] = link_summary_json(link, link_name);
   ordered_json faults = ordered_json::array();
   for (const auto& f : request.host_faults) faults.push_back({{"spec", f.text}, {"side", "host"}});
   for (const auto& f : request.board_faults) faults.push_back({{"spec", f}, {"side", "board"}});
@@ -968,9 +894,7 @@ int run_rwa_session(const RwaRunRequest& request) {
                  "three-axis convergence is not possible\n",
                  worst_controllability.rank, worst_controllability_t_s, a.x(), a.y(), a.z());
   }
-  if (stop_reason == "completed") return 0;
-  if (stop_reason == "signal") return 128 + g_stop_signal.load();
-  return 2;
+  return session_exit_code(stop_reason, stop_signal);
 }
 
 }  // namespace hilstation::daemon
