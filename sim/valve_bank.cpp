@@ -1,0 +1,65 @@
+#include "sim/valve_bank.hpp"
+
+#include <cassert>
+#include <cmath>
+
+namespace hilstation::sim {
+namespace {
+
+// Ages are sums of dt steps: compare with a tolerance far below any step.
+constexpr double kTimeTolerance_s = 1e-9;
+
+bool non_negative_finite(double value) noexcept { return std::isfinite(value) && value >= 0.0; }
+
+}  // namespace
+
+ValveTimingStatus check_timing(const ValveTiming& timing) noexcept {
+  const bool ok = non_negative_finite(timing.open_delay_s) &&
+                  non_negative_finite(timing.close_delay_s) &&
+                  non_negative_finite(timing.min_on_time_s);
+  return ok ? ValveTimingStatus::Ok : ValveTimingStatus::NegativeOrNotFinite;
+}
+
+ValveBank::ValveBank(const ValveTiming& timing) : timing_(timing) {
+  assert(check_timing(timing) == ValveTimingStatus::Ok);
+}
+
+// Spec §14 G10: coil switching with a minimum on-time, then the valve's delayed response.
+void ValveBank::step_valve(Valve& valve, bool commanded) const noexcept {
+  if (commanded && !valve.coil) {
+    valve.coil = true;
+    valve.coil_age_s = 0.0;
+  } else if (!commanded && valve.coil &&
+             valve.coil_age_s + kTimeTolerance_s >= timing_.min_on_time_s) {
+    valve.coil = false;
+    valve.coil_age_s = 0.0;
+  }
+  const double delay_s = valve.coil ? timing_.open_delay_s : timing_.close_delay_s;
+  if (valve.open != valve.coil && valve.coil_age_s + kTimeTolerance_s >= delay_s) {
+    valve.open = valve.coil;
+  }
+}
+
+ValveMask ValveBank::step(const ValveMask& commanded, double dt_s) noexcept {
+  ValveMask open;
+  for (std::size_t i = 0; i < kSafeThrusterCount; ++i) {
+    step_valve(valves_[i], commanded[i]);
+    open[i] = valves_[i].open;
+    valves_[i].coil_age_s += dt_s;
+  }
+  return open;
+}
+
+ValveMask ValveBank::coils_energised() const noexcept {
+  ValveMask coils;
+  for (std::size_t i = 0; i < kSafeThrusterCount; ++i) coils[i] = valves_[i].coil;
+  return coils;
+}
+
+ValveMask ValveBank::valves_open() const noexcept {
+  ValveMask open;
+  for (std::size_t i = 0; i < kSafeThrusterCount; ++i) open[i] = valves_[i].open;
+  return open;
+}
+
+}  // namespace hilstation::sim
