@@ -82,8 +82,8 @@ SafeState SafePlatformModel::initial_state(const Eigen::Vector2d& position_I_m,
   x.position_I_m = position_I_m;
   x.theta_rad = theta_rad;
   // Ideal gas: m = p V / (R T).
-  x.gas_mass_kg = tank.initial_pressure_Pa * tank.volume_m3 /
-                  (tank.gas_constant_J_kg_K * tank.temperature_K);
+  x.gas_mass_kg =
+      tank.initial_pressure_Pa * tank.volume_m3 / (tank.gas_constant_J_kg_K * tank.temperature_K);
   return x;
 }
 

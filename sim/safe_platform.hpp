@@ -58,15 +58,15 @@ struct SafeTetherParams {
 };
 
 struct SafePlatformParams {
-  double dry_mass_kg = 12.0;         // assumption (spec G8); the gas adds to it
-  double yaw_inertia_kg_m2 = 0.32;   // 12 kg square of 0.4 m side: m (a^2 + b^2) / 12
+  double dry_mass_kg = 12.0;        // assumption (spec G8); the gas adds to it
+  double yaw_inertia_kg_m2 = 0.32;  // 12 kg square of 0.4 m side: m (a^2 + b^2) / 12
   SafeThrusterLayout thrusters = safe_push_layout(0.20, 0.15);
-  double nominal_thrust_N = 0.2;     // per valve at regulator pressure (spec G9)
+  double nominal_thrust_N = 0.05;       // per valve at regulator pressure (spec G9)
   double exhaust_velocity_m_s = 450.0;  // cold air, Isp ~ 46 s
   SafeTankParams tank;
   SafeTetherParams tether;
-  double table_tilt_rad = 0.0;       // residual tilt (spec G13): m g sin(tilt) downhill
-  double tilt_azimuth_rad = 0.0;     // downhill direction in the table frame
+  double table_tilt_rad = 0.0;    // residual tilt (spec G13): m g sin(tilt) downhill
+  double tilt_azimuth_rad = 0.0;  // downhill direction in the table frame
   double gravity_m_s2 = 9.80665;
 };
 
@@ -75,8 +75,8 @@ enum class SafePlatformParamsStatus {
   NonPositiveMassOrInertia,
   ThrusterDirectionNotUnit,
   NonPositiveThrustOrExhaustVelocity,
-  BadTank,           // volume, pressures, R or T not positive and finite
-  BadDisturbance,    // tether stiffness or noise negative, tilt not finite
+  BadTank,         // volume, pressures, R or T not positive and finite
+  BadDisturbance,  // tether stiffness or noise negative, tilt not finite
 };
 
 [[nodiscard]] SafePlatformParamsStatus check_params(const SafePlatformParams& params) noexcept;

@@ -25,7 +25,7 @@ constexpr std::size_t index(SafeThruster thruster) noexcept {
 }
 
 struct ValveTiming {
-  double open_delay_s = 0.010;   // assumption (docs/thesis-deviations.md, SAFE platform)
+  double open_delay_s = 0.010;  // assumption (docs/thesis-deviations.md, SAFE platform)
   double close_delay_s = 0.010;
   double min_on_time_s = 0.020;  // the firmware's minimum coil on-time
 };

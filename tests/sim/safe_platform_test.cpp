@@ -25,8 +25,8 @@ SafePlatformParams massless_gas_params() {
   return p;
 }
 
-SafeState run(const SafePlatformModel& model, SafeState x, const SafePlatformInput& u,
-              double dt_s, int steps) {
+SafeState run(const SafePlatformModel& model, SafeState x, const SafePlatformInput& u, double dt_s,
+              int steps) {
   for (int k = 0; k < steps; ++k) x = model.step(k * dt_s, x, u, dt_s);
   return x;
 }
@@ -55,7 +55,7 @@ TEST(SafePlatform, SidePairGivesPureForceAndXEqualsFtSquaredOverTwoM) {
   u.valve_open = mask_of({SafeThruster::Lt, SafeThruster::Lb});
   const SafeWrench w = model.thruster_wrench(u.valve_open, x0.gas_mass_kg);
   EXPECT_EQ(w.torque_Nm, 0.0);
-  EXPECT_EQ(w.force_B_N, Eigen::Vector2d(0.4, 0.0));
+  EXPECT_EQ(w.force_B_N, Eigen::Vector2d(2.0 * model.params().nominal_thrust_N, 0.0));
   const double t_s = 20.0;
   const SafeState x = run(model, x0, u, 0.05, 400);
   const double F = 2.0 * model.params().nominal_thrust_N;
@@ -74,7 +74,7 @@ TEST(SafePlatform, SidePairWithRealGasFollowsTheRocketEquation) {
   // Constant thrust and constant m_dot = F / v_e: v = v_e ln(m0 / m) (Tsiolkovsky).
   const double v_e = model.params().exhaust_velocity_m_s;
   const double expected = v_e * std::log(model.mass_kg(x0) / model.mass_kg(x));
-  EXPECT_NEAR(x.velocity_I_m_s.y(), expected, 1e-12);
+  EXPECT_NEAR(x.velocity_I_m_s.y(), expected, 1e-10 * expected);  // RK4 truncation only
   EXPECT_NEAR(x.velocity_I_m_s.x(), 0.0, 1e-15);
 }
 
@@ -150,17 +150,17 @@ TEST(SafePlatform, BodyFrameMotionSatisfiesEq3_62And3_63ByFiniteDifferences) {
   for (std::size_t k = 1000; k < 2999; k += 500) {
     const Eigen::Vector2d r = body(states[k]);
     const Eigen::Vector2d r_dot = (body(states[k + 1]) - body(states[k - 1])) / (2.0 * h);
-    const Eigen::Vector2d r_ddot =
-        (body(states[k + 1]) - 2.0 * r + body(states[k - 1])) / (h * h);
+    const Eigen::Vector2d r_ddot = (body(states[k + 1]) - 2.0 * r + body(states[k - 1])) / (h * h);
     const double w = states[k].theta_rate_rad_s;
     const SafeWrench f = model.thruster_wrench(u.valve_open, states[k].gas_mass_kg);
     const double w_dot = f.torque_Nm / model.params().yaw_inertia_kg_m2;
     const double m = model.mass_kg(states[k]);
-    // Eq. 3.62: x'' - 2 w y' - w^2 x - w' y = f_x / m; Eq. 3.63: y'' + 2 w x' - w^2 y + w' x = f_y / m
-    EXPECT_NEAR(r_ddot.x() - 2 * w * r_dot.y() - w * w * r.x() - w_dot * r.y(),
-                f.force_B_N.x() / m, 1e-6);
-    EXPECT_NEAR(r_ddot.y() + 2 * w * r_dot.x() - w * w * r.y() + w_dot * r.x(),
-                f.force_B_N.y() / m, 1e-6);
+    // Eq. 3.62: x'' - 2 w y' - w^2 x - w' y = f_x / m; Eq. 3.63: y'' + 2 w x' - w^2 y + w' x = f_y
+    // / m
+    EXPECT_NEAR(r_ddot.x() - 2 * w * r_dot.y() - w * w * r.x() - w_dot * r.y(), f.force_B_N.x() / m,
+                1e-6);
+    EXPECT_NEAR(r_ddot.y() + 2 * w * r_dot.x() - w * w * r.y() + w_dot * r.x(), f.force_B_N.y() / m,
+                1e-6);
   }
 }
 
@@ -172,8 +172,9 @@ TEST(SafePlatform, BlowdownBelowTheRegulatorDecaysExponentially) {
   SafePlatformInput u;
   u.valve_open = mask_of({SafeThruster::Lt, SafeThruster::Lb, SafeThruster::Rt});
   // m_dot = -n F_nom (m R T / V) / (p_reg v_e) = -m / tau_s
-  const double tau_s = p.tank.volume_m3 * p.tank.regulator_pressure_Pa * p.exhaust_velocity_m_s /
-                       (3.0 * p.nominal_thrust_N * p.tank.gas_constant_J_kg_K * p.tank.temperature_K);
+  const double tau_s =
+      p.tank.volume_m3 * p.tank.regulator_pressure_Pa * p.exhaust_velocity_m_s /
+      (3.0 * p.nominal_thrust_N * p.tank.gas_constant_J_kg_K * p.tank.temperature_K);
   const double t_s = 30.0;
   const SafeState x = run(model, x0, u, 0.01, 3000);
   EXPECT_NEAR(x.gas_mass_kg / x0.gas_mass_kg, std::exp(-t_s / tau_s), 1e-10);

@@ -44,7 +44,8 @@ TEST(ValveBank, OpensAfterTheOpeningDelayAndClosesAfterTheClosingDelay) {
 }
 
 TEST(ValveBank, ShortPulseIsStretchedToTheMinimumOnTime) {
-  ValveBank bank(ValveTiming{.open_delay_s = 0.004, .close_delay_s = 0.004, .min_on_time_s = 0.020});
+  ValveBank bank(
+      ValveTiming{.open_delay_s = 0.004, .close_delay_s = 0.004, .min_on_time_s = 0.020});
   // 2 ms command: the coil stays on 20 ms (10 steps), the valve is open from 4 ms to 24 ms.
   const std::vector<bool> open = trace(bank, pulse(0, 1, 20));
   for (int k = 0; k < 20; ++k) EXPECT_EQ(open[static_cast<std::size_t>(k)], k >= 2 && k < 12) << k;
