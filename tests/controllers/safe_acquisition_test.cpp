@@ -147,11 +147,16 @@ TEST(SafeAcquisition, FullyActuatedReachesAndHoldsTheTargetWithTheThesisCameraAC
 }
 
 TEST(SafeAcquisition, UnderactuatedPrintedLawNeverFiresFromTheThesisStartAC28) {
-  // S_xy at rest at (0.06, -0.08), theta = 0: P1 x~ + P2 y~ + P3 theta' y~ (x~' = theta' y~).
+  // At rest on the table at (0.06, -0.08), theta = 0, spinning at w: x~' = w y~, y~' = -w x~,
+  // so S_xy = -w x~ + P1 x~ + P2 y~ + P3 w y~ = -0.17 mm/s (Eq. 3.70), far inside delta.
   const SafeControlProfile profile = safe_profile();
   const Eigen::RowVector3d P = profile.gains.P;
-  const double S0 = P(0) * 0.06 + P(1) * -0.08 + P(2) * profile.design_spin_rate_rad_s * -0.08;
-  ASSERT_LT(std::abs(S0), profile.gains.deadband_m_s);
+  const double w = profile.design_spin_rate_rad_s;
+  const double S0 = -w * 0.06 + P(0) * 0.06 + P(1) * -0.08 + P(2) * w * -0.08;
+  const SafeBodyError e0 =
+      body_frame_error(SafePose{0.06, -0.08, 0.0}, SafePoseRate{0, 0, w}, profile.target_I_m);
+  EXPECT_NEAR(safe_underactuated_law(e0, SafeSpin{w, 0.0}, profile.gains).surface_x_m_s, S0, 1e-15);
+  ASSERT_LT(std::abs(S0), 0.05 * profile.gains.deadband_m_s);
   Scenario s = underactuated_with_perfect_camera(profile.gains.deadband_m_s);
   s.duration_s = 600.0;
   const AcquisitionResult r = run_acquisition(s);
@@ -174,16 +179,21 @@ TEST(SafeAcquisition, UnderactuatedLawConvergesOnlyWithATinyDeadBandAndLosesToFu
   EXPECT_FALSE(ua.opposing_valves_opened);
 }
 
-TEST(SafeAcquisition, UnderactuatedLawWithTheThesisCameraLeavesTheAc28Band) {
+TEST(SafeAcquisition, FullyActuatedSettlesCloserThanUnderactuatedWithTheThesisCameraAC28) {
   // The printed P makes S_xy = 0.5 mm/s per 0.1 m of error, under the camera's rate noise
-  // (~3 mm/s in S_xy at 0.3 Hz): the valves fire on noise and walk the platform away.
-  Scenario s;
-  s.configuration = SafeConfiguration::underactuated;
-  s.duration_s = 600.0;
-  const AcquisitionResult r = run_acquisition(s);
+  // (~3 mm/s in S_xy at 0.3 Hz): the valves fire on noise and the platform wanders (per-axis
+  // hold maximum 46-157 mm over seeds 1-4, docs/performance.md).
+  Scenario ua;
+  ua.configuration = SafeConfiguration::underactuated;
+  ua.duration_s = 600.0;
+  const AcquisitionResult r = run_acquisition(ua);
   report("underactuated, delta 6 mm/s, 25 mm camera, tether + tilt", r);
+  Scenario fa;
+  fa.duration_s = 180.0;
+  const AcquisitionResult full = run_acquisition(fa);
   EXPECT_FALSE(r.opposing_valves_opened);
-  EXPECT_GT(r.hold_max_axis_error_m, 0.1);  // measured 157 mm (seed 1): not the thesis' result
+  EXPECT_TRUE(std::isnan(r.settling_time_s));  // never stays inside 20 mm
+  EXPECT_LT(full.hold_rms_error_m, 0.5 * r.hold_rms_error_m);
 }
 
 }  // namespace
