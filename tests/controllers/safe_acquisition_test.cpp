@@ -56,6 +56,38 @@ bool opposing(const sim::ValveMask& open) {
   return (side(T::Lt, T::Lb) && side(T::Rt, T::Rb)) || (side(T::Bl, T::Br) && side(T::Tl, T::Tr));
 }
 
+// Settling time and the hold-window (second half of the run) error statistics.
+class ErrorStats {
+ public:
+  explicit ErrorStats(double duration_s) : hold_from_s_(0.5 * duration_s) {}
+
+  void record(double t_s, const Eigen::Vector2d& error_I_m) {
+    const double error_m = error_I_m.norm();
+    if (error_m > kSettleBand_m) {
+      r_.settling_time_s = NAN;
+    } else if (std::isnan(r_.settling_time_s)) {
+      r_.settling_time_s = t_s;
+    }
+    if (t_s <= hold_from_s_) return;
+    r_.hold_max_error_m = std::max(r_.hold_max_error_m, error_m);
+    r_.hold_max_axis_error_m = std::max(r_.hold_max_axis_error_m, error_I_m.cwiseAbs().maxCoeff());
+    hold_sum_sq_ += error_m * error_m;
+    ++hold_count_;
+  }
+
+  [[nodiscard]] AcquisitionResult result() const {
+    AcquisitionResult r = r_;
+    r.hold_rms_error_m = std::sqrt(hold_sum_sq_ / hold_count_);
+    return r;
+  }
+
+ private:
+  double hold_from_s_;
+  AcquisitionResult r_;
+  double hold_sum_sq_ = 0.0;
+  int hold_count_ = 0;
+};
+
 struct Scenario {
   SafeConfiguration configuration = SafeConfiguration::fully_actuated;
   double duration_s = 120.0;
@@ -84,9 +116,8 @@ AcquisitionResult run_acquisition(const Scenario& scenario) {
   const int steps = static_cast<int>(std::lround(duration_s / kPhysicsStep_s));
   sim::ValveMask commanded;
   sim::SafePlatformInput u;
-  AcquisitionResult r;
-  double hold_sum_sq = 0.0;
-  int hold_count = 0;
+  ErrorStats stats(duration_s);
+  bool opposing_opened = false;
   for (int k = 0; k < steps; ++k) {
     if (k % steps_per_frame == 0) estimator.update(camera(x, scenario.camera_resolution_m, rng));
     if (k % steps_per_control == 0) {
@@ -97,24 +128,13 @@ AcquisitionResult run_acquisition(const Scenario& scenario) {
       u.extra_force_I_N = sim::sample_tether_noise_I_N(platform.tether, rng);
     }
     u.valve_open = valves.step(commanded, kPhysicsStep_s);
-    r.opposing_valves_opened = r.opposing_valves_opened || opposing(u.valve_open);
+    opposing_opened = opposing_opened || opposing(u.valve_open);
     x = model.step(k * kPhysicsStep_s, x, u, kPhysicsStep_s);
-    const double t_s = (k + 1) * kPhysicsStep_s;
-    const double error_m = (x.position_I_m - profile.target_I_m).norm();
-    if (error_m > kSettleBand_m)
-      r.settling_time_s = NAN;
-    else if (std::isnan(r.settling_time_s))
-      r.settling_time_s = t_s;
-    if (t_s > 0.5 * duration_s) {
-      r.hold_max_error_m = std::max(r.hold_max_error_m, error_m);
-      r.hold_max_axis_error_m = std::max(
-          r.hold_max_axis_error_m, (x.position_I_m - profile.target_I_m).cwiseAbs().maxCoeff());
-      hold_sum_sq += error_m * error_m;
-      ++hold_count;
-    }
+    stats.record((k + 1) * kPhysicsStep_s, x.position_I_m - profile.target_I_m);
   }
-  r.hold_rms_error_m = std::sqrt(hold_sum_sq / hold_count);
+  AcquisitionResult r = stats.result();
   r.gas_used_kg = gas0_kg - x.gas_mass_kg;
+  r.opposing_valves_opened = opposing_opened;
   return r;
 }
 
