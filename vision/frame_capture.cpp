@@ -1,0 +1,89 @@
+#include "vision/frame_capture.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+
+namespace hilstation::vision {
+
+namespace {
+
+bool is_device_index(const std::string& source) {
+  return !source.empty() && source.size() <= 3 &&
+         std::all_of(source.begin(), source.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+}  // namespace
+
+FrameCapture::FrameCapture(const std::string& source, std::chrono::milliseconds stall_after)
+    : source_(source), stall_after_(stall_after) {
+  if (is_device_index(source)) {
+    capture_.open(std::stoi(source));
+  } else {
+    is_file_ = std::filesystem::is_regular_file(source);
+    capture_.open(source);
+  }
+  if (!capture_.isOpened()) {
+    throw std::runtime_error("cannot open camera source \"" + source + "\"" +
+                             (is_file_ ? ": OpenCV has no decoder for this file"
+                                       : ": no such device, file or stream"));
+  }
+  last_frame_at_ = std::chrono::steady_clock::now();
+  thread_ = std::thread([this] { run(); });
+}
+
+FrameCapture::~FrameCapture() {
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+}
+
+void FrameCapture::run() {
+  CapturedFrame back;
+  while (!stop_) {
+    // Never decode into a buffer that a consumer may still be looking at.
+    if (!back.image.empty() && back.image.u != nullptr && back.image.u->refcount > 1) {
+      back.image.release();
+    }
+    if (!capture_.read(back.image) || back.image.empty()) {
+      const std::lock_guard lock(mutex_);
+      stats_.state = is_file_ ? CaptureState::ended : CaptureState::error;
+      stats_.reason = is_file_ ? "end of " + source_ + " after " + std::to_string(stats_.frames) +
+                                     " frame(s)"
+                               : "the camera stopped delivering frames after " +
+                                     std::to_string(stats_.frames) + " frame(s)";
+      return;
+    }
+    back.captured_at = std::chrono::steady_clock::now();
+    const std::lock_guard lock(mutex_);
+    back.index = ++stats_.frames;
+    last_frame_at_ = back.captured_at;
+    if (!newest_taken_) ++stats_.dropped;
+    std::swap(back, newest_);
+    newest_taken_ = false;
+  }
+}
+
+bool FrameCapture::latest(CapturedFrame& out) {
+  const std::lock_guard lock(mutex_);
+  if (newest_taken_) return false;
+  std::swap(out, newest_);
+  newest_taken_ = true;
+  return true;
+}
+
+CaptureStats FrameCapture::stats() const {
+  const std::lock_guard lock(mutex_);
+  CaptureStats now = stats_;
+  if (now.state == CaptureState::running) {
+    const auto quiet = std::chrono::steady_clock::now() - last_frame_at_;
+    if (quiet > stall_after_) {
+      now.state = CaptureState::stalled;
+      now.reason = "no frame for " +
+                   std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(quiet).count()) +
+                   " ms";
+    }
+  }
+  return now;
+}
+
+}  // namespace hilstation::vision
