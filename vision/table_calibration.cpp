@@ -54,6 +54,45 @@ void check_survey_layout(std::span<const SurveyPoint> points) {
   }
 }
 
+// Hartley normalisation: moves the points to their centroid and scales them to a mean distance
+// of sqrt(2), returning the transform, so that the fit is well conditioned.
+cv::Matx33d normalise(std::vector<cv::Point2d>& points) {
+  cv::Point2d centre;
+  for (const auto& p : points) centre += p;
+  centre /= static_cast<double>(points.size());
+  double mean_distance = 0.0;
+  for (const auto& p : points) mean_distance += cv::norm(p - centre);
+  const double scale = std::sqrt(2.0) * static_cast<double>(points.size()) / mean_distance;
+  for (auto& p : points) p = (p - centre) * scale;
+  return {scale, 0.0, -scale * centre.x, 0.0, scale, -scale * centre.y, 0.0, 0.0, 1.0};
+}
+
+// Gauss-Newton on the table-side error of h (h33 = 1) in double: cv::findHomography works
+// partly in float, which leaves ~1e-4 mm on exact data even after normalisation.
+cv::Matx33d refine(const cv::Matx33d& start, const std::vector<cv::Point2d>& from,
+                   const std::vector<cv::Point2d>& to) {
+  cv::Matx33d h = start * (1.0 / start(2, 2));
+  for (int iteration = 0; iteration < 5; ++iteration) {
+    cv::Mat jacobian(2 * static_cast<int>(from.size()), 8, CV_64F), residual(jacobian.rows, 1, CV_64F);
+    for (std::size_t i = 0; i < from.size(); ++i) {
+      const double u = from[i].x, v = from[i].y;
+      const double w = h(2, 0) * u + h(2, 1) * v + 1.0;
+      const cv::Point2d p = apply(h, from[i]);
+      const int r = 2 * static_cast<int>(i);
+      const double jx[8] = {u / w, v / w, 1 / w, 0, 0, 0, -p.x * u / w, -p.x * v / w};
+      const double jy[8] = {0, 0, 0, u / w, v / w, 1 / w, -p.y * u / w, -p.y * v / w};
+      std::copy(jx, jx + 8, jacobian.ptr<double>(r));
+      std::copy(jy, jy + 8, jacobian.ptr<double>(r + 1));
+      residual.at<double>(r) = to[i].x - p.x;
+      residual.at<double>(r + 1) = to[i].y - p.y;
+    }
+    cv::Mat step;
+    cv::solve(jacobian, residual, step, cv::DECOMP_SVD);
+    for (int k = 0; k < 8; ++k) h.val[k] += step.at<double>(k);
+  }
+  return h;
+}
+
 }  // namespace
 
 TableCalibration::TableCalibration(const cv::Matx33d& homography,
@@ -129,9 +168,13 @@ CalibrationFit fit_calibration(std::span<const SurveyPoint> points,
     pixels.push_back(undistorter.to_table_m(p.pixel));
     table.push_back(p.table_m);
   }
-  const cv::Mat h = cv::findHomography(pixels, table, 0);
+  std::vector<cv::Point2d> table_normalised = table;
+  const cv::Matx33d from_pixels = normalise(pixels), from_table = normalise(table_normalised);
+  const cv::Mat h = cv::findHomography(pixels, table_normalised, 0);
   if (h.empty()) throw std::invalid_argument("no homography fits the surveyed points");
-  CalibrationFit fit{TableCalibration(cv::Matx33d(h), std::move(intrinsics))};
+  const cv::Matx33d normalised = refine(cv::Matx33d(h), pixels, table_normalised);
+  CalibrationFit fit{
+      TableCalibration(from_table.inv() * normalised * from_pixels, std::move(intrinsics))};
   double sum2 = 0.0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const double e_mm = 1e3 * cv::norm(fit.calibration.to_table_m(points[i].pixel) - table[i]);

@@ -64,9 +64,9 @@ TEST(TableCalibration, FitFromFourExactPointsRecoversTheHomography) {
                                          {truth.to_pixel({1.1, -0.9}), {1.1, -0.9}},
                                          {truth.to_pixel({-1.0, -0.6}), {-1.0, -0.6}}};
   const CalibrationFit fit = fit_calibration(four);
-  EXPECT_LT(fit.rms_residual_mm, 1e-3);  // cv::findHomography's refinement stops near 1e-4 mm
+  EXPECT_LT(fit.rms_residual_mm, 1e-9);
   const cv::Matx33d h = fit.calibration.homography() * (truth.homography()(2, 2) / fit.calibration.homography()(2, 2));
-  for (int i = 0; i < 9; ++i) EXPECT_NEAR(h.val[i], truth.homography().val[i], 1e-6 * (1 + std::abs(h.val[i])));
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(h.val[i], truth.homography().val[i], 1e-9 * (1 + std::abs(h.val[i])));
 }
 
 TEST(TableCalibration, NoisySurveyReportsResidualInMillimetresAndTheWorstPoint) {
