@@ -21,6 +21,10 @@ std::string error_of(const std::function<void()>& load) {
   return "no error";
 }
 
+void expect_has(const std::string& text, const std::string& part) {
+  EXPECT_NE(text.find(part), std::string::npos) << text;
+}
+
 TEST(VisionConfig, ShippedCameraIsTheNominalCalibrationAndShippedMarkerTheDefault) {
   const auto loaded = load_table_calibration(kConfig / "safe_camera.toml");
   const auto nominal = vision::nominal_safe_calibration();
@@ -38,14 +42,13 @@ TEST(VisionConfig, CalibrationErrorsNameFileAndLine) {
                              "distortion = [0.1, 0, 0, 0]\n"
                              "focal = 3\n");
   const std::string e = error_of([&] { (void)load_table_calibration(bad); });
-  EXPECT_NE(e.find("cam.toml:2: homography must be 3 rows of 3 numbers"), std::string::npos) << e;
-  EXPECT_NE(e.find("cam.toml:4: camera_matrix and distortion go together"), std::string::npos) << e;
-  EXPECT_NE(e.find("cam.toml:5: unknown key focal"), std::string::npos) << e;
+  expect_has(e, "cam.toml:2: homography must be 3 rows of 3 numbers");
+  expect_has(e, "cam.toml:4: camera_matrix and distortion go together");
+  expect_has(e, "cam.toml:5: unknown key focal");
   const auto singular = dir.write("singular.toml", "\nhomography = [[1, 2, 0], [2, 4, 0], [0, 0, 0]]\n");
-  EXPECT_NE(error_of([&] { (void)load_table_calibration(singular); }).find("singular.toml:2: the homography is singular"),
-            std::string::npos);
+  expect_has(error_of([&] { (void)load_table_calibration(singular); }), "singular.toml:2: the homography is singular");
   const auto syntax = dir.write("syntax.toml", "homography = [[1, 0, 0]\n\nx = = 1\n");
-  EXPECT_NE(error_of([&] { (void)load_table_calibration(syntax); }).find("syntax.toml:"), std::string::npos);
+  expect_has(error_of([&] { (void)load_table_calibration(syntax); }), "syntax.toml:");
 }
 
 TEST(VisionConfig, CalibrationWithLensLoads) {
@@ -64,12 +67,11 @@ TEST(VisionConfig, MarkerErrorsNameFileAndLine) {
   const test::ScratchDir dir;
   const auto typo = dir.write("m.toml", "[[led]]\nx_m = 0.1\ny = 0\n[[led]]\nx_m = -0.1\ny_m = 0\n");
   const std::string e = error_of([&] { (void)load_led_marker(typo); });
-  EXPECT_NE(e.find("m.toml:3: unknown key led.y"), std::string::npos) << e;
-  EXPECT_NE(e.find("m.toml:1: led 1 has no y_m"), std::string::npos) << e;
+  expect_has(e, "m.toml:3: unknown key led.y");
+  expect_has(e, "m.toml:1: led 1 has no y_m");
   const auto line = dir.write("line.toml",
                               "[[led]]\nx_m = 0.1\ny_m = 0\n[[led]]\nx_m = 0\ny_m = 0\n[[led]]\nx_m = -0.1\ny_m = 0\n");
-  EXPECT_NE(error_of([&] { (void)load_led_marker(line); }).find("line.toml:1: the LEDs lie on one line"),
-            std::string::npos);
+  expect_has(error_of([&] { (void)load_led_marker(line); }), "line.toml:1: the LEDs lie on one line");
 }
 
 TEST(VisionConfig, SurveyNeedsFourCompletePointsAndCalibrationTomlReadsBack) {
@@ -79,8 +81,8 @@ TEST(VisionConfig, SurveyNeedsFourCompletePointsAndCalibrationTomlReadsBack) {
                                "[[point]]\nu_px = 100\nv_px = 2\nx_m = 1\ny_m = 0\n"
                                "[[point]]\nu_px = 1\nv_px = 200\nx_m = 0\ny_m = \"one\"\n");
   const std::string e = error_of([&] { (void)load_survey(three); });
-  EXPECT_NE(e.find("s.toml:15: point 3.y_m must be a finite number"), std::string::npos) << e;
-  EXPECT_NE(e.find("at least 4 points, got 3"), std::string::npos) << e;
+  expect_has(e, "s.toml:15: point 3.y_m must be a finite number");
+  expect_has(e, "at least 4 points, got 3");
 
   const auto truth = vision::nominal_safe_calibration();
   std::vector<vision::SurveyPoint> points;
