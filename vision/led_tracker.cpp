@@ -25,8 +25,8 @@ class AssignmentSearch {
 
   void run() noexcept { extend(0, 0); }
 
-  RigidFit best;
-  RigidFit runner_up;
+  RigidFit best{{}, INFINITY};
+  RigidFit runner_up{{}, INFINITY};
   std::array<std::size_t, kMaxLeds> best_assignment{};
 
  private:
@@ -69,6 +69,25 @@ class AssignmentSearch {
   std::array<std::size_t, kMaxLeds> assignment_{};
 };
 
+// Intensity-weighted centroid of the background-subtracted image over a component's box,
+// padded so that the blob's faint rim counts too.
+cv::Point2d weighted_centroid(const cv::Mat& foreground, const int* box) noexcept {
+  const int u0 = std::max(0, box[cv::CC_STAT_LEFT] - kCentroidPad_px);
+  const int v0 = std::max(0, box[cv::CC_STAT_TOP] - kCentroidPad_px);
+  const int u1 = std::min(foreground.cols, box[cv::CC_STAT_LEFT] + box[cv::CC_STAT_WIDTH] + kCentroidPad_px);
+  const int v1 = std::min(foreground.rows, box[cv::CC_STAT_TOP] + box[cv::CC_STAT_HEIGHT] + kCentroidPad_px);
+  double sum = 0.0, sum_u = 0.0, sum_v = 0.0;
+  for (int v = v0; v < v1; ++v) {
+    const auto* row = foreground.ptr<std::uint8_t>(v);
+    for (int u = u0; u < u1; ++u) {
+      sum += row[u];
+      sum_u += static_cast<double>(row[u]) * u;
+      sum_v += static_cast<double>(row[u]) * v;
+    }
+  }
+  return {sum_u / sum, sum_v / sum};  // sum > 0: the component's pixels are above threshold
+}
+
 }  // namespace
 
 std::string_view track_status_text(TrackStatus status) noexcept {
@@ -110,22 +129,8 @@ void LedTracker::find_blobs(const cv::Mat& frame) {
     const auto* s = stats_.ptr<int>(label);
     const double area = s[cv::CC_STAT_AREA];
     if (area < options_.min_area_px || area > options_.max_area_px) continue;
-    // Intensity-weighted centroid of the background-subtracted frame over the padded box.
-    const int u0 = std::max(0, s[cv::CC_STAT_LEFT] - kCentroidPad_px);
-    const int v0 = std::max(0, s[cv::CC_STAT_TOP] - kCentroidPad_px);
-    const int u1 = std::min(frame.cols, s[cv::CC_STAT_LEFT] + s[cv::CC_STAT_WIDTH] + kCentroidPad_px);
-    const int v1 = std::min(frame.rows, s[cv::CC_STAT_TOP] + s[cv::CC_STAT_HEIGHT] + kCentroidPad_px);
-    double sum = 0.0, sum_u = 0.0, sum_v = 0.0;
-    for (int v = v0; v < v1; ++v) {
-      const auto* row = foreground_.ptr<std::uint8_t>(v);
-      for (int u = u0; u < u1; ++u) {
-        sum += row[u];
-        sum_u += static_cast<double>(row[u]) * u;
-        sum_v += static_cast<double>(row[u]) * v;
-      }
-    }
-    const cv::Point2d centroid(sum_u / sum, sum_v / sum);
-    blobs_.push_back({centroid, calibration_.to_table_m(centroid), area, sum});
+    const cv::Point2d centroid = weighted_centroid(foreground_, s);
+    blobs_.push_back({centroid, calibration_.to_table_m(centroid), area});
     if (blobs_.size() > options_.max_blobs) return;  // one over the limit is enough to refuse
   }
 }
@@ -135,7 +140,6 @@ void LedTracker::match(TrackResult& result) {
   for (const Blob& b : blobs_) candidate_table_m_.push_back(b.table_m);
   AssignmentSearch search(marker_.leds_body_m(), candidate_table_m_,
                           4.0 * options_.match_tolerance_m);
-  search.best.rms_residual_m = search.runner_up.rms_residual_m = INFINITY;
   search.run();
   if (!(search.best.rms_residual_m <= options_.match_tolerance_m)) {
     result.status = TrackStatus::no_geometric_match;

@@ -42,7 +42,6 @@ struct Blob {
   cv::Point2d centroid_px;
   cv::Point2d table_m;
   double area_px = 0.0;
-  double signal_DN = 0.0;  // summed background-subtracted intensity
 };
 
 struct TrackResult {
