@@ -1,0 +1,52 @@
+// The emulated camera over HTTP: vision::FrameCapture opens the MJPEG stream through OpenCV's
+// FFmpeg backend, and the tracker finds the rendered pose in the decoded frames.
+
+#include "daemon/mjpeg_server.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "vision/frame_capture.hpp"
+#include "vision/led_tracker.hpp"
+#include "vision/synthetic_camera.hpp"
+
+namespace hilstation::daemon {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(MjpegServer, FrameCaptureReadsTheStreamAndTheTrackerFindsThePose) {
+  const auto calibration = vision::nominal_safe_calibration();
+  const vision::PlanarPose pose{0.3, -0.2, 0.5};
+  vision::SyntheticScene scene;
+  scene.noise_sigma_DN = 3.0;
+  MjpegServer server(0, 50.0, [&](std::uint64_t index, cv::Mat& frame) {
+    scene.seed = index;
+    vision::render_leds(calibration, vision::default_led_marker(), pose, scene, frame);
+  });
+  vision::FrameCapture capture(server.url());
+  vision::CapturedFrame frame;
+  for (int i = 0; i < 300 && !capture.latest(frame); ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_FALSE(frame.image.empty()) << capture.stats().reason;
+  EXPECT_EQ(frame.image.size(), cv::Size(1280, 960));
+  cv::Mat grey;
+  cv::cvtColor(frame.image, grey, cv::COLOR_BGR2GRAY);
+  vision::LedTracker tracker(calibration, vision::default_led_marker());
+  const vision::TrackResult r = tracker.track(grey);
+  ASSERT_TRUE(r.ok()) << vision::track_status_text(r.status);
+  EXPECT_NEAR(r.pose.x_m, pose.x_m, 0.003);
+  EXPECT_NEAR(r.pose.y_m, pose.y_m, 0.003);
+  EXPECT_NEAR(r.pose.theta_rad, pose.theta_rad, 0.01);
+  EXPECT_EQ(capture.stats().state, vision::CaptureState::running);
+  EXPECT_GE(server.frames_sent(), frame.index);
+}
+
+TEST(MjpegServer, RefusesABusyPort) {
+  MjpegServer first(0, 10.0, [](std::uint64_t, cv::Mat& frame) { frame = cv::Mat(8, 8, CV_8UC1); });
+  EXPECT_THROW(MjpegServer(first.port(), 10.0, [](std::uint64_t, cv::Mat&) {}), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace hilstation::daemon
