@@ -14,6 +14,7 @@
 
 #include "daemon/commands.hpp"
 #include "daemon/vision_config.hpp"
+#include "vision/frame_capture.hpp"
 #include "vision/led_tracker.hpp"
 
 namespace hilstation::daemon {
@@ -57,8 +58,8 @@ void track_input(vision::LedTracker& tracker, const std::string& input, std::uin
     print_result(++frame, input, tracker.track(grey(image, buffer)));
     return;
   }
-  cv::VideoCapture video(input);
-  if (!video.isOpened() || !video.read(image)) {
+  cv::VideoCapture video;
+  if (!vision::open_video_source(video, input) || !video.read(image)) {
     throw std::runtime_error(input + ": cannot read it as an image or a video");
   }
   do {

@@ -15,15 +15,15 @@ bool is_device_index(const std::string& source) {
 
 }  // namespace
 
+bool open_video_source(cv::VideoCapture& capture, const std::string& source) {
+  if (is_device_index(source)) return capture.open(std::stoi(source), cv::CAP_V4L2);
+  return capture.open(source, cv::CAP_FFMPEG) || capture.open(source, cv::CAP_OPENCV_MJPEG);
+}
+
 FrameCapture::FrameCapture(const std::string& source, std::chrono::milliseconds stall_after)
     : source_(source), stall_after_(stall_after) {
-  if (is_device_index(source)) {
-    capture_.open(std::stoi(source));
-  } else {
-    is_file_ = std::filesystem::is_regular_file(source);
-    capture_.open(source);
-  }
-  if (!capture_.isOpened()) {
+  is_file_ = std::filesystem::is_regular_file(source);
+  if (!open_video_source(capture_, source)) {
     throw std::runtime_error("cannot open camera source \"" + source + "\"" +
                              (is_file_ ? ": OpenCV has no decoder for this file"
                                        : ": no such device, file or stream"));

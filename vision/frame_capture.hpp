@@ -36,6 +36,10 @@ struct CaptureStats {
   std::uint64_t dropped = 0;      // overwritten before anyone took them
 };
 
+// Opens a device index ("0") through V4L2, anything else (file, URL) through FFmpeg, then
+// OpenCV's own MJPEG reader. Never through every backend: the gphoto2 probe scans USB and leaks.
+bool open_video_source(cv::VideoCapture& capture, const std::string& source);
+
 class FrameCapture {
  public:
   // Opens the source and starts the thread; throws std::runtime_error when it will not open.
