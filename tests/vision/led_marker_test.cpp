@@ -43,7 +43,7 @@ TEST(RigidFit, RecoversAKnownPoseExactlyAndReportsTheMisfitOfNoise) {
   EXPECT_NEAR(exact.pose.y_m, truth.y_m, 1e-12);
   EXPECT_NEAR(exact.pose.theta_rad, truth.theta_rad, 1e-12);
   EXPECT_NEAR(exact.rms_residual_m, 0.0, 1e-12);
-  seen[1].x += 0.003;  // one LED 3 mm off: RMS misfit is 3 mm times sqrt(2/3)/sqrt(3)... below 3 mm
+  seen[1].x += 0.003;  // one LED 3 mm off: the fit spreads it, RMS misfit below 3 mm
   const RigidFit noisy = fit_rigid(marker.leds_body_m(), seen);
   EXPECT_GT(noisy.rms_residual_m, 0.0005);
   EXPECT_LT(noisy.rms_residual_m, 0.003);
