@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
@@ -41,6 +42,29 @@ TEST(MjpegServer, FrameCaptureReadsTheStreamAndTheTrackerFindsThePose) {
   EXPECT_NEAR(r.pose.theta_rad, pose.theta_rad, 0.01);
   EXPECT_EQ(capture.stats().state, vision::CaptureState::running);
   EXPECT_GE(server.frames_sent(), frame.index);
+}
+
+TEST(MjpegServer, ASlowCameraShowsAsStalledBetweenFramesAndAStoppedOneAsAnError) {
+  auto server = std::make_unique<MjpegServer>(0, 2.0, [](std::uint64_t, cv::Mat& frame) {
+    frame = cv::Mat(96, 128, CV_8UC1, cv::Scalar::all(40));
+  });
+  vision::FrameCapture capture(server->url(), 150ms);
+  vision::CapturedFrame frame;
+  for (int i = 0; i < 300 && !capture.latest(frame); ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_FALSE(frame.image.empty());
+  vision::CaptureStats slow = capture.stats();
+  for (int i = 0; i < 100 && slow.state != vision::CaptureState::stalled; ++i) {
+    std::this_thread::sleep_for(10ms);  // each 500 ms gap is stalled for its last 350 ms
+    slow = capture.stats();
+  }
+  EXPECT_EQ(slow.state, vision::CaptureState::stalled);
+  EXPECT_NE(slow.reason.find("no frame for"), std::string::npos) << slow.reason;
+  server.reset();
+  for (int i = 0; i < 300 && capture.stats().state != vision::CaptureState::error; ++i) {
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(capture.stats().state, vision::CaptureState::error);
+  EXPECT_NE(capture.stats().reason.find("stopped delivering"), std::string::npos);
 }
 
 TEST(MjpegServer, RefusesABusyPort) {
