@@ -11,10 +11,12 @@ function(hilstation_tests folder label)
   target_link_libraries(${folder}_tests PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main
                         hilstation_warnings)
   target_include_directories(${folder}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${folder}_tests PRIVATE
-    HILSTATION_BINARY="$<TARGET_FILE:hilstation>"
-    HILSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(${folder}_tests hilstation)
+  target_compile_definitions(${folder}_tests PRIVATE HILSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Only the end-to-end tests run the executable; unit tests must not wait for it to build.
+  if(label STREQUAL "e2e")
+    target_compile_definitions(${folder}_tests PRIVATE HILSTATION_BINARY="$<TARGET_FILE:hilstation>")
+    add_dependencies(${folder}_tests hilstation)
+  endif()
   gtest_discover_tests(${folder}_tests PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
