@@ -5,8 +5,8 @@
 // with alpha = 1 - theta^2, beta = (1 - theta)^2, theta = exp(-2 pi f dt) (Brookner's
 // critically damped filter; stable for every f > 0 and dt > 0). It tracks a ramp with no
 // steady-state error. For an angle the residual r is wrapped to [-pi, pi), so the estimate stays
-// continuous across +-pi (the value is unwrapped). Reusable for any sampled signal (e.g. the
-// tachometer smoothing inside daemon/rwa_session.cpp could move here).
+// continuous across +-pi (the value is unwrapped). Used for the SAFE pose rates and for the RWA
+// session's tachometer (thesis §4.3: wheel speeds "smoothed and differentiated").
 //
 // The first update() sets the value and a zero rate. A NaN or infinite sample is rejected
 // (returns false): the filter only predicts. Pure: no clock, no allocation.
@@ -24,6 +24,10 @@ class AlphaBetaEstimator {
                                          SignalKind kind = SignalKind::linear);
 
   bool update(double measurement) noexcept;
+  // No sample this period (a stale or lost one): predict only.
+  void coast() noexcept {
+    if (initialised_) value_ += dt_s_ * rate_;
+  }
   void reset() noexcept { initialised_ = false; }
 
   [[nodiscard]] bool initialised() const noexcept { return initialised_; }

@@ -20,6 +20,7 @@
 
 #include <Eigen/SVD>
 
+#include "controllers/alpha_beta_estimator.hpp"
 #include "controllers/controllability.hpp"
 #include "controllers/gain_profiles.hpp"
 #include "controllers/wheel_offset_observer.hpp"
@@ -212,38 +213,6 @@ class InProcessBoardPort final : public WheelPort {
   std::uint16_t seq_ = 0;
   std::uint16_t last_cmd_seq_ = 0;
   TimePoint last_now_{};
-};
-
-// Tachometer speed -> smoothed speed and acceleration (thesis §4.3: "smoothed and
-// differentiated"). A critically damped alpha-beta tracker: alpha = 1 - theta^2,
-// beta = (1 - theta)^2, theta = exp(-2 pi f dt); stable for every f and dt.
-class WheelRateEstimator {
- public:
-  void configure(double bandwidth_Hz, double dt_s) noexcept {
-    const double theta = std::exp(-2.0 * 3.14159265358979323846 * bandwidth_Hz * dt_s);
-    alpha_ = 1.0 - theta * theta;
-    beta_ = (1.0 - theta) * (1.0 - theta);
-  }
-  void update(double measured_rad_s, double dt_s) noexcept {
-    if (!initialised_) {
-      speed_ = measured_rad_s;
-      accel_ = 0.0;
-      initialised_ = true;
-      return;
-    }
-    const double predicted = speed_ + accel_ * dt_s;
-    const double residual = measured_rad_s - predicted;
-    speed_ = predicted + alpha_ * residual;
-    accel_ += beta_ * residual / dt_s;
-  }
-  void coast(double dt_s) noexcept { speed_ += accel_ * dt_s; }
-  [[nodiscard]] double speed_rad_s() const noexcept { return speed_; }
-  [[nodiscard]] double accel_rad_s2() const noexcept { return accel_; }
-
- private:
-  double alpha_ = 1.0, beta_ = 0.0;
-  double speed_ = 0.0, accel_ = 0.0;
-  bool initialised_ = false;
 };
 
 using AttitudeLawVariant =
@@ -545,8 +514,13 @@ int run_rwa_session(const RwaRunRequest& request) {
   // ---- The control cycle (design.md §3) -------------------------------------------------
   const auto period = std::chrono::nanoseconds(static_cast<long>(1e9 / cfg.rate_Hz));
   const double period_s = 1.0 / cfg.rate_Hz;
-  std::array<WheelRateEstimator, sim::kMaxWheels> estimators;
-  for (auto& e : estimators) e.configure(cfg.speed_filter_Hz, period_s);
+  // Tachometer speed -> smoothed speed and acceleration (thesis §4.3: "smoothed and
+  // differentiated"), a critically damped alpha-beta tracker per wheel.
+  std::vector<controllers::AlphaBetaEstimator> estimators;
+  for (int i = 0; i < n; ++i) {
+    estimators.push_back(value_or_throw(
+        controllers::AlphaBetaEstimator::make(cfg.speed_filter_Hz, period_s), "speed estimator"));
+  }
   const int substeps = std::max(1, static_cast<int>(std::ceil(period_s / 0.002)));
 
   const Eigen::Vector3d qv0(cfg.q0_vector[0], cfg.q0_vector[1], cfg.q0_vector[2]);
@@ -656,7 +630,7 @@ int run_rwa_session(const RwaRunRequest& request) {
       last_generation = report->generation;
       last_report_s = rec.t_s;
       for (int i = 0; i < n; ++i) {
-        estimators[i].update(report->value.speed_rad_s[i], dt);
+        estimators[i].update(report->value.speed_rad_s[i]);
         offset_observers[i].correct(report->value.speed_rad_s[i], report->value.ack_seq);
       }
       for (int i = 0; i < n; ++i) {
@@ -669,17 +643,17 @@ int run_rwa_session(const RwaRunRequest& request) {
     } else {
       ++stale_cycles;
       rec.status_flags |= rwa_status::kReportStale;
-      for (int i = 0; i < n; ++i) estimators[i].coast(dt);
+      for (int i = 0; i < n; ++i) estimators[i].coast();
     }
     sim::SpacecraftInput input;
     input.drive = sim::WheelDrive::ReactionTorque;
     for (int i = 0; i < n; ++i) {
-      x.wheel_speed_rad_s[i] = estimators[i].speed_rad_s();
+      x.wheel_speed_rad_s[i] = estimators[i].value();
       // S-1 (FLAG-1): tau_rw = -Jw (dOmega/dt + a_i^T domega_BI/dt), previous step's domega.
       const double tau = -model.wheel_inertia_kg_m2()[i] *
-                         (estimators[i].accel_rad_s2() + A.matrix().col(i).dot(omega_dot_prev));
+                         (estimators[i].rate() + A.matrix().col(i).dot(omega_dot_prev));
       input.reaction_torque_Nm[i] = failed[i] ? 0.0 : scale[i] * tau;
-      rec.wheel_speed_rad_s[i] = estimators[i].speed_rad_s();
+      rec.wheel_speed_rad_s[i] = estimators[i].value();
       rec.reaction_torque_Nm[i] = input.reaction_torque_Nm[i];
     }
 
@@ -720,7 +694,7 @@ int run_rwa_session(const RwaRunRequest& request) {
     const Eigen::Vector3d omega_LI_B = sim::orbit_rate_B_rad_s(x.q_BL, params.orbit_rate_rad_s);
     const auto error = controllers::make_attitude_error(x.q_BL, model.omega_BL_B_rad_s(x), omega_LI_B);
     controllers::WheelVector speeds(n);
-    for (int i = 0; i < n; ++i) speeds[i] = estimators[i].speed_rad_s();
+    for (int i = 0; i < n; ++i) speeds[i] = estimators[i].value();
     const controllers::AttitudeCommand command =
         std::visit([&](auto& l) { return l.update(error, speeds, dt); }, law);
     if (const auto* smc = std::get_if<controllers::SlidingModeAttitudeController>(&law)) {

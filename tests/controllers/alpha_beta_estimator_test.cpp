@@ -66,6 +66,8 @@ TEST(AlphaBetaEstimator, NonFiniteSampleIsRejectedAndTheFilterOnlyPredicts) {
   const double value = est.value();
   EXPECT_FALSE(est.update(INFINITY));
   EXPECT_NEAR(est.value(), value + 0.1 * 0.5, 1e-12);
+  est.coast();  // a period without a sample: the same prediction
+  EXPECT_NEAR(est.value(), value + 2 * 0.1 * 0.5, 1e-12);
   EXPECT_NEAR(est.rate(), 0.5, 1e-12);
 }
 
