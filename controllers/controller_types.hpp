@@ -57,6 +57,7 @@ enum class ConfigError : std::uint8_t {
   adaptation_step_unstable,  // b1 * max_dt_s must be < 1 for the forward-Euler rho update
   motor_constant_not_positive,
   inertia_not_positive_definite,
+  terminal_exponent_invalid,  // NTSM p, q: positive odd integers with 1 < p/q < 2 (Eq. 2.74)
 };
 
 constexpr std::string_view to_string(ConfigError error) noexcept {
@@ -83,6 +84,8 @@ constexpr std::string_view to_string(ConfigError error) noexcept {
       return "motor constant must be > 0";
     case ConfigError::inertia_not_positive_definite:
       return "inertia matrix must be symmetric positive definite";
+    case ConfigError::terminal_exponent_invalid:
+      return "terminal exponents p, q must be positive odd integers with 1 < p/q < 2";
   }
   return "unknown";
 }

@@ -1,0 +1,70 @@
+#pragma once
+// Thesis §2.3: one offline closed-loop run of a fully actuated formation controller on the true
+// model (spec ch2 §6.5 per-step algorithm): reference -> law -> sat -> faults -> RK4 plant, the
+// law held over each sample (zero-order hold), with Table 2.2 / 2.3 style metrics.
+//
+// "Orbit" as a time unit is T = 2 pi / n_ref with n_ref the references' rate (spec §7 [A]).
+
+#include <Eigen/Core>
+#include <functional>
+#include <vector>
+
+#include "controllers/formation_smc.hpp"
+#include "controllers/thruster_fault.hpp"
+#include "sim/formation_reference.hpp"
+#include "sim/relative_orbit.hpp"
+
+namespace hilstation::controllers {
+
+enum class FormationDisturbance : std::uint8_t {
+  None,
+  Sinusoidal,      // Eq. 2.87 with n = n_ref (spec §5.3 [A])
+  DifferentialJ2,  // Eqs. 2.10-2.15, times m_f (spec Q10)
+};
+
+struct FormationScenario {
+  sim::LeaderOrbit orbit;
+  double follower_mass_kg = 10.0;
+  // Geometry k starts at start_orbits[k] orbits; start_orbits[0] must be 0.
+  std::vector<double> start_orbits = {0.0};
+  std::vector<sim::FormationGeometry> geometries = {sim::FormationGeometry{}};
+  // X(0) = X_d(0) + initial_offset (spec §4: 1 km or 100 m on each axis).
+  sim::RelativeState initial_offset = sim::RelativeState::Zero();
+  // Replaces X_d(0) + offset when set (F1: the follower starts at the leader).
+  std::optional<sim::RelativeState> initial_state;
+  FormationDisturbance disturbance = FormationDisturbance::Sinusoidal;
+  std::vector<ThrusterFault> faults;  // times in s
+  double duration_orbits = 10.0;
+  double step_s = 0.1;                    // control sample = integration step
+  double steady_state_from_orbits = 5.0;  // the max |e| window starts here (spec Q11)
+};
+
+// One sample, for observers (invariant checks, plots).
+struct FormationStepRecord {
+  double t_s = 0.0;
+  sim::RelativeState state;  // X at t_s
+  sim::FormationReferencePoint reference;
+  FormationSmcOutput control;  // the law's output at t_s
+  Eigen::Vector3d applied_thrust_N = Eigen::Vector3d::Zero();
+  Eigen::Vector3d disturbance_N = Eigen::Vector3d::Zero();  // F_d at t_s
+  FormationEstimates estimates;                             // before this sample's update
+};
+
+struct FormationRunResult {
+  double orbit_period_s = 0.0;
+  Eigen::Vector3d max_steady_error_m = Eigen::Vector3d::Zero();  // Table 2.2
+  // (1 / orbits) * integral |u_applied| / m_f dt per axis (spec Q11), Table 2.3.
+  Eigen::Vector3d delta_v_per_orbit_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d final_error_m = Eigen::Vector3d::Zero();
+  FormationEstimates final_estimates;
+  bool finite = true;  // false if the state or command ever went non-finite (run stopped)
+};
+
+using FormationObserver = std::function<void(const FormationStepRecord&)>;
+
+// Runs `controller` (a copy; its estimates start from its current ones) on `scenario`.
+FormationRunResult run_formation_scenario(const FormationScenario& scenario,
+                                          FormationSmcController controller,
+                                          const FormationObserver& observer = {});
+
+}  // namespace hilstation::controllers
