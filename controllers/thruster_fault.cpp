@@ -24,7 +24,7 @@ std::vector<ThrusterFault> faults_on_all_axes(ThrusterFaultKind kind, double sta
 
 ThrusterFaultModel::ThrusterFaultModel(std::vector<ThrusterFault> faults)
     : faults_(std::move(faults)), frozen_N_(faults_.size()) {
-  for (const ThrusterFault& f : faults_) {
+  for ([[maybe_unused]] const ThrusterFault& f : faults_) {
     assert(f.axis >= 0 && f.axis < 3);
     assert(f.effectiveness >= 0.0 && f.effectiveness <= 1.0);
   }
