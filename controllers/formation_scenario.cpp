@@ -1,5 +1,6 @@
 #include "controllers/formation_scenario.hpp"
 
+#include <cassert>
 #include <cmath>
 #include <numbers>
 
@@ -11,6 +12,7 @@ namespace hilstation::controllers {
 namespace {
 
 sim::FormationSchedule schedule_of(const FormationScenario& scenario, double rate_rad_s) {
+  assert(scenario.start_orbits.size() == scenario.geometries.size());
   const double orbit_s = 2.0 * std::numbers::pi / rate_rad_s;
   std::vector<sim::FormationStep> steps;
   for (std::size_t k = 0; k < scenario.geometries.size(); ++k) {

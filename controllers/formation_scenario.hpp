@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "controllers/formation_smc.hpp"
@@ -25,7 +26,7 @@ enum class FormationDisturbance : std::uint8_t {
 struct FormationScenario {
   sim::LeaderOrbit orbit;
   double follower_mass_kg = 10.0;
-  // Geometry k starts at start_orbits[k] orbits; start_orbits[0] must be 0.
+  // Geometry k starts at start_orbits[k] orbits; same sizes, start_orbits[0] = 0 (assertion).
   std::vector<double> start_orbits = {0.0};
   std::vector<sim::FormationGeometry> geometries = {sim::FormationGeometry{}};
   // X(0) = X_d(0) + initial_offset (spec §4: 1 km or 100 m on each axis).

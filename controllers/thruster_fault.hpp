@@ -12,6 +12,7 @@
 // Applied after saturation (spec §7 [A], Q15). The controller is never told (no FDI).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
