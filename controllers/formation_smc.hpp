@@ -70,8 +70,8 @@ struct FormationSmcConfig {
 
 // GainProfile::thesis: Table 2.1 for either law (C = 1 or 1e-3, p/q = 11/9, gamma1 = 0.08,
 // W = 1e-7, psi = 0.8, eta = 0.1 N, N = 10 mN) in km, with sat(S/psi). In a sampled loop the
-// ASMC barely moves a 100 m offset in 10 orbits (the psi layer makes its gain tiny) and the
-// ANTSMC chatters at +-N without moving it (its terminal term dominates eta by ~1e3).
+// ASMC removes only about half of a 100 m offset in 10 orbits (the psi layer makes its gain tiny)
+// and the ANTSMC chatters at +-N without moving it (its terminal term dominates eta by ~1e3).
 FormationSmcConfig table_2_1_config(FormationLaw law) noexcept;
 // GainProfile::lab, SI (L = 1 m), for a 0.1 s loop and 10 mN: gamma1 and W of Table 2.1
 // converted from km to m (gamma1 / 1e6, W / 1e3); ASMC Lambda = 2e-3 1/s, psi = 1e-3 m/s;

@@ -9,11 +9,10 @@ Eigen::Matrix3d lvlh_to_eci(double raan_rad, double inclination_rad,
                             double argument_of_latitude_rad) noexcept {
   using Eigen::AngleAxisd;
   // T3 and T1 of Eq. 2.2 are the active rotations about z and x.
-  const Eigen::Matrix3d T = (AngleAxisd(raan_rad, Eigen::Vector3d::UnitZ()) *
-                             AngleAxisd(inclination_rad, Eigen::Vector3d::UnitX()) *
-                             AngleAxisd(argument_of_latitude_rad, Eigen::Vector3d::UnitZ()))
-                                .toRotationMatrix();
-  return T;  // Eq. 2.2
+  return (AngleAxisd(raan_rad, Eigen::Vector3d::UnitZ()) *
+          AngleAxisd(inclination_rad, Eigen::Vector3d::UnitX()) *
+          AngleAxisd(argument_of_latitude_rad, Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix();  // Eq. 2.2
 }
 
 Eigen::Vector3d j2_acceleration_eci_m_s2(const Eigen::Vector3d& position_eci_m,
