@@ -58,6 +58,7 @@ enum class ConfigError : std::uint8_t {
   motor_constant_not_positive,
   inertia_not_positive_definite,
   bandwidth_above_nyquist,   // a filter bandwidth >= half the sampling rate
+  terminal_exponent_invalid,  // NTSM p, q: positive odd integers with 1 < p/q < 2 (Eq. 2.74)
 };
 
 constexpr std::string_view to_string(ConfigError error) noexcept {
@@ -86,6 +87,8 @@ constexpr std::string_view to_string(ConfigError error) noexcept {
       return "inertia matrix must be symmetric positive definite";
     case ConfigError::bandwidth_above_nyquist:
       return "bandwidth must be below half the sampling rate";
+    case ConfigError::terminal_exponent_invalid:
+      return "terminal exponents p, q must be positive odd integers with 1 < p/q < 2";
   }
   return "unknown";
 }
