@@ -9,6 +9,7 @@
 
 #include "daemon/commands.hpp"
 #include "daemon/rwa_config.hpp"
+#include "daemon/rwa_numerical.hpp"
 #include "daemon/rwa_session.hpp"
 
 namespace hilstation::daemon {
@@ -18,6 +19,7 @@ namespace {
 struct RunOptions {
   std::string config_path;
   std::string profile;
+  std::string law;
   double duration_s = 0.0;
   std::string out_dir;
   std::vector<std::string> faults;
@@ -33,6 +35,22 @@ std::filesystem::path self_binary() {
   return ec ? std::filesystem::path("hilstation") : path;
 }
 
+// session.plant = "numerical": the thesis §4.4 study, offline only, no board.
+int run_numerical(const RwaRunRequest& session, SessionMode mode) {
+  const std::string file = session.config.source.string();
+  if (mode != SessionMode::Simulate) {
+    throw std::invalid_argument(file + " is a numerical study (session.plant = \"numerical\"): "
+                                "run it with `hilstation simulate`, not `run`");
+  }
+  if (!session.board_faults.empty()) {
+    throw std::invalid_argument(file + ": the numerical plant has no wheel board; use --fault "
+                                "instead of --board-fault or [faults] board");
+  }
+  return run_numerical_session({.config = session.config,
+                                .faults = session.host_faults,
+                                .scenario = session.scenario});
+}
+
 int run(const RunOptions& o, SessionMode mode) {
   RwaRunRequest request;
   request.config = load_rwa_config(o.config_path);
@@ -41,6 +59,7 @@ int run(const RunOptions& o, SessionMode mode) {
     c.profile = o.profile == "thesis" ? controllers::GainProfile::thesis
                                       : controllers::GainProfile::lab;
   }
+  if (!o.law.empty()) c.law = o.law == "pd" ? AttitudeLaw::Pd : AttitudeLaw::SlidingMode;
   if (o.duration_s > 0) c.duration_s = o.duration_s;
   if (!o.out_dir.empty()) c.out_dir = o.out_dir;
   request.mode = mode;
@@ -50,7 +69,8 @@ int run(const RunOptions& o, SessionMode mode) {
   if (!o.scenario.empty()) {
     const auto scenario = thesis_fault_scenario(o.scenario);
     if (!scenario) {
-      throw std::invalid_argument("unknown scenario \"" + o.scenario + "\" (4.68, 4.69, 4.70)");
+      throw std::invalid_argument("unknown scenario \"" + o.scenario +
+                                  "\" (HIL 4.68, 4.69, 4.70; numerical 4.63, 4.65, 4.67)");
     }
     if (scenario->configuration != c.configuration) {
       throw std::invalid_argument("scenario " + o.scenario + " is for the " +
@@ -68,6 +88,7 @@ int run(const RunOptions& o, SessionMode mode) {
                               o.board_faults.end());
   (void)parse_fault_specs(request.board_faults);  // refuse a typo before anything starts
   request.progress = !o.quiet;
+  if (c.plant == SessionPlant::Numerical) return run_numerical(request, mode);
   return run_rwa_session(request);
 }
 
@@ -80,6 +101,8 @@ CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
       ->check(CLI::ExistingFile);
   cmd->add_option("--profile", o->profile, "lab (default: what a real testbed runs) or thesis")
       ->check(CLI::IsMember({"lab", "thesis"}));
+  cmd->add_option("--law", o->law, "Attitude law (overrides session.law): smc or pd")
+      ->check(CLI::IsMember({"smc", "pd"}));
   cmd->add_option("--duration", o->duration_s, "Session length [s] (overrides the file)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--out", o->out_dir, "Run directory (default runs/<config>-<UTC time>)");
@@ -90,7 +113,7 @@ CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
                   "Fault applied inside the (emulated) board, repeatable, e.g. wheel3:short@10");
   cmd->add_option("--scenario", o->scenario,
                   "Thesis fault scenario preset: 4.68 (orthogonal3), 4.69 (standard4), "
-                  "4.70 (pyramid4)");
+                  "4.70 (pyramid4); numerical study 4.63, 4.65, 4.67 (same configurations)");
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   if (mode == SessionMode::Hil) {
     cmd->add_flag("--emulate", o->emulate,

@@ -243,6 +243,8 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
                         {{"lab", GainProfile::lab}, {"thesis", GainProfile::thesis}});
   t.choice<AttitudeLaw>("session", "law", c.law,
                         {{"smc", AttitudeLaw::SlidingMode}, {"pd", AttitudeLaw::Pd}});
+  t.choice<SessionPlant>("session", "plant", c.plant,
+                         {{"hil", SessionPlant::Hil}, {"numerical", SessionPlant::Numerical}});
   t.number("session", "duration_s", c.duration_s, 0.1, 86400.0, "s");
   t.number("session", "settle_band_deg", c.settle_band_deg, 0.001, 90.0, "deg");
 
@@ -283,6 +285,16 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   t.number("emulator", "watchdog_ms", e.watchdog_ms, 10.0, 60000.0, "ms");
   t.number("emulator", "seed", e.seed, 0, 4294967295.0);
 
+  NumericalOptions& nu = c.numerical;
+  t.number("numerical", "step_s", nu.step_s, 1e-7, 0.1, "s");
+  t.number("numerical", "substeps", nu.substeps, 1, 1000);
+  t.number("numerical", "record_interval_s", nu.record_interval_s, 1e-6, 10.0, "s");
+  t.optional_number("numerical", "wheel_inertia_kg_m2", nu.wheel_inertia_kg_m2, 1e-9, 1.0);
+  t.optional_number("numerical", "voltage_limit_V", nu.voltage_limit_V, 0.1, 1e6);
+  t.number("numerical", "diverged_rate_rad_s", nu.diverged_rate_rad_s, 0.01, 1e6, "rad/s");
+  t.check(nu.record_interval_s >= nu.step_s, "numerical", "record_interval_s",
+          "numerical.record_interval_s must be at least numerical.step_s (one row per step)");
+
   t.strings("faults", "host", c.host_faults);
   t.strings("faults", "board", c.board_faults);
 
@@ -309,6 +321,17 @@ std::optional<FaultScenario> thesis_fault_scenario(std::string_view name) {
   if (name == "4.69") {
     return FaultScenario{"4.69", WheelConfiguration::skew3p1,
                          {"wheel1:bias=0.1@10-30", "wheel3:fail@10", "wheel2:scale=0.5@10"}};
+  }
+  // Numerical §4.4: Eq. 4.63 (Case I) and 4.65 (Case II) are the faults of 4.68 and 4.69;
+  // 4.67 (Case III) is 4.70 without its Omega_4 = 0.5 Omega_4.
+  if (name == "4.63" || name == "4.65") {
+    auto same = thesis_fault_scenario(name == "4.63" ? "4.68" : "4.69");
+    same->name = name == "4.63" ? "4.63" : "4.65";
+    return same;
+  }
+  if (name == "4.67") {
+    return FaultScenario{"4.67", WheelConfiguration::pyramid4,
+                         {"wheel2:bias=0.1@10-20", "wheel1:fail@5", "wheel3:fail@5"}};
   }
   if (name == "4.70") {
     return FaultScenario{"4.70", WheelConfiguration::pyramid4,

@@ -18,6 +18,21 @@ namespace hilstation::daemon {
 
 enum class AttitudeLaw { SlidingMode, Pd };
 
+// Which plant a session runs (session.plant): the HIL loop with a wheel board (tachometer
+// differentiation, daemon/rwa_session.hpp), or the numerical study of thesis §4.4, voltages
+// straight into the DC-motor model integrated with the spacecraft (daemon/rwa_numerical.hpp).
+enum class SessionPlant { Hil, Numerical };
+
+// The [numerical] table: step and the settings the literal thesis leaves open (spec §11.1, §14).
+struct NumericalOptions {
+  double step_s = 1e-5;   // control period; the pure-sgn law needs <= 1e-5 s (spec §14.6)
+  int substeps = 1;       // RK4 steps of the plant per control period
+  double record_interval_s = 0.01;            // telemetry.csv row spacing
+  std::optional<double> wheel_inertia_kg_m2;  // Jw of every wheel; absent: profile's (FLAG-2)
+  std::optional<double> voltage_limit_V;      // +- clamp on e_a; absent: profile's (FLAG-13)
+  double diverged_rate_rad_s = 10.0;          // |omega_BL| above this: stop, "diverged"
+};
+
 // What the emulator process is started with when the link is "emulate" (docs/emulator.md).
 struct EmulatorOptions {
   double latency_ms = 5.0;
@@ -38,6 +53,7 @@ struct RwaConfig {
   controllers::WheelConfiguration configuration = controllers::WheelConfiguration::orthogonal3;
   controllers::GainProfile profile = controllers::GainProfile::lab;
   AttitudeLaw law = AttitudeLaw::SlidingMode;
+  SessionPlant plant = SessionPlant::Hil;
   double duration_s = 40.0;
 
   double rate_Hz = 50.0;
@@ -65,6 +81,7 @@ struct RwaConfig {
   double settle_band_deg = 0.5;       // summary's settling band
 
   EmulatorOptions emulator;
+  NumericalOptions numerical;  // used when plant = Numerical
   std::vector<std::string> host_faults;   // applied by the daemon (thesis-style)
   std::vector<std::string> board_faults;  // applied inside the emulated board
 
@@ -84,7 +101,8 @@ class ConfigError : public std::runtime_error {
 
 [[nodiscard]] std::string_view configuration_name(controllers::WheelConfiguration c) noexcept;
 
-// Thesis HIL fault scenarios as presets: "4.68" (Case I), "4.69" (Case II), "4.70" (Case III).
+// Thesis fault scenarios as presets: HIL "4.68" (Case I), "4.69" (Case II), "4.70" (Case III);
+// numerical (§4.4) "4.63" (Case I), "4.65" (Case II), "4.67" (Case III).
 struct FaultScenario {
   std::string_view name;
   controllers::WheelConfiguration configuration;
