@@ -46,9 +46,11 @@ int run_numerical(const RwaRunRequest& session, SessionMode mode) {
     throw std::invalid_argument(file + ": the numerical plant has no wheel board; use --fault "
                                 "instead of --board-fault or [faults] board");
   }
-  return run_numerical_session({.config = session.config,
-                                .faults = session.host_faults,
-                                .scenario = session.scenario});
+  NumericalRunRequest request;
+  request.config = session.config;
+  request.faults = session.host_faults;
+  request.scenario = session.scenario;
+  return run_numerical_session(request);
 }
 
 int run(const RunOptions& o, SessionMode mode) {

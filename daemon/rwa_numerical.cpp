@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <variant>
@@ -27,6 +29,13 @@ using Law = std::variant<controllers::SlidingModeAttitudeController,
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 constexpr double kTorqueRating_Nm = 8.68e-3;                          // Table 4.3
 constexpr double kSpeedRating_rad_s = 5000.0 * sim::kRadPerSecPerRpm;  // Table 4.3
+constexpr double kMaxRecordedRows = 1e6;  // the recorder queue holds every row (288 B each)
+
+// "Settled": |q_e| within 2% of |q_v0| (spec §14).
+double qe_settle_band(const RwaConfig& cfg) {
+  const auto& q = cfg.q0_vector;
+  return 0.02 * Eigen::Vector3d(q[0], q[1], q[2]).norm();
+}
 
 // The set-up a run used, resolved from the config and the profile (said in every output).
 struct NumericalSetup {
@@ -71,26 +80,23 @@ NumericalSetup resolve_setup(const RwaConfig& cfg) {
   return NumericalSetup{cfg, A, params, profile};
 }
 
-template <class T>
-T value_or_throw(controllers::Result<T> result, const char* what) {
-  if (!result) {
-    throw std::invalid_argument(std::string(what) + ": " +
-                                std::string(controllers::to_string(result.error())));
-  }
-  return std::move(result).value();
+[[noreturn]] void refuse_law(const char* law, controllers::ConfigError error) {
+  throw std::invalid_argument(std::string(law) + " cannot be built: " +
+                              std::string(controllers::to_string(error)));
 }
 
 Law make_law(const NumericalSetup& s, const sim::SpacecraftModel& model) {
   const std::vector<sim::WheelMotorParams> motors(s.params.wheels.begin(),
                                                   s.params.wheels.begin() + s.A.wheel_count());
   if (s.cfg.law == AttitudeLaw::Pd) {
-    return value_or_throw(
-        controllers::make_pd_controller(s.profile, s.A, motors, model.hub_inertia_B_kg_m2(),
-                                        model.total_inertia_B_kg_m2()),
-        "PD controller (Eqs. 4.60-4.62)");
+    auto pd = controllers::make_pd_controller(s.profile, s.A, motors, model.hub_inertia_B_kg_m2(),
+                                              model.total_inertia_B_kg_m2());
+    if (!pd) refuse_law("PD controller (Eqs. 4.60-4.62)", pd.error());
+    return std::move(pd).value();
   }
-  return value_or_throw(controllers::make_sliding_mode_controller(s.profile, s.A, motors),
-                        "sliding-mode controller (Eqs. 4.29-4.40)");
+  auto smc = controllers::make_sliding_mode_controller(s.profile, s.A, motors);
+  if (!smc) refuse_law("sliding-mode controller (Eqs. 4.29-4.40)", smc.error());
+  return std::move(smc).value();
 }
 
 void check_faults(const std::vector<FaultSpec>& faults, int wheel_count) {
@@ -209,11 +215,10 @@ RwaTelemetry telemetry_row(const StepRecord& s, int n) noexcept {
 
 std::string utc_run_stamp() {
   const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
-  return text;
+  std::tm utc{};
+  std::ostringstream out;
+  out << std::put_time(gmtime_r(&now, &utc), "%Y%m%dT%H%M%SZ");
+  return out.str();
 }
 
 // The closed loop of one run: state, law and bookkeeping, advanced one control step per cycle.
@@ -311,14 +316,6 @@ CycleResult NumericalLoop::cycle(std::uint64_t index) noexcept {
   return CycleResult::Ok;
 }
 
-Series make_series(std::string label, const std::vector<double>& t, std::vector<double> y) {
-  Series s;
-  s.label = std::move(label);
-  s.x = t;
-  s.y = std::move(y);
-  return s;
-}
-
 template <class Get>
 std::vector<Series> series_set(std::span<const RwaTelemetry> records, const char* prefix,
                                int count, Get get) {
@@ -329,7 +326,10 @@ std::vector<Series> series_set(std::span<const RwaTelemetry> records, const char
     std::vector<double> y;
     for (const auto& r : records) y.push_back(get(r, static_cast<std::size_t>(i)));
     const std::string label = count == 1 ? prefix : prefix + std::to_string(i + 1);
-    out.push_back(make_series(label, t, std::move(y)));
+    Series& series = out.emplace_back();
+    series.label = label;
+    series.x = t;
+    series.y = std::move(y);
   }
   return out;
 }
@@ -440,8 +440,7 @@ void write_summary(const std::filesystem::path& dir, const NumericalSetup& s,
   for (const auto& f : request.faults) faults.push_back(f.text);
   summary["faults"] = faults;
   summary["diverged_at_s"] = optional_json(r.diverged_at_s);
-  const double band = 0.02 * Eigen::Vector3d(s.cfg.q0_vector[0], s.cfg.q0_vector[1],
-                                             s.cfg.q0_vector[2]).norm();
+  const double band = qe_settle_band(s.cfg);
   summary["qe_settling"] = {{"band", band},
                             {"time_s", optional_json(qe_settling_time_s(r.records, band))}};
   summary["ratings"] = ratings_json(r.ratings);
@@ -466,6 +465,12 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
   }
   const NumericalSetup setup = resolve_setup(cfg);
   check_faults(request.faults, setup.A.wheel_count());
+  const double rows = cfg.duration_s / cfg.numerical.record_interval_s;
+  if (rows > kMaxRecordedRows) {
+    throw std::invalid_argument(cfg.source.string() + ": " + std::to_string(rows) +
+                                " telemetry rows (duration_s / numerical.record_interval_s); at "
+                                "most 1e6: raise numerical.record_interval_s");
+  }
 
   NumericalRunResult result;
   result.dir = cfg.out_dir.empty()
@@ -483,8 +488,7 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
   recorder_options.csv_path = result.dir / "telemetry.csv";
   recorder_options.wheel_count = setup.A.wheel_count();
   // Room for every row: the manual clock outruns the recorder thread, nothing may be dropped.
-  recorder_options.queue_capacity =
-      static_cast<std::size_t>(cfg.duration_s / cfg.numerical.record_interval_s) + 16;
+  recorder_options.queue_capacity = static_cast<std::size_t>(rows) + 16;
   for (const auto& f : request.faults) recorder_options.fault_labels.push_back(f.text);
   RwaTelemetryRecorder recorder(recorder_options);
   recorder.start();
@@ -522,8 +526,7 @@ int run_numerical_session(const NumericalRunRequest& request) {
   const NumericalRunResult r = run_rwa_numerical(request);
   const NumericalSetup setup = resolve_setup(request.config);
   std::fprintf(stderr, "run directory: %s\n%s\n", r.dir.string().c_str(), setup_line(setup).c_str());
-  const auto& q = request.config.q0_vector;
-  const double band = 0.02 * Eigen::Vector3d(q[0], q[1], q[2]).norm();
+  const double band = qe_settle_band(request.config);
   const auto settling = qe_settling_time_s(r.records, band);
   std::fprintf(stderr, "|q_e| settling (2%% band %.4f): %s; max |Omega| %.1f rad/s, max |tau_rw| "
                "%.3g N m%s\n",
