@@ -155,6 +155,29 @@ TEST(RwaNumericalConfig, TableJwWithA1IsRefusedNamingTheFix) {
   EXPECT_NE(what.find("wheel_inertia_kg_m2 = 1e-5"), std::string::npos) << what;
 }
 
+TEST(RwaNumericalConfig, ScenarioPresetsMatchEquations4_63To4_67) {
+  using Faults = std::vector<std::string>;
+  EXPECT_EQ(thesis_fault_scenario("4.63")->faults,
+            (Faults{"wheel1:bias=0.1@10-30", "wheel2:scale=0.5@10"}));  // Eq. 4.63
+  EXPECT_EQ(thesis_fault_scenario("4.65")->faults,
+            (Faults{"wheel1:bias=0.1@10-30", "wheel3:fail@10", "wheel2:scale=0.5@10"}));  // 4.65
+  EXPECT_EQ(thesis_fault_scenario("4.67")->faults,
+            (Faults{"wheel2:bias=0.1@10-20", "wheel1:fail@5", "wheel3:fail@5"}));  // Eq. 4.67
+  EXPECT_EQ(thesis_fault_scenario("4.65")->name, "4.65");
+  EXPECT_EQ(thesis_fault_scenario("4.67")->configuration,
+            controllers::WheelConfiguration::pyramid4);
+}
+
+TEST(RwaNumericalConfig, UnknownPlantIsRefusedWithTheChoices) {
+  ScratchDir dir;
+  const auto file = dir.write("plant.toml", "[session]\nplant = \"analytic\"\n");
+  const std::string what = message_of<ConfigError>([&] { (void)load_rwa_config(file); });
+  EXPECT_NE(what.find("plant.toml:2: session.plant = \"analytic\" is not allowed (allowed: hil, "
+                      "numerical)"),
+            std::string::npos)
+      << what;
+}
+
 TEST(RwaNumericalConfig, BoardAndLinkFaultsAreRefused) {
   ScratchDir dir;
   NumericalRunRequest request;
