@@ -7,8 +7,8 @@
 #include <ctime>
 #include <fstream>
 #include <iomanip>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <variant>
 
@@ -23,11 +23,11 @@ namespace {
 
 using controllers::GainProfile;
 using nlohmann::ordered_json;
-using Law = std::variant<controllers::SlidingModeAttitudeController,
-                         controllers::PdAttitudeController>;
+using Law =
+    std::variant<controllers::SlidingModeAttitudeController, controllers::PdAttitudeController>;
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-constexpr double kTorqueRating_Nm = 8.68e-3;                          // Table 4.3
+constexpr double kTorqueRating_Nm = 8.68e-3;                           // Table 4.3
 constexpr double kSpeedRating_rad_s = 5000.0 * sim::kRadPerSecPerRpm;  // Table 4.3
 constexpr double kMaxRecordedRows = 1e6;  // the recorder queue holds every row (288 B each)
 
@@ -50,8 +50,7 @@ std::string describe_params_status(sim::SpacecraftParamsStatus status) {
     return "J = Js - A Jw A^T is not positive definite (FLAG-2: Table 4.2's Jw = 1e-3 with A1 "
            "or A2); set [numerical] wheel_inertia_kg_m2 = 1e-5";
   }
-  return "spacecraft parameters rejected (status " + std::to_string(static_cast<int>(status)) +
-         ")";
+  return "spacecraft parameters rejected (status " + std::to_string(static_cast<int>(status)) + ")";
 }
 
 NumericalSetup resolve_setup(const RwaConfig& cfg) {
@@ -81,8 +80,8 @@ NumericalSetup resolve_setup(const RwaConfig& cfg) {
 }
 
 [[noreturn]] void refuse_law(const char* law, controllers::ConfigError error) {
-  throw std::invalid_argument(std::string(law) + " cannot be built: " +
-                              std::string(controllers::to_string(error)));
+  throw std::invalid_argument(std::string(law) +
+                              " cannot be built: " + std::string(controllers::to_string(error)));
 }
 
 Law make_law(const NumericalSetup& s, const sim::SpacecraftModel& model) {
@@ -100,6 +99,10 @@ Law make_law(const NumericalSetup& s, const sim::SpacecraftModel& model) {
 }
 
 void check_faults(const std::vector<FaultSpec>& faults, int wheel_count) {
+  if (faults.size() > 32) {
+    throw std::invalid_argument(std::to_string(faults.size()) +
+                                " faults: telemetry fault_flags has 32 bits, at most 32 faults");
+  }
   for (const auto& f : faults) {
     const bool wheel_kind = f.kind == FaultKind::Bias || f.kind == FaultKind::Scale ||
                             f.kind == FaultKind::Fail || f.kind == FaultKind::Short;
@@ -133,11 +136,20 @@ ActiveFaults active_faults(const std::vector<FaultSpec>& faults, double t_s) noe
     const auto i = static_cast<std::size_t>(f.channel - 1);
     a.flags |= 1u << k;
     switch (f.kind) {
-      case FaultKind::Bias: a.bias_V(f.channel - 1) += f.value; break;         // v_i = 0.1 + v_i
-      case FaultKind::Scale: a.gamma(f.channel - 1) = 1.0 - f.value; break;    // FLAG-8 (a)
-      case FaultKind::Fail: a.failed[i] = true; break;                         // FLAG-9
-      case FaultKind::Short: a.shorted[i] = true; break;                       // FLAG-9 alt.
-      default: break;  // refused by check_faults
+      case FaultKind::Bias:
+        a.bias_V(f.channel - 1) += f.value;
+        break;  // v_i = 0.1 + v_i
+      case FaultKind::Scale:
+        a.gamma(f.channel - 1) = 1.0 - f.value;
+        break;  // FLAG-8 (a)
+      case FaultKind::Fail:
+        a.failed[i] = true;
+        break;  // FLAG-9
+      case FaultKind::Short:
+        a.shorted[i] = true;
+        break;  // FLAG-9 alt.
+      default:
+        break;  // refused by check_faults
     }
   }
   return a;
@@ -278,8 +290,8 @@ CycleResult NumericalLoop::cycle(std::uint64_t index) noexcept {
       x_.q_BL, model_.omega_BL_B_rad_s(x_),
       sim::orbit_rate_B_rad_s(x_.q_BL, omega_0));  // Eqs. 4.14-4.16, regulation
   const controllers::WheelVector speeds = reported;
-  const auto command = std::visit(
-      [&](auto& law) { return law.update(error, speeds, dt_s_); }, law_);  // 4.39/4.60 + 4.28
+  const auto command = std::visit([&](auto& law) { return law.update(error, speeds, dt_s_); },
+                                  law_);  // 4.39/4.60 + 4.28
   const sim::SpacecraftInput u = plant_input(faults, command.wheel_voltage_V, n_);
   const sim::WheelVector tau_rw = model_.reaction_torque_Nm(x_, u);  // Eq. 4.27
   monitor(ratings_, t_s, dt_s_, x_.wheel_speed_rad_s, tau_rw, u.voltage_V.head(n_));
@@ -295,10 +307,10 @@ CycleResult NumericalLoop::cycle(std::uint64_t index) noexcept {
     if (std::visit([](const auto& law) { return law.status().voltage_saturated.any(); }, law_)) {
       status |= rwa_status::kVoltageLimited;
     }
-    (void)recorder_.try_push(telemetry_row({t_s, x_, error, reported, u, tau_rw, torque_B,
-                                            smc ? smc->status().rho : 0.0, sigma, faults.flags,
-                                            status},
-                                           n_));
+    (void)recorder_.try_push(
+        telemetry_row({t_s, x_, error, reported, u, tau_rw, torque_B, smc ? smc->status().rho : 0.0,
+                       sigma, faults.flags, status},
+                      n_));
   }
 
   const double h = dt_s_ / setup_.cfg.numerical.substeps;
@@ -306,10 +318,9 @@ CycleResult NumericalLoop::cycle(std::uint64_t index) noexcept {
     x_ = model_.step(t_s + k * h, x_, u, h);  // Eqs. 4.4, 4.7, S-1 with e_a held
     ++plant_steps_;
   }
-  const bool finite = x_.q_BL.allFinite() && x_.omega_BI_B_rad_s.allFinite() &&
-                      x_.wheel_speed_rad_s.allFinite();
-  if (!finite ||
-      model_.omega_BL_B_rad_s(x_).norm() > setup_.cfg.numerical.diverged_rate_rad_s) {
+  const bool finite =
+      x_.q_BL.allFinite() && x_.omega_BI_B_rad_s.allFinite() && x_.wheel_speed_rad_s.allFinite();
+  if (!finite || model_.omega_BL_B_rad_s(x_).norm() > setup_.cfg.numerical.diverged_rate_rad_s) {
     diverged_at_s_ = t_s + dt_s_;
     return CycleResult::Stop;
   }
@@ -317,8 +328,8 @@ CycleResult NumericalLoop::cycle(std::uint64_t index) noexcept {
 }
 
 template <class Get>
-std::vector<Series> series_set(std::span<const RwaTelemetry> records, const char* prefix,
-                               int count, Get get) {
+std::vector<Series> series_set(std::span<const RwaTelemetry> records, const char* prefix, int count,
+                               Get get) {
   std::vector<double> t;
   for (const auto& r : records) t.push_back(r.t_s);
   std::vector<Series> out;
@@ -359,25 +370,24 @@ std::string setup_line(const NumericalSetup& s) {
 
 void write_numerical_figure(const std::filesystem::path& dir, const NumericalSetup& s,
                             const std::vector<FaultSpec>& faults,
-                            std::span<const RwaTelemetry> records, std::vector<std::string>& errors) {
+                            std::span<const RwaTelemetry> records,
+                            std::vector<std::string>& errors) {
   // Thesis Figs. 4.5-4.14: quaternion errors, rate errors, rho, voltages, wheel speeds.
   const int n = s.A.wheel_count();
   Figure fig;
   fig.title = s.cfg.name + ": " + setup_line(s);
   fig.width_px = 1400;
   fig.subplots = {
-      subplot("Quaternion errors", "q_e", series_set(records, "q", 4, [](const auto& r, auto i) {
-                return r.q_BL[i];
-              })),
+      subplot("Quaternion errors", "q_e",
+              series_set(records, "q", 4, [](const auto& r, auto i) { return r.q_BL[i]; })),
       subplot("Angular velocity errors", "omega_e [rad/s]",
               series_set(records, "axis ", 3,
                          [](const auto& r, auto i) { return r.omega_e_B_rad_s[i]; })),
-      subplot("Adaptive gain (Eq. 4.40)", "rho", series_set(records, "rho", 1, [](const auto& r, auto) {
-                return r.rho;
-              })),
-      subplot("Input voltage", "e_a [V]", series_set(records, "v", n, [](const auto& r, auto i) {
-                return r.voltage_cmd_V[i];
-              })),
+      subplot("Adaptive gain (Eq. 4.40)", "rho",
+              series_set(records, "rho", 1, [](const auto& r, auto) { return r.rho; })),
+      subplot(
+          "Input voltage", "e_a [V]",
+          series_set(records, "v", n, [](const auto& r, auto i) { return r.voltage_cmd_V[i]; })),
       subplot("Wheel speed", "Omega [rad/s]",
               series_set(records, "Omega", n,
                          [](const auto& r, auto i) { return r.wheel_speed_rad_s[i]; })),
@@ -420,8 +430,8 @@ ordered_json setup_json(const NumericalSetup& s) {
           {"disturbance_scale", s.params.disturbance.sinusoid_scale},
           {"gravity_gradient", s.params.disturbance.gravity_gradient},
           {"voltage_limit_V", std::isfinite(clamp) ? ordered_json(clamp) : ordered_json(nullptr)},
-          {"switching", smc.switching == controllers::SwitchingFunction::sign ? "sgn"
-                                                                               : "boundary_layer"},
+          {"switching",
+           smc.switching == controllers::SwitchingFunction::sign ? "sgn" : "boundary_layer"},
           {"p0_Nm", smc.p0_Nm},
           {"p1_Nm", smc.p1_Nm},
           {"dead_zone_V", s.params.wheels[0].dead_zone_V}};
@@ -434,8 +444,8 @@ void write_summary(const std::filesystem::path& dir, const NumericalSetup& s,
   summary["plant"] = "numerical";
   summary["config"] = s.cfg.name;
   summary["setup"] = setup_json(s);
-  summary["scenario"] = request.scenario.empty() ? ordered_json(nullptr)
-                                                 : ordered_json(request.scenario);
+  summary["scenario"] =
+      request.scenario.empty() ? ordered_json(nullptr) : ordered_json(request.scenario);
   ordered_json faults = ordered_json::array();
   for (const auto& f : request.faults) faults.push_back(f.text);
   summary["faults"] = faults;
@@ -483,7 +493,8 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
   }
 
   const auto period = std::chrono::nanoseconds(std::llround(cfg.numerical.step_s * 1e9));
-  const auto cycles = static_cast<std::uint64_t>(std::llround(cfg.duration_s / cfg.numerical.step_s));
+  const auto cycles =
+      static_cast<std::uint64_t>(std::llround(cfg.duration_s / cfg.numerical.step_s));
   RecorderOptions recorder_options;
   recorder_options.csv_path = result.dir / "telemetry.csv";
   recorder_options.wheel_count = setup.A.wheel_count();
@@ -495,14 +506,13 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
 
   NumericalLoop loop(setup, request.faults, recorder);
   ManualClock clock;
-  Scheduler scheduler(clock, LoopTiming{.period = period,
-                                        .overrun = OverrunPolicy::CatchUp,
-                                        .max_cycles = cycles});
+  Scheduler scheduler(
+      clock, LoopTiming{.period = period, .overrun = OverrunPolicy::CatchUp, .max_cycles = cycles});
   const auto wall_start = std::chrono::steady_clock::now();
-  result.loop = scheduler.run([&](TimePoint, std::chrono::nanoseconds, std::uint64_t index) {
-    return loop.cycle(index);
-  });
-  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.loop = scheduler.run(
+      [&](TimePoint, std::chrono::nanoseconds, std::uint64_t index) { return loop.cycle(index); });
+  result.wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   recorder.stop();
 
   result.records = recorder.take_records();
@@ -525,10 +535,12 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
 int run_numerical_session(const NumericalRunRequest& request) {
   const NumericalRunResult r = run_rwa_numerical(request);
   const NumericalSetup setup = resolve_setup(request.config);
-  std::fprintf(stderr, "run directory: %s\n%s\n", r.dir.string().c_str(), setup_line(setup).c_str());
+  std::fprintf(stderr, "run directory: %s\n%s\n", r.dir.string().c_str(),
+               setup_line(setup).c_str());
   const double band = qe_settle_band(request.config);
   const auto settling = qe_settling_time_s(r.records, band);
-  std::fprintf(stderr, "|q_e| settling (2%% band %.4f): %s; max |Omega| %.1f rad/s, max |tau_rw| "
+  std::fprintf(stderr,
+               "|q_e| settling (2%% band %.4f): %s; max |Omega| %.1f rad/s, max |tau_rw| "
                "%.3g N m%s\n",
                band, settling ? (std::to_string(*settling) + " s").c_str() : "never",
                r.ratings.max_abs_wheel_speed_rad_s, r.ratings.max_abs_reaction_torque_Nm,

@@ -87,7 +87,7 @@ int run_numerical_session(const NumericalRunRequest& request);
 // q_e components between t_from_s and t_to_s, sampled every sample_s: a least-squares fit of
 // q[k+2] = a1 q[k+1] + a2 q[k] over the three axes gives a2 = -exp(-2 zeta omega_n h) for any
 // pair of poles, damped oscillation or not. NaN if the window holds fewer than 4 samples.
-[[nodiscard]] double envelope_decay_rate_1_s(std::span<const RwaTelemetry> records,
-                                             double t_from_s, double t_to_s, double sample_s);
+[[nodiscard]] double envelope_decay_rate_1_s(std::span<const RwaTelemetry> records, double t_from_s,
+                                             double t_to_s, double sample_s);
 
 }  // namespace hilstation::daemon

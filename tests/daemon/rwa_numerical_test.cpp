@@ -23,7 +23,7 @@ namespace {
 using test::ScratchDir;
 
 constexpr double kQv0Norm = 0.69282032302755092;  // |[0.4, 0.4, 0.4]|, Eq. 4.59
-constexpr double kSettleBand = 0.02 * kQv0Norm;    // 2% of |q_v0| (spec §14)
+constexpr double kSettleBand = 0.02 * kQv0Norm;   // 2% of |q_v0| (spec §14)
 
 RwaConfig numerical_case(int number) {
   return load_rwa_config(std::filesystem::path(HILSTATION_SOURCE_DIR) / "config" /
@@ -38,7 +38,8 @@ NumericalRunResult run_case(const RwaConfig& config, const ScratchDir& dir,
   request.config.out_dir = dir.path();
   request.scenario = scenario;
   request.write_plots = write_plots;
-  if (!scenario.empty()) request.faults = parse_fault_specs(thesis_fault_scenario(scenario)->faults);
+  if (!scenario.empty())
+    request.faults = parse_fault_specs(thesis_fault_scenario(scenario)->faults);
   return run_rwa_numerical(request);
 }
 
@@ -51,7 +52,8 @@ RwaConfig pd_case(int number, double duration_s) {
   RwaConfig c = numerical_case(number);
   c.law = AttitudeLaw::Pd;
   c.numerical.step_s = 1e-3;
-  c.disturbance_scale = 0.0;  // PD diverges under any tested k_d (PdEscapesUnderTheLiteralDisturbance)
+  c.disturbance_scale =
+      0.0;  // PD diverges under any tested k_d (PdEscapesUnderTheLiteralDisturbance)
   c.duration_s = duration_s;
   return c;
 }
@@ -150,8 +152,7 @@ TEST(RwaNumericalConfig, TableJwWithA1IsRefusedNamingTheFix) {
   ScratchDir dir;
   RwaConfig c = numerical_case(2);
   c.numerical.wheel_inertia_kg_m2.reset();  // Table 4.2: 1e-3 -> J indefinite (FLAG-2)
-  const std::string what =
-      message_of<std::invalid_argument>([&] { (void)run_case(c, dir); });
+  const std::string what = message_of<std::invalid_argument>([&] { (void)run_case(c, dir); });
   EXPECT_NE(what.find("wheel_inertia_kg_m2 = 1e-5"), std::string::npos) << what;
 }
 
@@ -249,8 +250,8 @@ TEST(RwaNumericalS3, PdCaseIBiasFaultTumblesTheBodyAtTheDampingLimitedRate) {
   EXPECT_LT(min_of(window(r.records, 10.0, 30.0, q_component(0))), -0.9);
   const double J_x = 0.0015 - 1e-3;  // Eq. 4.2, A = I3, Jw = 1e-3
   const double terminal_rate = -(0.0082 * 0.1 / 0.6) / (0.49 * J_x);
-  const auto omega_x = window(r.records, 25.0, 30.0,
-                              [](const RwaTelemetry& x) { return x.omega_e_B_rad_s[0]; });
+  const auto omega_x =
+      window(r.records, 25.0, 30.0, [](const RwaTelemetry& x) { return x.omega_e_B_rad_s[0]; });
   EXPECT_NEAR(mean_of(omega_x), terminal_rate, 0.01 * std::abs(terminal_rate));
 }
 
