@@ -12,6 +12,7 @@
 
 #include "controllers/controller_types.hpp"
 #include "controllers/wheel_distribution.hpp"
+#include "daemon/emulator_options.hpp"
 #include "daemon/scheduler.hpp"
 
 namespace hilstation::daemon {
@@ -31,19 +32,6 @@ struct NumericalOptions {
   std::optional<double> wheel_inertia_kg_m2;  // Jw of every wheel; absent: profile's (FLAG-2)
   std::optional<double> voltage_limit_V;      // +- clamp on e_a; absent: profile's (FLAG-13)
   double diverged_rate_rad_s = 10.0;          // |omega_BL| above this: stop, "diverged"
-};
-
-// What the emulator process is started with when the link is "emulate" (docs/emulator.md).
-struct EmulatorOptions {
-  double latency_ms = 5.0;
-  double jitter_ms = 2.0;
-  double loss = 0.0;
-  double corrupt = 0.0;
-  double tach_quantum_rad_s = 0.1;
-  double tach_noise_rad_s = 0.05;
-  double tach_delay_ms = 0.0;
-  double watchdog_ms = 250.0;
-  std::uint64_t seed = 1;
 };
 
 struct RwaConfig {
@@ -77,6 +65,9 @@ struct RwaConfig {
   // profile biases each wheel where its back-EMF equals its dead band (no torque gap there),
   // the thesis profile runs zero-bias wheels as the thesis' HIL did (L9630).
   std::optional<double> wheel_bias_rad_s;
+  // Bandwidth of the per-wheel voltage-offset observer (controllers/wheel_offset_observer.hpp).
+  // Absent: 5 Hz in the lab profile, off (0) in the thesis profile.
+  std::optional<double> offset_observer_Hz;
   double overspeed_rad_s = 550.0;     // above the 523.6 rad/s rating -> safe stop
   double settle_band_deg = 0.5;       // summary's settling band
 

@@ -1,13 +1,10 @@
 #include "daemon/rwa_session.hpp"
 
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -19,14 +16,13 @@
 
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
-#include <spdlog/sinks/basic_file_sink.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <Eigen/SVD>
 
 #include "controllers/controllability.hpp"
 #include "controllers/gain_profiles.hpp"
+#include "controllers/wheel_offset_observer.hpp"
 #include "daemon/clock.hpp"
 #include "daemon/emulator_process.hpp"
 #include "daemon/events_log.hpp"
@@ -35,6 +31,7 @@
 #include "daemon/rwa_plots.hpp"
 #include "daemon/rwa_telemetry.hpp"
 #include "daemon/scheduler.hpp"
+#include "daemon/session_support.hpp"
 #include "daemon/telemetry_recorder.hpp"
 #include "daemon/wheel_board_emulator.hpp"
 #include "drivers/framed_link.hpp"
@@ -57,14 +54,6 @@ using nlohmann::ordered_json;
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-// The only state a signal handler may touch.
-std::atomic<bool> g_stop_requested{false};
-std::atomic<int> g_stop_signal{0};
-extern "C" void on_session_stop_signal(int signal_number) {
-  g_stop_signal.store(signal_number);
-  g_stop_requested.store(true);
-}
-
 sim::ModelProfile model_profile(GainProfile profile) {
   return profile == GainProfile::thesis ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab;
 }
@@ -80,6 +69,8 @@ class WheelPort {
   virtual ~WheelPort() = default;
   virtual void command(std::span<const double> voltage_V, TimePoint now) noexcept = 0;
   virtual std::optional<Versioned<WheelReport>> latest(TimePoint now) noexcept = 0;
+  // Sequence number of the newest command sent (a report's ack_seq names the one it answers).
+  [[nodiscard]] virtual std::uint16_t last_command_seq() const noexcept = 0;
   [[nodiscard]] virtual drivers::LinkStats link_stats() const noexcept = 0;
   [[nodiscard]] virtual bool failed() const noexcept = 0;
   [[nodiscard]] virtual std::string failure() const = 0;
@@ -117,6 +108,7 @@ class BoardLinkPort final : public WheelPort {
   std::optional<Versioned<WheelReport>> latest(TimePoint) noexcept override {
     return client_.latest_report();
   }
+  std::uint16_t last_command_seq() const noexcept override { return client_.last_command_seq(); }
   drivers::LinkStats link_stats() const noexcept override { return framed_.stats(); }
   bool failed() const noexcept override { return client_.link_failed(); }
   std::string failure() const override { return client_.link_error(); }
@@ -174,6 +166,7 @@ class InProcessBoardPort final : public WheelPort {
     if (generation_ == 0) return std::nullopt;
     return Versioned<WheelReport>{report_, generation_};
   }
+  std::uint16_t last_command_seq() const noexcept override { return last_cmd_seq_; }
   drivers::LinkStats link_stats() const noexcept override {
     drivers::LinkStats s;
     s.frames_tx = board_.stats().frames_rx;
@@ -279,15 +272,6 @@ std::string_view params_status_text(sim::SpacecraftParamsStatus s) {
   return "unknown";
 }
 
-std::string utc_stamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
-  return text;
-}
-
 // Wire bytes of one command and one report for n wheels, from the encoder itself.
 std::size_t cycle_wire_bytes(int wheels) {
   protocol::WheelVoltage cmd{.wheel_count = static_cast<std::uint8_t>(wheels)};
@@ -336,21 +320,6 @@ std::vector<std::string> emulator_arguments(const RwaRunRequest& r) {
     args.push_back(f);
   }
   return args;
-}
-
-WheelBoardConfig in_process_board(const RwaConfig& c, const std::vector<std::string>& faults) {
-  WheelBoardConfig b;
-  b.board_id = 1;
-  b.wheels.clear();
-  for (int i = 1; i <= c.wheel_count(); ++i) {
-    b.wheels.push_back(sim::wheel_motor_params(i, model_profile(c.profile)));
-  }
-  b.watchdog_timeout = std::chrono::nanoseconds(static_cast<long>(c.emulator.watchdog_ms * 1e6));
-  b.tach_quantum_rad_s = c.emulator.tach_quantum_rad_s;
-  b.tach_noise_rad_s = c.emulator.tach_noise_rad_s;
-  b.tach_delay = std::chrono::nanoseconds(static_cast<long>(c.emulator.tach_delay_ms * 1e6));
-  b.faults = parse_fault_specs(faults);
-  return b;
 }
 
 void validate_host_faults(const std::vector<FaultSpec>& faults, int wheels) {
@@ -431,7 +400,7 @@ SpinUp spin_up(WheelPort& port, Clock& clock, const controllers::WheelVector& bi
   // The last command is repeated every period (it keeps the board's watchdog fed through a
   // lost frame) and recomputed whenever a fresh report arrives.
   std::array<double, sim::kMaxWheels> volts{};
-  while (clock.now() - start < 10s && !g_stop_requested.load() && !port.failed()) {
+  while (clock.now() - start < 10s && !StopSignals::flag().load() && !port.failed()) {
     const TimePoint now = clock.now();
     if (const auto report = port.latest(now); report && report->generation != generation) {
       generation = report->generation;
@@ -461,14 +430,6 @@ SpinUp spin_up(WheelPort& port, Clock& clock, const controllers::WheelVector& bi
   return result;
 }
 
-ordered_json timing_json(const TimingSummary& s) {
-  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"max", s.max_us}};
-}
-
-ordered_json optional_json(const std::optional<double>& v) {
-  return v ? ordered_json(*v) : ordered_json(nullptr);
-}
-
 }  // namespace
 
 int run_rwa_session(const RwaRunRequest& request) {
@@ -477,20 +438,9 @@ int run_rwa_session(const RwaRunRequest& request) {
   validate_host_faults(request.host_faults, n);
   check_link_budget(cfg);
 
-  const std::filesystem::path dir =
-      cfg.out_dir.empty() ? std::filesystem::path("runs") / (cfg.name + "-" + utc_stamp())
-                          : cfg.out_dir;
-  std::filesystem::create_directories(dir);
-  if (!cfg.source.empty() && std::filesystem::exists(cfg.source)) {
-    std::filesystem::copy_file(cfg.source, dir / "config.toml",
-                               std::filesystem::copy_options::overwrite_existing);
-  }
-
-  auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
-  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((dir / "daemon.log").string(), true);
-  spdlog::logger logger("hilstation", {console, file_sink});
-  console->set_level(spdlog::level::warn);
-  logger.set_level(spdlog::level::info);
+  const std::filesystem::path dir = prepare_run_directory(cfg.out_dir, cfg.name, cfg.source);
+  const auto session_logger = make_session_logger(dir);
+  spdlog::logger& logger = *session_logger;
 
   // ---- Models and control law ----------------------------------------------------------
   const auto A = controllers::WheelDistribution::of(cfg.configuration);
@@ -522,6 +472,19 @@ int run_rwa_session(const RwaRunRequest& request) {
                           "sliding-mode controller");
   }();
   const double voltage_limit_V = motors[0].voltage_limit_V;
+  // Lab: each wheel's voltage offset is estimated from its tachometer and taken off its
+  // commands (controllers/wheel_offset_observer.hpp); thesis: off, the law alone copes.
+  const double offset_observer_Hz =
+      cfg.offset_observer_Hz.value_or(cfg.profile == GainProfile::lab ? 5.0 : 0.0);
+  std::vector<controllers::WheelOffsetObserver> offset_observers;
+  for (int i = 0; i < n; ++i) {
+    offset_observers.push_back(value_or_throw(
+        controllers::WheelOffsetObserver::make(motors[i], {.bandwidth_Hz = offset_observer_Hz},
+                                               1.0 / cfg.rate_Hz),
+        "wheel offset observer"));
+  }
+  std::array<bool, sim::kMaxWheels> offset_reported{};
+  std::array<double, sim::kMaxWheels> offset_max_abs_V{};
 
   // ---- Clock, board, recorder ----------------------------------------------------------
   SteadyClock steady_clock;
@@ -539,7 +502,8 @@ int run_rwa_session(const RwaRunRequest& request) {
   std::unique_ptr<WheelPort> port;
   std::string link_name;
   if (request.mode == SessionMode::Simulate) {
-    port = std::make_unique<InProcessBoardPort>(in_process_board(cfg, request.board_faults),
+    port = std::make_unique<InProcessBoardPort>(wheel_board_config(n, model_profile(cfg.profile), cfg.emulator,
+                                                                   parse_fault_specs(request.board_faults)),
                                                 cfg.emulator.seed, clock.now());
     link_name = "in-process";
   } else {
@@ -576,14 +540,7 @@ int run_rwa_session(const RwaRunRequest& request) {
     events.write(rt.fully_realtime() ? EventLevel::Info : EventLevel::Warn, "realtime", rt.summary());
   }
 
-  g_stop_requested.store(false);
-  g_stop_signal.store(0);
-  struct sigaction action {};
-  action.sa_handler = on_session_stop_signal;
-  sigemptyset(&action.sa_mask);
-  struct sigaction old_int {}, old_term {};
-  sigaction(SIGINT, &action, &old_int);
-  sigaction(SIGTERM, &action, &old_term);
+  std::optional<StopSignals> stop_signals(std::in_place);
 
   // ---- The control cycle (design.md §3) -------------------------------------------------
   const auto period = std::chrono::nanoseconds(static_cast<long>(1e9 / cfg.rate_Hz));
@@ -620,32 +577,27 @@ int run_rwa_session(const RwaRunRequest& request) {
                     .overrun = cfg.overrun,
                     .max_duration = std::chrono::nanoseconds(static_cast<long>(cfg.duration_s * 1e9)),
                     .publish_every_cycles = static_cast<std::uint64_t>(cfg.rate_Hz)};
-  Scheduler scheduler(clock, timing, &g_stop_requested);
+  Scheduler scheduler(clock, timing, &StopSignals::flag());
 
-  std::atomic<bool> progress_done{false};
-  std::thread progress;
+  std::optional<ProgressLine> progress;
   if (request.progress) {
-    progress = std::thread([&] {
-      // On a terminal one line updated in place; in a log a line per 5 s of session time.
-      const bool tty = isatty(STDERR_FILENO) != 0;
-      double next_line_s = 0.0;
-      while (!progress_done.load()) {
-        std::this_thread::sleep_for(tty ? 500ms : 100ms);
-        const auto rec = live.try_get();
-        if (!rec || (!tty && rec->value.t_s < next_line_s)) continue;
-        const RwaTelemetry& r = rec->value;
-        next_line_s = r.t_s + 5.0;
-        std::fprintf(stderr,
-                     "%s[%6.1f/%.0f s] euler [%+7.3f %+7.3f %+7.3f] deg  rho %.3f  wheels [",
-                     tty ? "\r" : "", r.t_s, cfg.duration_s, r.euler321_deg[0],
-                     r.euler321_deg[1], r.euler321_deg[2], r.rho);
-        for (int i = 0; i < r.wheel_count; ++i) {
-          std::fprintf(stderr, "%s%+6.0f", i ? " " : "", r.wheel_speed_rad_s[i]);
-        }
-        std::fprintf(stderr, "] rad/s  overruns %llu%s",
-                     static_cast<unsigned long long>(r.overruns), tty ? "   " : "\n");
+    progress.emplace([&live, &cfg](std::string& text, double& t_s) {
+      const auto rec = live.try_get();
+      if (!rec) return false;
+      const RwaTelemetry& r = rec->value;
+      t_s = r.t_s;
+      char line[256];
+      int used = std::snprintf(line, sizeof line,
+                               "[%6.1f/%.0f s] euler [%+7.3f %+7.3f %+7.3f] deg  rho %.3f  wheels [",
+                               r.t_s, cfg.duration_s, r.euler321_deg[0], r.euler321_deg[1],
+                               r.euler321_deg[2], r.rho);
+      for (int i = 0; i < r.wheel_count && used > 0 && used < 200; ++i) {
+        used += std::snprintf(line + used, sizeof line - static_cast<std::size_t>(used), "%s%+6.0f",
+                              i ? " " : "", r.wheel_speed_rad_s[i]);
       }
-      if (tty) std::fprintf(stderr, "\n");
+      text = line;
+      text += "] rad/s  overruns " + std::to_string(r.overruns);
+      return true;
     });
   }
 
@@ -656,7 +608,7 @@ int run_rwa_session(const RwaRunRequest& request) {
                               : "wheels did not reach their bias speed within the spin-up time");
   }
   if (!spin.reached) {
-    g_stop_requested.store(true);  // the session does not start; the safe stop below runs
+    StopSignals::request();  // the session does not start; the safe stop below runs
   }
 
   std::uint64_t overruns_seen = 0;
@@ -703,7 +655,10 @@ int run_rwa_session(const RwaRunRequest& request) {
     if (fresh) {
       last_generation = report->generation;
       last_report_s = rec.t_s;
-      for (int i = 0; i < n; ++i) estimators[i].update(report->value.speed_rad_s[i], dt);
+      for (int i = 0; i < n; ++i) {
+        estimators[i].update(report->value.speed_rad_s[i], dt);
+        offset_observers[i].correct(report->value.speed_rad_s[i], report->value.ack_seq);
+      }
       for (int i = 0; i < n; ++i) {
         const std::uint8_t s = report->value.status[i];
         board_reports_failed[i] = (s & protocol::wheel_flag::kFailed) != 0;
@@ -775,10 +730,22 @@ int run_rwa_session(const RwaRunRequest& request) {
     }
 
     // 5. Host-side faults on the voltages, clamp, send.
-    std::array<double, sim::kMaxWheels> volts{};
+    std::array<double, sim::kMaxWheels> volts{}, intended_V{};
     bool finite = command.valid && x.q_BL.allFinite() && x.omega_BI_B_rad_s.allFinite();
     for (int i = 0; i < n; ++i) {
-      double v = command.valid ? command.wheel_voltage_V[i] : 0.0;
+      const double offset_V = offset_observers[i].offset_V();
+      double v = command.valid ? command.wheel_voltage_V[i] - offset_V : 0.0;
+      intended_V[i] = std::clamp(v, -voltage_limit_V, voltage_limit_V);
+      offset_max_abs_V[i] = std::max(offset_max_abs_V[i], std::abs(offset_V));
+      if (offset_reported[i] != (std::abs(offset_V) > (offset_reported[i] ? 0.025 : 0.05))) {
+        offset_reported[i] = !offset_reported[i];
+        recorder.post_event({.t_s = rec.t_s,
+                             .level = offset_reported[i] ? EventLevel::Warn : EventLevel::Info,
+                             .text = offset_reported[i]
+                                         ? "voltage offset estimated on a wheel (compensated), wheel"
+                                         : "wheel voltage offset back below 25 mV, wheel",
+                             .value = static_cast<double>(i + 1)});
+      }
       v += bias_V[i];
       if (failed[i]) v = 0.0;
       if (stuck[i] && !was_stuck[i]) held_V[i] = last_V[i];
@@ -791,6 +758,8 @@ int run_rwa_session(const RwaRunRequest& request) {
       rec.voltage_cmd_V[i] = volts[i];
     }
     if (!link_drop && !drop_command) port->command(volts, now);
+    // The observers predict with what the controller meant: the faults act downstream.
+    for (int i = 0; i < n; ++i) offset_observers[i].predict(intended_V[i], port->last_command_seq());
 
     // 6. Telemetry.
     // A state that went non-finite is recorded as NaN, not as the identity the quaternion
@@ -836,13 +805,13 @@ int run_rwa_session(const RwaRunRequest& request) {
   };
 
   const TimingSnapshot loop = scheduler.run(cycle);
-  if (!spin.reached && g_stop_signal.load() == 0) {
+  if (!spin.reached && StopSignals::signal_number() == 0) {
     stop_reason = port->failed() ? "link_failed" : "spin_up_failed";
   } else if (loop.stop_reason == StopReason::StopRequested && stop_reason == "completed") {
     stop_reason = "signal";
   }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
+  const int stop_signal = StopSignals::signal_number();
+  stop_signals.reset();
 
   // ---- Safe stop: 0 V acknowledged by the board (or its watchdog takes over) -------------
   const auto safe = port->safe_stop();
@@ -853,8 +822,7 @@ int run_rwa_session(const RwaRunRequest& request) {
   if (port->failed()) events.write(EventLevel::Error, "link", port->failure());
   const drivers::LinkStats link = port->link_stats();
   port.reset();
-  progress_done.store(true);
-  if (progress.joinable()) progress.join();
+  progress.reset();
   recorder.stop();
   const std::vector<RwaTelemetry>& records = recorder.records();
 
@@ -875,34 +843,21 @@ int run_rwa_session(const RwaRunRequest& request) {
       {"max_abs_euler_deg_tail", metrics.max_abs_euler_tail_deg},
       {"rms_euler_deg_tail", metrics.rms_euler_tail_deg},
   };
-  summary["loop"] = {
-      {"rate_hz", cfg.rate_Hz},
-      {"cycles", loop.cycles},
-      {"overruns", loop.overruns},
-      {"slips", loop.slips},
-      {"overrun_policy", to_string(cfg.overrun)},
-      {"wake_latency_us", timing_json(loop.wake_latency)},
-      {"execution_us", timing_json(loop.execution)},
-      {"drift_ms", loop.drift_ms},
-      {"sched_fifo", rt.sched_fifo},
-      {"memory_locked", rt.memory_locked},
-      {"realtime", request.mode == SessionMode::Simulate ? "manual clock" : rt.summary()},
-      {"stale_report_cycles", stale_cycles},
-  };
-  summary["link"] = {
-      {"device", link_name},
-      {"tx_frames", link.frames_tx},
-      {"rx_frames", link.frames_rx},
-      {"crc_errors", link.crc_errors},
-      {"framing_errors", link.framing_errors},
-      {"lost_frames", link.lost_frames},
-      {"bytes_discarded", link.bytes_discarded},
-      {"rtt_ms", {{"p50", link.rtt.p50_ms}, {"p99", link.rtt.p99_ms}, {"max", link.rtt.max_ms}}},
-  };
+  summary["loop"] = loop_summary_json(loop, cfg.rate_Hz, cfg.overrun, rt,
+                                      request.mode == SessionMode::Simulate, stale_cycles);
+  summary["link"] = link_summary_json(link, link_name);
   ordered_json faults = ordered_json::array();
   for (const auto& f : request.host_faults) faults.push_back({{"spec", f.text}, {"side", "host"}});
   for (const auto& f : request.board_faults) faults.push_back({{"spec", f}, {"side", "board"}});
   summary["faults"] = faults;
+  ordered_json offsets = ordered_json::array(), offset_peaks = ordered_json::array();
+  for (int i = 0; i < n; ++i) {
+    offsets.push_back(offset_observers[i].offset_V());
+    offset_peaks.push_back(offset_max_abs_V[i]);
+  }
+  summary["wheels"] = {{"offset_observer_hz", offset_observer_Hz},
+                       {"offset_estimate_V_final", offsets},
+                       {"offset_estimate_V_max_abs", offset_peaks}};
   ordered_json axis = nullptr;
   if (worst_controllability.rank < 3) {
     const Eigen::Vector3d a = worst_controllability.uncontrollable_axes_B[0];
@@ -939,9 +894,7 @@ int run_rwa_session(const RwaRunRequest& request) {
                  "three-axis convergence is not possible\n",
                  worst_controllability.rank, worst_controllability_t_s, a.x(), a.y(), a.z());
   }
-  if (stop_reason == "completed") return 0;
-  if (stop_reason == "signal") return 128 + g_stop_signal.load();
-  return 2;
+  return session_exit_code(stop_reason, stop_signal);
 }
 
 }  // namespace hilstation::daemon

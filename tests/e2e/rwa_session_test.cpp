@@ -110,6 +110,18 @@ int run_session(const std::vector<std::string>& args, std::chrono::seconds timeo
   return daemon.wait(timeout);
 }
 
+// `hilstation simulate` on a session file written from toml into dir/name.toml; the summary.
+nlohmann::json simulate(const fs::path& dir, const std::string& name, const std::string& toml,
+                        const std::vector<std::string>& extra_args = {}) {
+  fs::create_directories(dir);
+  const fs::path file = dir / (name + ".toml"), out = dir / ("run-" + name);
+  std::ofstream(file) << toml;
+  std::vector<std::string> args{"simulate", file.string(), "--out", out.string(), "--quiet"};
+  args.insert(args.end(), extra_args.begin(), extra_args.end());
+  EXPECT_EQ(run_session(args), 0) << name;
+  return read_summary(out);
+}
+
 struct Case {
   std::string config;
   std::string scenario;  // empty: fault-free
@@ -147,11 +159,10 @@ INSTANTIATE_TEST_SUITE_P(Configurations, FaultFreeSession,
 
 class ThesisFaultSession : public ::testing::TestWithParam<Case> {};
 
-// Eqs. 4.68 / 4.69 through the session: the faults are applied, reported, and the attitude is
-// held near the target between and after them. The thesis' ±0.5 deg through the +0.1 V bias
-// edges is not reached behind the radio delay at 50 Hz (docs/performance.md): this test pins
-// what the lab profile does reach, and fails if it gets worse.
-TEST_P(ThesisFaultSession, KeepsPointingThroughTheFaults) {
+// Eqs. 4.68 / 4.69 through the session, thesis §4.5: every Euler angle inside ±0.5 deg by
+// 20 s and after, through the +0.1 V bias on wheel 1 ending at 30 s; the bias found by the
+// wheel-offset observer while it lasts, and gone after it.
+TEST_P(ThesisFaultSession, HoldsHalfADegreeFrom20SecondsThroughTheFaults) {
   const Case c = GetParam();
   const fs::path dir = fresh_dir(c.config + "-" + c.scenario);
   ASSERT_EQ(run_session({"run", config(c.config), "--emulate", "--scenario", c.scenario,
@@ -160,7 +171,11 @@ TEST_P(ThesisFaultSession, KeepsPointingThroughTheFaults) {
   const auto s = read_summary(dir);
   EXPECT_EQ(s["scenario"], c.scenario);
   EXPECT_GE(s["faults"].size(), 2u);
-  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 2.0);
+  ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
+  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 20.0);
+  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.5);
+  EXPECT_NEAR(s["wheels"]["offset_estimate_V_max_abs"][0].get<double>(), 0.1, 0.03);
+  EXPECT_LT(std::abs(s["wheels"]["offset_estimate_V_final"][0].get<double>()), 0.02);
   EXPECT_EQ(s["safe_stop"]["reason"], "completed");
 }
 
@@ -171,6 +186,40 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisFaultSession,
                            return param.param.config.substr(4) + "_" +
                                   std::to_string(param.index);
                          });
+
+// The same bias offline, with and without the offset observer: the attitude law alone lets the
+// bias removal at 30 s push an angle past 0.5 deg (docs/performance.md), the observer does not.
+TEST(SimulatedFaultSession, TheOffsetObserverIsWhatHoldsTheBandThroughTheBiasEdges) {
+  const fs::path dir = fresh_dir("observer-ablation");
+  const auto tail_deg = [&](int hz) {
+    return simulate(dir, "observer-" + std::to_string(hz),
+                    "[session]\nconfiguration = \"orthogonal3\"\nduration_s = 40\n"
+                    "[wheels]\noffset_observer_hz = " + std::to_string(hz) + "\n",
+                    {"--scenario", "4.68"})["attitude"]["max_abs_euler_deg_tail"]
+        .get<double>();
+  };
+  EXPECT_GT(tail_deg(0), 0.5);
+  EXPECT_LT(tail_deg(5), 0.5);
+}
+
+// The PD baseline (Eqs. 4.60-4.62, thesis gains zeta = 0.7, omega_n = 0.35) in the same loop:
+// it runs and stops safely, and the proposed law points better, as the thesis reports. Without
+// an integral, the PD's K = omega_n^2 J ~ 1.8e-4 N m/rad turns the wheels' ~1e-4 N m of
+// unmodelled friction into degrees of error (docs/performance.md).
+TEST(SimulatedPdSession, RunsAndTheSlidingModeLawPointsBetter) {
+  const fs::path dir = fresh_dir("pd-vs-smc");
+  double tail_deg[2] = {0.0, 0.0};
+  for (const char* law : {"smc", "pd"}) {
+    const auto s = simulate(dir, law,
+                            std::string("[session]\nconfiguration = \"orthogonal3\"\n") +
+                                "duration_s = 40\nlaw = \"" + law + "\"\n");
+    EXPECT_EQ(s["law"], law);
+    EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+    tail_deg[std::string(law) == "pd"] = s["attitude"]["max_abs_euler_deg_tail"];
+  }
+  EXPECT_LT(tail_deg[0], 0.5);
+  EXPECT_GT(tail_deg[1], 2.0 * tail_deg[0]);
+}
 
 // Eq. 4.70: wheels 1 and 3 of the pyramid fail at 5 s. Torque about [1, -1, 0]/sqrt(2) is
 // then impossible (FLAG-7): the session must say so, not claim convergence.
@@ -189,6 +238,29 @@ TEST(PyramidSession, ReportsTheAxisLostWithWheels1And3) {
   EXPECT_NEAR(axis[2].get<double>(), 0.0, 1e-9);
   EXPECT_FALSE(s["controllability"]["converged_claim_valid"].get<bool>());
   EXPECT_NEAR(s["controllability"]["since_s"].get<double>(), 5.0, 0.05);
+}
+
+// A poor radio (design.md §7): 2 % of the frames lost and 1e-3 of the bytes corrupted each way
+// (~10 % of the cycles without a fresh report), and a 300 ms outage inside the board at 15 s,
+// shorter than the 0.5 s report timeout. The session rides through, counts what it lost and
+// still points inside the band.
+TEST(ImpairedLink, RidesThroughLossCorruptionAndAShortOutage) {
+  const fs::path dir = fresh_dir("impaired");
+  fs::create_directories(dir);
+  const fs::path file = dir / "impaired.toml";
+  std::ofstream(file) << "[session]\nconfiguration = \"orthogonal3\"\n"
+                      << "[emulator]\nloss = 0.02\ncorrupt = 0.001\n";
+  ASSERT_EQ(run_session({"run", file.string(), "--emulate", "--duration", "25", "--board-fault",
+                         "link:drop@15-15.3", "--out", (dir / "run").string(), "--quiet"}),
+            0);
+  const auto s = read_summary(dir / "run");
+  EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+  EXPECT_GT(s["link"]["crc_errors"].get<int>(), 0);
+  EXPECT_GT(s["link"]["lost_frames"].get<int>(), 0);
+  EXPECT_GT(s["loop"]["stale_report_cycles"].get<int>(), 50);
+  ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
+  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 20.0);
+  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.5);
 }
 
 TEST(SessionSafety, SigintStopsWithZeroVoltsAcknowledged) {
