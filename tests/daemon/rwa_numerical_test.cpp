@@ -22,6 +22,14 @@ namespace {
 
 using test::ScratchDir;
 
+// Under AddressSanitizer the 1e-5 s runs of S1, S4, S5-S7 and S8-S9 take 60-100 s each (20x);
+// the sanitizer still covers the same loop through the short runs (S10, S2, S3, the step test).
+#if defined(__SANITIZE_ADDRESS__)
+#define SKIP_LONG_RUN_UNDER_ASAN() GTEST_SKIP() << "1e-5 s physics run, ~20x slower under ASan"
+#else
+#define SKIP_LONG_RUN_UNDER_ASAN() (void)0
+#endif
+
 constexpr double kQv0Norm = 0.69282032302755092;  // |[0.4, 0.4, 0.4]|, Eq. 4.59
 constexpr double kSettleBand = 0.02 * kQv0Norm;   // 2% of |q_v0| (spec §14)
 
@@ -215,6 +223,7 @@ TEST(RwaNumerical, PdEscapesUnderTheLiteralDisturbance) {
 // ---- S1-S10 -----------------------------------------------------------------------------
 
 TEST(RwaNumericalS1, ProposedLawCaseISettlesIn16PlusMinus4s) {
+  SKIP_LONG_RUN_UNDER_ASAN();
   ScratchDir dir;
   RwaConfig c = numerical_case(1);  // literal: Jw = 1e-3, k_d = 1, pure sgn, no clamp
   c.duration_s = 20.0;
@@ -256,6 +265,7 @@ TEST(RwaNumericalS3, PdCaseIBiasFaultTumblesTheBodyAtTheDampingLimitedRate) {
 }
 
 TEST(RwaNumericalS4, ProposedLawCaseIFaultyHoldsQ1WithinPoint1AndReturns) {
+  SKIP_LONG_RUN_UNDER_ASAN();
   ScratchDir dir;
   RwaConfig c = numerical_case(1);
   c.duration_s = 31.0;  // the bias window 10-30 s and one second after it
@@ -267,6 +277,7 @@ TEST(RwaNumericalS4, ProposedLawCaseIFaultyHoldsQ1WithinPoint1AndReturns) {
 }
 
 TEST(RwaNumericalS5S6S7, CaseIIFaultyProposedConvergesWhilePdKeepsAnError) {
+  SKIP_LONG_RUN_UNDER_ASAN();
   // One proposed run serves S5 (convergence, wheel 3 reported 0), S6 (comparison with PD) and
   // S7 (Fig. 4.9-4.12 windows): it is the expensive part (3e6 RK4 steps).
   ScratchDir dir;
@@ -299,6 +310,7 @@ TEST(RwaNumericalS5S6S7, CaseIIFaultyProposedConvergesWhilePdKeepsAnError) {
 }
 
 TEST(RwaNumericalS8S9, CaseIIIIsNominalUntil5sThenStuckOnTheUnactuatedAxis) {
+  SKIP_LONG_RUN_UNDER_ASAN();
   ScratchDir dir;
   RwaConfig c = numerical_case(3);
   c.disturbance_scale = 0.0;  // isolates the fault response (k_d = 1e-3 tumbles it about the axis)
