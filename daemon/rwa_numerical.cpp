@@ -4,17 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
-#include <iomanip>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 #include <variant>
 
 #include "controllers/gain_profiles.hpp"
 #include "daemon/clock.hpp"
 #include "daemon/plot.hpp"
+#include "daemon/session_support.hpp"
 #include "daemon/telemetry_recorder.hpp"
 #include "sim/spacecraft.hpp"
 
@@ -223,14 +221,6 @@ RwaTelemetry telemetry_row(const StepRecord& s, int n) noexcept {
   r.fault_flags = s.fault_flags;
   r.status_flags = s.status_flags;
   return r;
-}
-
-std::string utc_run_stamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  std::ostringstream out;
-  out << std::put_time(gmtime_r(&now, &utc), "%Y%m%dT%H%M%SZ");
-  return out.str();
 }
 
 // The closed loop of one run: state, law and bookkeeping, advanced one control step per cycle.
@@ -483,14 +473,7 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
   }
 
   NumericalRunResult result;
-  result.dir = cfg.out_dir.empty()
-                   ? std::filesystem::path("runs") / (cfg.name + "-" + utc_run_stamp())
-                   : cfg.out_dir;
-  std::filesystem::create_directories(result.dir);
-  if (!cfg.source.empty() && std::filesystem::exists(cfg.source)) {
-    std::filesystem::copy_file(cfg.source, result.dir / "config.toml",
-                               std::filesystem::copy_options::overwrite_existing);
-  }
+  result.dir = prepare_run_directory(cfg.out_dir, cfg.name, cfg.source);
 
   const auto period = std::chrono::nanoseconds(std::llround(cfg.numerical.step_s * 1e9));
   const auto cycles =
