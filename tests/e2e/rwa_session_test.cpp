@@ -110,12 +110,18 @@ int run_session(const std::vector<std::string>& args, std::chrono::seconds timeo
   return daemon.wait(timeout);
 }
 
+// dir/name.toml holding toml (dir created).
+fs::path write_session_file(const fs::path& dir, const std::string& name, const std::string& toml) {
+  fs::create_directories(dir);
+  const fs::path file = dir / (name + ".toml");
+  std::ofstream(file) << toml;
+  return file;
+}
+
 // `hilstation simulate` on a session file written from toml into dir/name.toml; the summary.
 nlohmann::json simulate(const fs::path& dir, const std::string& name, const std::string& toml,
                         const std::vector<std::string>& extra_args = {}) {
-  fs::create_directories(dir);
-  const fs::path file = dir / (name + ".toml"), out = dir / ("run-" + name);
-  std::ofstream(file) << toml;
+  const fs::path file = write_session_file(dir, name, toml), out = dir / ("run-" + name);
   std::vector<std::string> args{"simulate", file.string(), "--out", out.string(), "--quiet"};
   args.insert(args.end(), extra_args.begin(), extra_args.end());
   EXPECT_EQ(run_session(args), 0) << name;
@@ -246,10 +252,9 @@ TEST(PyramidSession, ReportsTheAxisLostWithWheels1And3) {
 // still points inside the band.
 TEST(ImpairedLink, RidesThroughLossCorruptionAndAShortOutage) {
   const fs::path dir = fresh_dir("impaired");
-  fs::create_directories(dir);
-  const fs::path file = dir / "impaired.toml";
-  std::ofstream(file) << "[session]\nconfiguration = \"orthogonal3\"\n"
-                      << "[emulator]\nloss = 0.02\ncorrupt = 0.001\n";
+  const fs::path file = write_session_file(dir, "impaired",
+                                           "[session]\nconfiguration = \"orthogonal3\"\n"
+                                           "[emulator]\nloss = 0.02\ncorrupt = 0.001\n");
   ASSERT_EQ(run_session({"run", file.string(), "--emulate", "--duration", "25", "--board-fault",
                          "link:drop@15-15.3", "--out", (dir / "run").string(), "--quiet"}),
             0);
