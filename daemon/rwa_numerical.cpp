@@ -43,12 +43,13 @@ struct NumericalSetup {
   controllers::AttitudeControlProfile profile;
 };
 
+// sim's text, and for FLAG-2 the key that fixes it in a numerical-study file.
 std::string describe_params_status(sim::SpacecraftParamsStatus status) {
+  std::string text = sim::to_string(status);
   if (status == sim::SpacecraftParamsStatus::InertiaNotPositiveDefinite) {
-    return "J = Js - A Jw A^T is not positive definite (FLAG-2: Table 4.2's Jw = 1e-3 with A1 "
-           "or A2); set [numerical] wheel_inertia_kg_m2 = 1e-5";
+    text += "; set [numerical] wheel_inertia_kg_m2 = 1e-5";
   }
-  return "spacecraft parameters rejected (status " + std::to_string(static_cast<int>(status)) + ")";
+  return text;
 }
 
 NumericalSetup resolve_setup(const RwaConfig& cfg) {
@@ -388,10 +389,6 @@ void write_numerical_figure(const std::filesystem::path& dir, const NumericalSet
   fig.height_px = 260 * static_cast<int>(fig.subplots.size()) + 60;
   std::string error;
   if (!write_figure_png(dir / "numerical.png", fig, &error)) errors.push_back(error);
-}
-
-ordered_json optional_json(const std::optional<double>& v) {
-  return v ? ordered_json(*v) : ordered_json(nullptr);
 }
 
 ordered_json ratings_json(const RatingMonitor& m) {

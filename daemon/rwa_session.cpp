@@ -227,20 +227,6 @@ T value_or_throw(controllers::Result<T> result, const char* what) {
   return std::move(result).value();
 }
 
-std::string_view params_status_text(sim::SpacecraftParamsStatus s) {
-  switch (s) {
-    case sim::SpacecraftParamsStatus::Ok: return "ok";
-    case sim::SpacecraftParamsStatus::BadWheelCount: return "wheel count out of range";
-    case sim::SpacecraftParamsStatus::WheelAxisNotUnit: return "a wheel axis is not a unit vector";
-    case sim::SpacecraftParamsStatus::NonPositiveWheelInertia: return "a wheel inertia is <= 0";
-    case sim::SpacecraftParamsStatus::InertiaNotSymmetric: return "inertia is not symmetric";
-    case sim::SpacecraftParamsStatus::InertiaNotPositiveDefinite:
-      return "J = Js - A Jw A^T is not positive definite (thesis FLAG-2: Table 4.2's "
-             "Jw = 1e-3 kg m^2 cannot be integrated with this wheel set; use --profile lab)";
-  }
-  return "unknown";
-}
-
 // Wire bytes of one command and one report for n wheels, from the encoder itself.
 std::size_t cycle_wire_bytes(int wheels) {
   protocol::WheelVoltage cmd{.wheel_count = static_cast<std::uint8_t>(wheels)};
@@ -422,7 +408,10 @@ int run_rwa_session(const RwaRunRequest& request) {
   if (const auto status = sim::check_params(params); status != sim::SpacecraftParamsStatus::Ok) {
     throw std::runtime_error("spacecraft model for " + std::string(configuration_name(cfg.configuration)) +
                              " with the " + std::string(controllers::to_string(cfg.profile)) +
-                             " profile: " + std::string(params_status_text(status)));
+                             " profile: " + sim::to_string(status) +
+                             (status == sim::SpacecraftParamsStatus::InertiaNotPositiveDefinite
+                                  ? "; use --profile lab"
+                                  : ""));
   }
   const sim::SpacecraftModel model(params);
   std::vector<sim::WheelMotorParams> motors(params.wheels.begin(), params.wheels.begin() + n);

@@ -47,6 +47,20 @@ SpacecraftParams spacecraft_params(ModelProfile profile, const WheelAxes_B& whee
   return p;
 }
 
+const char* to_string(SpacecraftParamsStatus status) noexcept {
+  switch (status) {
+    case SpacecraftParamsStatus::Ok: return "ok";
+    case SpacecraftParamsStatus::BadWheelCount: return "wheel count out of range";
+    case SpacecraftParamsStatus::WheelAxisNotUnit: return "a wheel axis is not a unit vector";
+    case SpacecraftParamsStatus::NonPositiveWheelInertia: return "a wheel inertia is <= 0";
+    case SpacecraftParamsStatus::InertiaNotSymmetric: return "inertia is not symmetric";
+    case SpacecraftParamsStatus::InertiaNotPositiveDefinite:
+      return "J = Js - A Jw A^T is not positive definite (thesis FLAG-2: Table 4.2's "
+             "Jw = 1e-3 kg m^2 cannot be integrated with this wheel set)";
+  }
+  return "unknown";
+}
+
 SpacecraftParamsStatus check_params(const SpacecraftParams& params) {
   const auto n = params.wheel_axes_B.cols();
   if (n < 1 || n > kMaxWheels) {

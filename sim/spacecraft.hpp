@@ -83,6 +83,8 @@ enum class SpacecraftParamsStatus {
 };
 
 [[nodiscard]] SpacecraftParamsStatus check_params(const SpacecraftParams& params);
+// What is wrong, for an error message; the caller adds how to fix it in its own terms.
+[[nodiscard]] const char* to_string(SpacecraftParamsStatus status) noexcept;
 
 struct SpacecraftState {
   Quaternion q_BL = quat_identity();                           // attitude of B relative to L
