@@ -9,7 +9,9 @@ cmake_args=()
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   build=$root/build-asan
-  cmake_args=(-DHILSTATION_SANITIZE=ON -DHILSTATION_BENCH=OFF)
+  # -O1 halves the instrumented compile time against -O2 (rwa_session.cpp: 122 s -> 57 s);
+  # no NDEBUG here, so the sanitizer run also checks every assert and Eigen's bounds.
+  cmake_args=(-DHILSTATION_SANITIZE=ON -DHILSTATION_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1")
 fi
 "$root/scripts/build.sh" "$build" "${cmake_args[@]}"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
