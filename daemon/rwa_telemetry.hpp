@@ -5,7 +5,11 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
+#include <string>
 #include <type_traits>
+
+#include "daemon/telemetry_csv.hpp"
 
 namespace hilstation::daemon {
 
@@ -40,5 +44,21 @@ inline constexpr std::uint32_t kSpeedLimited = 1u << 3;      // some wheel at it
 inline constexpr std::uint32_t kUncontrollable = 1u << 4;    // healthy wheels span < 3 axes
 inline constexpr std::uint32_t kSafeStop = 1u << 5;          // session is in its safe stop
 }  // namespace rwa_status
+
+// RwaTelemetry for TelemetryRecorder. telemetry.csv columns (header row, units in the names),
+// only wheel_count wheel columns:
+//   t_s, q1..q4 (scalar last), euler_x_deg, euler_y_deg, euler_z_deg (3-2-1), omega_e_x_rad_s ..,
+//   sigma_x_rad_s .., rho, torque_B_x_Nm .., voltage_cmd_<i>_V, wheel_speed_<i>_rad_s,
+//   reaction_torque_<i>_Nm (i = 1..wheel_count), fault_flags, status_flags (decimal bit masks),
+//   wake_latency_us, exec_time_us, overruns, link_rx_frames.
+struct RwaTelemetryLayout {
+  using Record = RwaTelemetry;
+  // Status bits that may toggle every cycle: summarised as episodes instead of one line each.
+  static constexpr std::uint32_t kEpisodicStatus =
+      rwa_status::kReportStale | rwa_status::kVoltageLimited | rwa_status::kSpeedLimited;
+  static std::span<const StatusName> status_names() noexcept;
+  static std::string csv_header(int wheel_count);
+  static void append_csv_row(std::string& out, const RwaTelemetry& record, int wheel_count);
+};
 
 }  // namespace hilstation::daemon

@@ -5,64 +5,22 @@
 #include <algorithm>
 #include <cassert>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
-#include <string_view>
 
 #include <pthread.h>
+
+#include "daemon/safe_telemetry.hpp"
 
 namespace hilstation::daemon {
 namespace {
 
 using SteadyTime = std::chrono::steady_clock;
 
-void append_double(std::string& out, double v) {
-  char buf[32];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  if (ec == std::errc{}) {
-    out.append(buf, end);
-  } else {
-    out += "nan";
-  }
-}
-
-template <class Int>
-void append_int(std::string& out, Int v) {
-  char buf[24];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, ec == std::errc{} ? end : buf);
-}
-
-template <std::size_t N>
-void append_doubles(std::string& out, const std::array<double, N>& values, std::size_t count) {
-  for (std::size_t i = 0; i < count; ++i) {
-    out += ',';
-    append_double(out, values[i]);
-  }
-}
-
-// Status bits that may toggle every cycle: summarised as episodes instead of one line per change.
-constexpr std::uint32_t kEpisodicStatus =
-    rwa_status::kReportStale | rwa_status::kVoltageLimited | rwa_status::kSpeedLimited;
-
-struct StatusName {
-  std::uint32_t bit;
-  const char* name;
-  EventLevel level;
-};
-constexpr std::array<StatusName, 6> kStatusNames{{
-    {rwa_status::kReportStale, "stale wheel report", EventLevel::Warn},
-    {rwa_status::kWatchdogActive, "board watchdog zeroed the wheels", EventLevel::Warn},
-    {rwa_status::kVoltageLimited, "voltage limit", EventLevel::Info},
-    {rwa_status::kSpeedLimited, "wheel speed limit", EventLevel::Warn},
-    {rwa_status::kUncontrollable, "healthy wheels span fewer than 3 axes", EventLevel::Error},
-    {rwa_status::kSafeStop, "safe stop", EventLevel::Warn},
-}};
-
+template <class Layout>
 const StatusName* status_name(std::uint32_t bit) {
-  for (const auto& s : kStatusNames) {
+  for (const auto& s : Layout::status_names()) {
     if (s.bit == bit) {
       return &s;
     }
@@ -78,60 +36,8 @@ std::string fmt_s(double t_s) {
 
 }  // namespace
 
-std::string RwaTelemetryRecorder::csv_header(int wheel_count) {
-  std::string h = "t_s,q1,q2,q3,q4,euler_x_deg,euler_y_deg,euler_z_deg";
-  for (const char* axis : {"x", "y", "z"}) {
-    h += std::string(",omega_e_") + axis + "_rad_s";
-  }
-  for (const char* axis : {"x", "y", "z"}) {
-    h += std::string(",sigma_") + axis + "_rad_s";
-  }
-  h += ",rho";
-  for (const char* axis : {"x", "y", "z"}) {
-    h += std::string(",torque_B_") + axis + "_Nm";
-  }
-  const auto per_wheel = [&](const char* prefix, const char* unit) {
-    for (int i = 1; i <= wheel_count; ++i) {
-      h += std::string(",") + prefix + "_" + std::to_string(i) + "_" + unit;
-    }
-  };
-  per_wheel("voltage_cmd", "V");
-  per_wheel("wheel_speed", "rad_s");
-  per_wheel("reaction_torque", "Nm");
-  h += ",fault_flags,status_flags,wake_latency_us,exec_time_us,overruns,link_rx_frames\n";
-  return h;
-}
-
-void RwaTelemetryRecorder::append_csv_row(std::string& out, const RwaTelemetry& r,
-                                          int wheel_count) {
-  const auto wheels = static_cast<std::size_t>(wheel_count);
-  append_double(out, r.t_s);
-  append_doubles(out, r.q_BL, 4);
-  append_doubles(out, r.euler321_deg, 3);
-  append_doubles(out, r.omega_e_B_rad_s, 3);
-  append_doubles(out, r.sigma_B_rad_s, 3);
-  out += ',';
-  append_double(out, r.rho);
-  append_doubles(out, r.torque_B_Nm, 3);
-  append_doubles(out, r.voltage_cmd_V, wheels);
-  append_doubles(out, r.wheel_speed_rad_s, wheels);
-  append_doubles(out, r.reaction_torque_Nm, wheels);
-  out += ',';
-  append_int(out, r.fault_flags);
-  out += ',';
-  append_int(out, r.status_flags);
-  out += ',';
-  append_double(out, r.wake_latency_us);
-  out += ',';
-  append_double(out, r.exec_time_us);
-  out += ',';
-  append_int(out, r.overruns);
-  out += ',';
-  append_int(out, r.link_rx_frames);
-  out += '\n';
-}
-
-RwaTelemetryRecorder::RwaTelemetryRecorder(RecorderOptions options)
+template <class Layout>
+TelemetryRecorder<Layout>::TelemetryRecorder(RecorderOptions options)
     : options_(std::move(options)),
       wheel_count_(std::clamp(options_.wheel_count, 1, kMaxTelemetryWheels)),
       queue_(std::max<std::size_t>(options_.queue_capacity, 1)),
@@ -142,21 +48,24 @@ RwaTelemetryRecorder::RwaTelemetryRecorder(RecorderOptions options)
     throw std::runtime_error("cannot open telemetry file '" + options_.csv_path.string() +
                              "': " + std::strerror(errno));
   }
-  buffer_ = csv_header(wheel_count_);
+  buffer_ = Layout::csv_header(wheel_count_);
   buffer_.reserve(1 << 16);
   write_buffer();
   flush(true);
 }
 
-RwaTelemetryRecorder::~RwaTelemetryRecorder() { stop(); }
+template <class Layout>
+TelemetryRecorder<Layout>::~TelemetryRecorder() { stop(); }
 
-void RwaTelemetryRecorder::start() {
+template <class Layout>
+void TelemetryRecorder<Layout>::start() {
   assert(!thread_.joinable() && !stopped_);
   thread_ = std::thread([this] { run(); });
   pthread_setname_np(thread_.native_handle(), "hil-recorder");
 }
 
-void RwaTelemetryRecorder::stop() {
+template <class Layout>
+void TelemetryRecorder<Layout>::stop() {
   if (stopped_) {
     return;
   }
@@ -182,7 +91,8 @@ void RwaTelemetryRecorder::stop() {
   file_ = nullptr;
 }
 
-void RwaTelemetryRecorder::run() {
+template <class Layout>
+void TelemetryRecorder<Layout>::run() {
   last_flush_ = last_fsync_ = SteadyTime::now();
   std::unique_lock lock(wake_mutex_);
   while (!stop_requested_) {
@@ -195,13 +105,14 @@ void RwaTelemetryRecorder::run() {
   drain(true);  // everything pushed before stop()
 }
 
-void RwaTelemetryRecorder::drain(bool final_pass) {
+template <class Layout>
+void TelemetryRecorder<Layout>::drain(bool final_pass) {
   // Events first: most were posted before the records that follow them in the queue.
   RecorderEvent event;
   while (events_queue_.try_pop(event)) {
     log_event(event);
   }
-  RwaTelemetry record;
+  Record record;
   while (queue_.try_pop(record)) {
     handle_record(record);
     if (buffer_.size() >= (1u << 16)) {
@@ -236,8 +147,9 @@ void RwaTelemetryRecorder::drain(bool final_pass) {
   }
 }
 
-void RwaTelemetryRecorder::handle_record(const RwaTelemetry& record) {
-  append_csv_row(buffer_, record, wheel_count_);
+template <class Layout>
+void TelemetryRecorder<Layout>::handle_record(const Record& record) {
+  Layout::append_csv_row(buffer_, record, wheel_count_);
   ++pending_rows_;
   log_flag_changes(record);
   keep(record);
@@ -246,7 +158,8 @@ void RwaTelemetryRecorder::handle_record(const RwaTelemetry& record) {
   ++seen_;
 }
 
-void RwaTelemetryRecorder::keep(const RwaTelemetry& record) {
+template <class Layout>
+void TelemetryRecorder<Layout>::keep(const Record& record) {
   if (!options_.keep_records) {
     return;
   }
@@ -273,7 +186,8 @@ void RwaTelemetryRecorder::keep(const RwaTelemetry& record) {
   kept_count_.store(kept_.size(), std::memory_order_relaxed);
 }
 
-void RwaTelemetryRecorder::log_flag_changes(const RwaTelemetry& record) {
+template <class Layout>
+void TelemetryRecorder<Layout>::log_flag_changes(const Record& record) {
   const std::uint32_t fault_changed = record.fault_flags ^ prev_fault_flags_;
   const std::uint32_t status_changed = record.status_flags ^ prev_status_flags_;
   prev_fault_flags_ = record.fault_flags;
@@ -297,13 +211,13 @@ void RwaTelemetryRecorder::log_flag_changes(const RwaTelemetry& record) {
       continue;
     }
     const bool on = (record.status_flags & bit) != 0;
-    if ((kEpisodicStatus & bit) != 0) {
+    if ((Layout::kEpisodicStatus & bit) != 0) {
       Episodes& e = episodes_[i];
       if (on) {
         if (e.count == 0) {
           e.first_s = record.t_s;
           if (log != nullptr) {
-            const StatusName* name = status_name(bit);
+            const StatusName* name = status_name<Layout>(bit);
             log->write_at(record.t_s, name->level, "status",
                           std::string(name->name) +
                               ": first occurrence (episodes are summarised at the end)");
@@ -317,7 +231,7 @@ void RwaTelemetryRecorder::log_flag_changes(const RwaTelemetry& record) {
       continue;
     }
     if (log != nullptr) {
-      const StatusName* name = status_name(bit);
+      const StatusName* name = status_name<Layout>(bit);
       const std::string what = name != nullptr ? name->name : "status bit " + std::to_string(i);
       log->write_at(record.t_s, on && name != nullptr ? name->level : EventLevel::Info, "status",
                     what + (on ? " began" : " ended"));
@@ -325,7 +239,8 @@ void RwaTelemetryRecorder::log_flag_changes(const RwaTelemetry& record) {
   }
 }
 
-void RwaTelemetryRecorder::write_stop_summary() {
+template <class Layout>
+void TelemetryRecorder<Layout>::write_stop_summary() {
   EventsLog* const log = options_.events;
   if (log == nullptr) {
     return;
@@ -339,7 +254,7 @@ void RwaTelemetryRecorder::write_stop_summary() {
     if ((prev_status_flags_ & (1u << i)) != 0) {
       e.total_s += t_end - e.started_s;  // still on at the end
     }
-    const StatusName* name = status_name(1u << i);
+    const StatusName* name = status_name<Layout>(1u << i);
     log->write_at(t_end, EventLevel::Info, "status",
                   std::string(name != nullptr ? name->name : "status bit") + ": " +
                       std::to_string(e.count) + " episodes, first at " + fmt_s(e.first_s) + ", " +
@@ -352,7 +267,8 @@ void RwaTelemetryRecorder::write_stop_summary() {
                     " dropped, " + std::to_string(s.write_errors) + " write errors");
 }
 
-void RwaTelemetryRecorder::log_event(const RecorderEvent& event) {
+template <class Layout>
+void TelemetryRecorder<Layout>::log_event(const RecorderEvent& event) {
   if (options_.events == nullptr) {
     return;
   }
@@ -365,7 +281,8 @@ void RwaTelemetryRecorder::log_event(const RecorderEvent& event) {
   options_.events->write_at(event.t_s, event.level, "session", message);
 }
 
-void RwaTelemetryRecorder::write_buffer() {
+template <class Layout>
+void TelemetryRecorder<Layout>::write_buffer() {
   if (buffer_.empty() || file_ == nullptr) {
     return;
   }
@@ -386,7 +303,8 @@ void RwaTelemetryRecorder::write_buffer() {
   buffer_.clear();
 }
 
-void RwaTelemetryRecorder::flush(bool force_fsync) {
+template <class Layout>
+void TelemetryRecorder<Layout>::flush(bool force_fsync) {
   if (file_ == nullptr) {
     return;
   }
@@ -401,7 +319,8 @@ void RwaTelemetryRecorder::flush(bool force_fsync) {
   }
 }
 
-RecorderStats RwaTelemetryRecorder::stats() const {
+template <class Layout>
+RecorderStats TelemetryRecorder<Layout>::stats() const {
   return RecorderStats{
       .pushed = queue_.pushed(),
       .dropped = queue_.dropped(),
@@ -415,15 +334,20 @@ RecorderStats RwaTelemetryRecorder::stats() const {
   };
 }
 
-const std::vector<RwaTelemetry>& RwaTelemetryRecorder::records() const {
+template <class Layout>
+auto TelemetryRecorder<Layout>::records() const -> const std::vector<Record>& {
   assert(stopped_);
   return kept_;
 }
 
-std::vector<RwaTelemetry> RwaTelemetryRecorder::take_records() {
+template <class Layout>
+auto TelemetryRecorder<Layout>::take_records() -> std::vector<Record> {
   assert(stopped_);
   kept_count_.store(0, std::memory_order_relaxed);
   return std::move(kept_);
 }
+
+template class TelemetryRecorder<RwaTelemetryLayout>;
+template class TelemetryRecorder<SafeTelemetryLayout>;
 
 }  // namespace hilstation::daemon

@@ -1,5 +1,5 @@
 #pragma once
-// The recorder (logger) thread of an RWA session (design.md §3): drains the control thread's
+// The recorder (logger) thread of a session (design.md §3): drains the control thread's
 // telemetry records from a preallocated SPSC queue into DIR/telemetry.csv, keeps them in memory
 // for the summary and the plots, and turns changes of the fault and status flags into
 // DIR/events.log lines.
@@ -15,17 +15,14 @@
 // (default 20 + 100 ms) of telemetry plus what sits in the queue; the OS page cache survives the
 // process. fsync bounds the loss on a power cut.
 //
-// Memory: every record is kept (288 bytes each: ~1 MB/s at 1 kHz) up to max_kept_records; past
+// Memory: every record is kept (RWA: 288 bytes each, ~1 MB/s at 1 kHz) up to max_kept_records; past
 // that the kept set is thinned to every 2nd, 4th, ... record (kept_stride() says which), the CSV
 // still has every record, and the last record is always kept.
 //
-// telemetry.csv columns (header row, units in the names), only wheel_count wheel columns:
-//   t_s, q1..q4 (scalar last), euler_x_deg, euler_y_deg, euler_z_deg (3-2-1), omega_e_x_rad_s ..,
-//   sigma_x_rad_s .., rho, torque_B_x_Nm .., voltage_cmd_<i>_V, wheel_speed_<i>_rad_s,
-//   reaction_torque_<i>_Nm (i = 1..wheel_count), fault_flags, status_flags (decimal bit masks),
-//   wake_latency_us, exec_time_us, overruns, link_rx_frames.
-// Doubles are written in the shortest form that reads back to the same value.
-
+// The record type comes with a Layout (RwaTelemetryLayout in daemon/rwa_telemetry.hpp,
+// SafeTelemetryLayout in daemon/safe_telemetry.hpp): Layout::Record is a trivially copyable
+// aggregate with t_s, fault_flags and status_flags; Layout says the CSV header and row and names
+// the status bits, and which of them toggle so often that they are summarised as episodes.
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -82,14 +79,17 @@ struct RecorderStats {
   friend bool operator==(const RecorderStats&, const RecorderStats&) = default;
 };
 
-class RwaTelemetryRecorder {
+template <class Layout>
+class TelemetryRecorder {
  public:
+  using Record = typename Layout::Record;
+
   // Opens the CSV and writes its header (flushed at once). Throws std::runtime_error naming the
   // file if it cannot be opened. Allocates both queues now. Call start() to run the thread.
-  explicit RwaTelemetryRecorder(RecorderOptions options);
-  RwaTelemetryRecorder(const RwaTelemetryRecorder&) = delete;
-  RwaTelemetryRecorder& operator=(const RwaTelemetryRecorder&) = delete;
-  ~RwaTelemetryRecorder();  // stop()s if still running
+  explicit TelemetryRecorder(RecorderOptions options);
+  TelemetryRecorder(const TelemetryRecorder&) = delete;
+  TelemetryRecorder& operator=(const TelemetryRecorder&) = delete;
+  ~TelemetryRecorder();  // stop()s if still running
 
   void start();
   // Drains everything pushed so far, flushes, fsyncs, closes the file and joins. Idempotent.
@@ -97,36 +97,40 @@ class RwaTelemetryRecorder {
   void stop();
 
   // Producer (control thread). Never blocks; false when the queue is full (counted as a drop).
-  bool try_push(const RwaTelemetry& record) noexcept { return queue_.try_push(record); }
+  bool try_push(const Record& record) noexcept { return queue_.try_push(record); }
   bool post_event(const RecorderEvent& event) noexcept { return events_queue_.try_push(event); }
 
   // Any thread. Exact after stop().
   [[nodiscard]] RecorderStats stats() const;
 
   // After stop(): the kept records, in time order.
-  [[nodiscard]] const std::vector<RwaTelemetry>& records() const;
-  [[nodiscard]] std::vector<RwaTelemetry> take_records();
+  [[nodiscard]] const std::vector<Record>& records() const;
+  [[nodiscard]] std::vector<Record> take_records();
 
   [[nodiscard]] const RecorderOptions& options() const noexcept { return options_; }
 
   // The CSV layout, for tests and tools.
-  [[nodiscard]] static std::string csv_header(int wheel_count);
-  static void append_csv_row(std::string& out, const RwaTelemetry& record, int wheel_count);
+  [[nodiscard]] static std::string csv_header(int wheel_count) {
+    return Layout::csv_header(wheel_count);
+  }
+  static void append_csv_row(std::string& out, const Record& record, int wheel_count) {
+    Layout::append_csv_row(out, record, wheel_count);
+  }
 
  private:
   void run();
   void drain(bool final_pass);
-  void handle_record(const RwaTelemetry& record);
-  void log_flag_changes(const RwaTelemetry& record);
+  void handle_record(const Record& record);
+  void log_flag_changes(const Record& record);
   void log_event(const RecorderEvent& event);
   void write_buffer();
   void flush(bool force_fsync);
-  void keep(const RwaTelemetry& record);
+  void keep(const Record& record);
   void write_stop_summary();
 
   const RecorderOptions options_;
   const int wheel_count_;
-  SpscQueue<RwaTelemetry> queue_;
+  SpscQueue<Record> queue_;
   SpscQueue<RecorderEvent> events_queue_;
 
   std::thread thread_;
@@ -138,8 +142,8 @@ class RwaTelemetryRecorder {
   // Recorder thread state (also touched by the constructor and after join by stop()).
   std::FILE* file_ = nullptr;
   std::string buffer_;
-  std::vector<RwaTelemetry> kept_;
-  RwaTelemetry last_record_{};
+  std::vector<Record> kept_;
+  Record last_record_{};
   bool have_last_ = false;
   bool last_kept_ = false;
   std::uint32_t prev_fault_flags_ = 0;
@@ -168,5 +172,7 @@ class RwaTelemetryRecorder {
   std::atomic<std::uint64_t> fsyncs_{0};
   std::atomic<std::uint64_t> write_errors_{0};
 };
+
+using RwaTelemetryRecorder = TelemetryRecorder<RwaTelemetryLayout>;
 
 }  // namespace hilstation::daemon
