@@ -12,6 +12,7 @@
 
 #include "controllers/controller_types.hpp"
 #include "controllers/wheel_distribution.hpp"
+#include "daemon/config_error.hpp"
 #include "daemon/emulator_options.hpp"
 #include "daemon/scheduler.hpp"
 
@@ -79,12 +80,6 @@ struct RwaConfig {
   std::filesystem::path out_dir;  // empty: runs/<name>-<UTC time>
 
   [[nodiscard]] int wheel_count() const noexcept;
-};
-
-// Every problem of a file at once, each "FILE:LINE: what is wrong (allowed ...)".
-class ConfigError : public std::runtime_error {
- public:
-  explicit ConfigError(const std::string& what) : std::runtime_error(what) {}
 };
 
 // Throws ConfigError. Unknown keys and bad values are refused with file, line and range.

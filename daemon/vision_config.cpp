@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "daemon/rwa_config.hpp"  // ConfigError
+#include "daemon/config_error.hpp"
 
 namespace hilstation::daemon {
 
