@@ -29,7 +29,20 @@ struct SafeControlProfile {
   double estimator_bandwidth_Hz = 0.3;
 };
 
+// The printed set-up (GainProfile::thesis).
 SafeControlProfile safe_profile() noexcept;
+
+// thesis: safe_profile(). lab: what the testbed runs with the vision tracker's 0.03 mm pose
+// noise instead of the thesis' 25 mm camera (docs/thesis-deviations.md, "SAFE controllers"):
+//   * the pose tracker at 2 Hz (0.3 Hz is for a 25 mm camera) and a dead band of 1 mm/s;
+//   * underactuated: the printed design on a time scale kSafeLabTimeScale faster, so that an
+//     acquisition fits a one-minute session: the platform spins k times faster (0.198 rad/s, a
+//     turn in 32 s), P1 and P2 [1/s] are k times larger, P3 is unchanged, so every eigenvalue
+//     of the sliding dynamics (Eq. 3.72) is k times the printed one (the slowest mode takes 17 s
+//     instead of 17 min). The fully actuated law keeps the printed spin: its surfaces
+//     (Eq. 3.65, c = 0.1-0.2 1/s) would read a fast spin as error rate and chase it.
+inline constexpr double kSafeLabTimeScale = 60.0;
+SafeControlProfile safe_profile(GainProfile profile, SafeConfiguration configuration) noexcept;
 
 // The law of a configuration applied to one body-frame error.
 SafeForceCommand safe_control_law(SafeConfiguration configuration, const SafeBodyError& e,

@@ -218,3 +218,31 @@ TEST(SafeAcquisition, FullyActuatedSettlesCloserThanUnderactuatedWithTheThesisCa
 
 }  // namespace
 }  // namespace hilstation::controllers
+
+namespace hilstation::controllers {
+namespace {
+
+Scenario lab_acquisition(SafeConfiguration configuration) {
+  Scenario s;
+  s.configuration = configuration;
+  s.profile = safe_profile(GainProfile::lab, configuration);
+  s.camera_resolution_m = 0.0005;  // the vision tracker's 0.03 mm rms, rounded up generously
+  s.duration_s = 120.0;
+  return s;
+}
+
+TEST(SafeAcquisition, LabProfileUnderactuatedAcquiresWithinAMinuteAndFullyActuatedHoldsCloser) {
+  const AcquisitionResult ua = run_acquisition(lab_acquisition(SafeConfiguration::underactuated));
+  const AcquisitionResult fa = run_acquisition(lab_acquisition(SafeConfiguration::fully_actuated));
+  report("lab underactuated, 0.5 mm camera", ua);
+  report("lab fully actuated, 0.5 mm camera", fa);
+  // Measured: underactuated 25.5 s, hold 3.4 mm max; fully actuated 12.2 s, 1.1 mm max.
+  EXPECT_LT(ua.settling_time_s, 40.0);
+  EXPECT_LT(ua.hold_max_error_m, 0.01);
+  EXPECT_LT(fa.settling_time_s, 20.0);
+  EXPECT_LT(fa.hold_max_error_m, ua.hold_max_error_m);  // fully actuated holds closer (§3.3.3)
+  EXPECT_FALSE(ua.opposing_valves_opened);
+}
+
+}  // namespace
+}  // namespace hilstation::controllers

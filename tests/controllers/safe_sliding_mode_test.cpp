@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "controllers/safe_gains.hpp"
 #include "sim/safe_platform.hpp"
 
 namespace hilstation::controllers {
@@ -31,6 +32,27 @@ TEST(SafeSlidingMode, SlidingEigenvaluesMatchEq3_72AC25) {
   EXPECT_NEAR(ev[1].imag(), 0.001482, 5e-7);
   EXPECT_NEAR(ev[2].real(), -0.000976, 5e-7);
   EXPECT_NEAR(ev[2].imag(), 0.0, 1e-12);
+}
+
+TEST(SafeSlidingMode, LabProfileIsThePrintedDesignOnAFasterTimeScale) {
+  // Time scaling t -> t / k maps the spin w to k w and P = [P1, P2, P3] to [k P1, k P2, P3]:
+  // every eigenvalue of Eq. 3.72 is then exactly k times the printed one.
+  const auto underactuated = SafeConfiguration::underactuated;
+  const SafeControlProfile thesis = safe_profile(GainProfile::thesis, underactuated);
+  const SafeControlProfile lab = safe_profile(GainProfile::lab, underactuated);
+  const double k = kSafeLabTimeScale;
+  EXPECT_DOUBLE_EQ(lab.design_spin_rate_rad_s, k * thesis.design_spin_rate_rad_s);
+  const Eigen::Vector3cd printed =
+      sorted_eigenvalues(safe_sliding_matrix(thesis.design_spin_rate_rad_s, thesis.gains.P));
+  const Eigen::Vector3cd scaled =
+      sorted_eigenvalues(safe_sliding_matrix(lab.design_spin_rate_rad_s, lab.gains.P));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(scaled[i].real(), k * printed[i].real(), 1e-12);
+    EXPECT_NEAR(scaled[i].imag(), k * printed[i].imag(), 1e-12);
+  }
+  EXPECT_EQ(lab.gains.eta_xy_N, thesis.gains.eta_xy_N);
+  EXPECT_EQ(safe_profile(GainProfile::lab, SafeConfiguration::fully_actuated).design_spin_rate_rad_s,
+            thesis.design_spin_rate_rad_s);
 }
 
 TEST(SafeSlidingMode, RoundedPOfEq3_72GivesOtherEigenvaluesErratum14) {
