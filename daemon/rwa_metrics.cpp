@@ -83,25 +83,7 @@ nlohmann::json numbers_or_null(const std::array<double, N>& values, std::size_t 
 
 std::optional<double> attitude_settling_time_s(std::span<const RwaTelemetry> records,
                                                double band_deg) {
-  if (records.empty() || !within_band(records.back(), band_deg)) {
-    return std::nullopt;
-  }
-  // Walk back from the end to the last record outside the band.
-  std::size_t first_settled = records.size() - 1;
-  while (first_settled > 0 && within_band(records[first_settled - 1], band_deg)) {
-    --first_settled;
-  }
-  return records[first_settled].t_s;
-}
-
-std::span<const RwaTelemetry> tail_window(std::span<const RwaTelemetry> records, double tail_s) {
-  if (records.empty()) {
-    return records;
-  }
-  const double t_from = records.back().t_s - tail_s;
-  const auto it = std::partition_point(records.begin(), records.end(),
-                                       [t_from](const RwaTelemetry& r) { return r.t_s < t_from; });
-  return records.subspan(static_cast<std::size_t>(it - records.begin()));
+  return settling_time_s(records, [band_deg](const RwaTelemetry& r) { return within_band(r, band_deg); });
 }
 
 double max_abs_euler_deg_tail(std::span<const RwaTelemetry> records, double tail_s) {

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "daemon/run_metrics.hpp"
 #include "daemon/rwa_telemetry.hpp"
 
 namespace hilstation::daemon {
@@ -26,9 +27,6 @@ namespace hilstation::daemon {
 [[nodiscard]] std::optional<double> attitude_settling_time_s(std::span<const RwaTelemetry> records,
                                                              double band_deg = 0.5);
 
-// Records whose time is within the last tail_s seconds of the run: t_s >= t_last - tail_s.
-[[nodiscard]] std::span<const RwaTelemetry> tail_window(std::span<const RwaTelemetry> records,
-                                                        double tail_s);
 
 // Largest |angle| over the three Euler angles and the last tail_s seconds. NaN for no records.
 [[nodiscard]] double max_abs_euler_deg_tail(std::span<const RwaTelemetry> records,
