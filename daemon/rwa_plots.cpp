@@ -7,51 +7,12 @@
 #include <cstdio>
 #include <utility>
 
-#include "daemon/plot.hpp"
+#include "daemon/plot_support.hpp"
 
 namespace hilstation::daemon {
 namespace {
 
-std::vector<double> times(std::span<const RwaTelemetry> records) {
-  std::vector<double> t;
-  t.reserve(records.size());
-  for (const auto& r : records) {
-    t.push_back(r.t_s);
-  }
-  return t;
-}
-
-template <class Get>
-std::vector<double> column(std::span<const RwaTelemetry> records, Get get) {
-  std::vector<double> v;
-  v.reserve(records.size());
-  for (const auto& r : records) {
-    v.push_back(get(r));
-  }
-  return v;
-}
-
 constexpr std::array<const char*, 3> kAxes{"x", "y", "z"};
-
-Series make_series(std::string label, const std::vector<double>& t, std::vector<double> y) {
-  Series s;
-  s.label = std::move(label);
-  s.x = t;
-  s.y = std::move(y);
-  return s;
-}
-
-Subplot make_subplot(std::string title, std::string y_label, std::vector<Series> series,
-                     std::vector<double> vlines, std::vector<double> hlines = {}) {
-  Subplot sp;
-  sp.vlines_label = "fault onset";
-  sp.title = std::move(title);
-  sp.y_label = std::move(y_label);
-  sp.series = std::move(series);
-  sp.vlines = std::move(vlines);
-  sp.hlines = std::move(hlines);
-  return sp;
-}
 
 Figure make_figure(std::string title, int width_px, int height_px) {
   Figure f;
@@ -87,18 +48,6 @@ std::vector<Series> wheel_series(std::span<const RwaTelemetry> records,
   return out;
 }
 
-// Rising edges of any fault bit.
-std::vector<double> fault_onsets(std::span<const RwaTelemetry> records) {
-  std::vector<double> onsets;
-  std::uint32_t prev = 0;
-  for (const auto& r : records) {
-    if ((r.fault_flags & ~prev) != 0) {
-      onsets.push_back(r.t_s);
-    }
-    prev = r.fault_flags;
-  }
-  return onsets;
-}
 
 std::string title_suffix(const RwaPlotOptions& o) {
   std::string s;
@@ -111,14 +60,6 @@ std::string title_suffix(const RwaPlotOptions& o) {
   return s.empty() ? s : " - " + s;
 }
 
-void write_one(RwaPlotsResult& result, const std::filesystem::path& file, const Figure& figure) {
-  std::string error;
-  if (write_figure_png(file, figure, &error)) {
-    result.written.push_back(file);
-  } else {
-    result.errors.push_back(error);
-  }
-}
 
 }  // namespace
 

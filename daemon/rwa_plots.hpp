@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "daemon/plot_support.hpp"
 #include "daemon/rwa_telemetry.hpp"
 
 namespace hilstation::daemon {
@@ -24,11 +25,7 @@ struct RwaPlotOptions {
   int subplot_height_px = 260;
 };
 
-struct RwaPlotsResult {
-  std::vector<std::filesystem::path> written;
-  std::vector<std::string> errors;  // one per figure that could not be written
-  [[nodiscard]] bool ok() const noexcept { return errors.empty(); }
-};
+using RwaPlotsResult = PlotsResult;
 
 RwaPlotsResult write_rwa_plots(const std::filesystem::path& dir,
                                std::span<const RwaTelemetry> records,

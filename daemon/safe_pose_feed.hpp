@@ -1,0 +1,71 @@
+#pragma once
+// From camera frames to the pose the SAFE law uses (thesis §3.3.1 "vision-based position
+// determination"): each frame is tracked (vision::LedTracker) and fed to the alpha-beta pose
+// tracker (controllers::SafePoseEstimator) at the camera rate; the control thread takes the
+// newest estimate, lock-free, and extrapolates it to its own cycle time.
+//
+// A frame without a pose (an LED hidden, a reflection that breaks the match) and every frame the
+// capture lost in between only advance the estimator's prediction: it is never corrected with a
+// guessed pose; pose_time stays at the last frame that did have one, so the control thread sees
+// the pose age grow and stops firing once it is stale.
+//
+// Threads: on_frame() from one thread at a time (the vision thread in HIL, the control thread in
+// simulate); latest() and set_ignoring() from any thread.
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <optional>
+
+#include <opencv2/core.hpp>
+
+#include "controllers/safe_tracking_error.hpp"
+#include "daemon/clock.hpp"
+#include "drivers/latest_value.hpp"
+#include "vision/led_tracker.hpp"
+
+namespace hilstation::daemon {
+
+struct PoseEstimate {
+  bool valid = false;                 // the estimator has seen at least one pose
+  controllers::SafePose pose;         // at frame_time (table frame, theta unwrapped)
+  controllers::SafePoseRate rate;
+  std::int64_t pose_time_ns = 0;      // capture time of the newest frame with a pose
+  std::int64_t frame_time_ns = 0;     // capture time of the newest frame (the estimate's time)
+  std::array<double, 3> measured{};   // that frame's tracked X, Y, theta; NaN without a pose
+  vision::TrackStatus status = vision::TrackStatus::bad_frame;  // that frame's
+  std::size_t leds = 0;
+  double track_ms = 0.0;
+  std::uint64_t frames = 0;           // frames tracked
+  std::uint64_t frames_without_pose = 0;
+  std::uint64_t frames_ignored = 0;   // arrived while set_ignoring(true) (host camera:drop)
+  std::uint64_t frames_missing = 0;   // camera periods with no frame, between two frames
+};
+
+// A pose estimate carried forward to `t` with its rates (constant velocity and spin).
+[[nodiscard]] controllers::SafePose extrapolate(const PoseEstimate& e, TimePoint t) noexcept;
+
+class SafePoseFeed {
+ public:
+  SafePoseFeed(vision::LedTracker tracker, controllers::SafePoseEstimator estimator,
+               double camera_rate_Hz);
+
+  void on_frame(const cv::Mat& frame, TimePoint captured_at) noexcept;
+  // While true, frames are counted and dropped before the tracker (fault injection).
+  void set_ignoring(bool ignoring) noexcept { ignoring_.store(ignoring); }
+
+  [[nodiscard]] std::optional<drivers::Versioned<PoseEstimate>> latest() const noexcept {
+    return published_.try_get();
+  }
+
+ private:
+  vision::LedTracker tracker_;
+  controllers::SafePoseEstimator estimator_;
+  std::chrono::nanoseconds frame_period_;
+  std::atomic<bool> ignoring_{false};
+  std::optional<TimePoint> last_frame_;
+  PoseEstimate state_;
+  drivers::LatestValue<PoseEstimate> published_;
+};
+
+}  // namespace hilstation::daemon
