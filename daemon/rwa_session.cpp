@@ -14,8 +14,6 @@
 #include <thread>
 #include <variant>
 
-#include <boost/asio/executor_work_guard.hpp>
-#include <boost/asio/io_context.hpp>
 #include <spdlog/spdlog.h>
 
 #include <Eigen/SVD>
@@ -24,6 +22,7 @@
 #include "controllers/controllability.hpp"
 #include "controllers/gain_profiles.hpp"
 #include "controllers/wheel_offset_observer.hpp"
+#include "daemon/board_link.hpp"
 #include "daemon/clock.hpp"
 #include "daemon/emulator_process.hpp"
 #include "daemon/events_log.hpp"
@@ -35,9 +34,7 @@
 #include "daemon/session_support.hpp"
 #include "daemon/telemetry_recorder.hpp"
 #include "daemon/wheel_board_emulator.hpp"
-#include "drivers/framed_link.hpp"
 #include "drivers/link_config.hpp"
-#include "drivers/transport_factory.hpp"
 #include "drivers/wheel_board_client.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "sim/quaternion.hpp"
@@ -82,26 +79,18 @@ class BoardLinkPort final : public WheelPort {
  public:
   BoardLinkPort(const drivers::LinkConfig& link, std::uint8_t board_id, int wheel_count,
                 double handshake_timeout_s, spdlog::logger& logger)
-      : work_(io_.get_executor()),
-        transport_(drivers::open_transport(link, io_, logger)),
-        framed_(*transport_, logger),
-        client_(framed_, board_id, wheel_count, logger) {
-    io_thread_ = std::thread([this] { io_.run(); });
+      : link_(link, logger), client_(link_.framed(), board_id, wheel_count, logger) {
+    const auto timeout = std::chrono::milliseconds(static_cast<long>(handshake_timeout_s * 1000.0));
     try {
-      info_ = client_.configure(
-          std::chrono::milliseconds(static_cast<long>(handshake_timeout_s * 1000.0)));
+      info_ = client_.configure(timeout);
+      client_.activate(timeout);
     } catch (...) {
-      shutdown();
-      throw;
-    }
-    try {
-      client_.activate(std::chrono::milliseconds(static_cast<long>(handshake_timeout_s * 1000.0)));
-    } catch (...) {
-      shutdown();
+      link_.shutdown();
       throw;
     }
   }
-  ~BoardLinkPort() override { shutdown(); }
+  // The I/O thread calls into client_: it stops before client_ goes.
+  ~BoardLinkPort() override { link_.shutdown(); }
 
   void command(std::span<const double> voltage_V, TimePoint) noexcept override {
     (void)client_.command_voltages(voltage_V);
@@ -110,34 +99,20 @@ class BoardLinkPort final : public WheelPort {
     return client_.latest_report();
   }
   std::uint16_t last_command_seq() const noexcept override { return client_.last_command_seq(); }
-  drivers::LinkStats link_stats() const noexcept override { return framed_.stats(); }
+  drivers::LinkStats link_stats() const noexcept override { return link_.stats(); }
   bool failed() const noexcept override { return client_.link_failed(); }
   std::string failure() const override { return client_.link_error(); }
   drivers::DeactivateResult safe_stop() override {
     auto result = client_.deactivate(1000ms);
-    // Give the disarm frame its time on the wire before the transport closes.
-    for (int i = 0; i < 100 && transport_->tx_pending_bytes() > 0; ++i) {
-      std::this_thread::sleep_for(2ms);
-    }
+    link_.drain_tx(200ms);  // the disarm frame leaves before the transport closes
     return result;
   }
   [[nodiscard]] const drivers::BoardInfo& info() const noexcept { return info_; }
 
  private:
-  void shutdown() {
-    transport_->close();
-    work_.reset();
-    io_.stop();
-    if (io_thread_.joinable()) io_thread_.join();
-  }
-
-  boost::asio::io_context io_;
-  boost::asio::executor_work_guard<boost::asio::io_context::executor_type> work_;
-  std::unique_ptr<drivers::Transport> transport_;
-  drivers::FramedLink framed_;
+  BoardLink link_;
   drivers::WheelBoardClient client_;
   drivers::BoardInfo info_;
-  std::thread io_thread_;
 };
 
 // The wheel board of the emulator, driven frame by frame from the control thread on the
