@@ -193,15 +193,6 @@ class InProcessBoardPort final : public WheelPort {
 using AttitudeLawVariant =
     std::variant<controllers::SlidingModeAttitudeController, controllers::PdAttitudeController>;
 
-template <class T>
-T value_or_throw(controllers::Result<T> result, const char* what) {
-  if (!result) {
-    throw std::runtime_error(std::string(what) + ": " +
-                             std::string(controllers::to_string(result.error())));
-  }
-  return std::move(result).value();
-}
-
 // Wire bytes of one command and one report for n wheels, from the encoder itself.
 std::size_t cycle_wire_bytes(int wheels) {
   protocol::WheelVoltage cmd{.wheel_count = static_cast<std::uint8_t>(wheels)};

@@ -11,13 +11,10 @@
 
 #include "daemon/fault_spec.hpp"
 #include "daemon/rwa_config.hpp"
+#include "daemon/session_support.hpp"
 
 namespace hilstation::daemon {
 
-enum class SessionMode {
-  Hil,       // a real board, or the emulator process behind a pty (--emulate)
-  Simulate,  // the board emulated in process, manual clock, faster than real time
-};
 
 struct RwaRunRequest {
   RwaConfig config;

@@ -10,16 +10,23 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
 #include <spdlog/logger.h>
 
+#include "controllers/controller_types.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/scheduler.hpp"
 #include "drivers/link_stats.hpp"
 
 namespace hilstation::daemon {
+
+enum class SessionMode {
+  Hil,       // a real board, or the emulator process behind a pty (--emulate)
+  Simulate,  // the board(s) emulated in process, manual clock, faster than real time
+};
 
 // out_dir, or runs/<name>-<UTC time> when it is empty; created, with the session file copied
 // in as config.toml.
@@ -74,6 +81,15 @@ nlohmann::ordered_json loop_summary_json(const TimingSnapshot& loop, double rate
                                          bool manual_clock, std::uint64_t stale_report_cycles);
 // summary.json "link": device, frames, errors, RTT.
 nlohmann::ordered_json link_summary_json(const drivers::LinkStats& link, const std::string& device);
+
+// The value of a controller factory's result, or std::runtime_error "WHAT: reason".
+template <class T>
+T value_or_throw(controllers::Result<T> result, const char* what) {
+  if (!result) {
+    throw std::runtime_error(std::string(what) + ": " + std::string(controllers::to_string(result.error())));
+  }
+  return std::move(result).value();
+}
 
 // 0 completed, 128 + signal for "signal", 2 for every other stop reason (a fault).
 int session_exit_code(const std::string& stop_reason, int signal_number) noexcept;

@@ -1,0 +1,141 @@
+#include "daemon/safe_ports.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <variant>
+
+namespace hilstation::daemon {
+
+using namespace std::chrono_literals;
+
+namespace {
+
+std::int64_t to_ns(TimePoint t) { return t.time_since_epoch().count(); }
+
+}  // namespace
+
+LinkValvePort::LinkValvePort(const drivers::LinkConfig& link, std::uint8_t board_id,
+                             std::chrono::milliseconds handshake_timeout, spdlog::logger& logger)
+    : link_(link, logger), client_(link_.framed(), board_id, logger) {
+  try {
+    (void)client_.configure(handshake_timeout);
+    client_.activate(handshake_timeout);
+  } catch (...) {
+    link_.shutdown();
+    throw;
+  }
+}
+
+bool LinkValvePort::safe_stop() {
+  const auto result = client_.deactivate(1000ms);
+  link_.drain_tx(200ms);  // the disarm frame leaves before the transport closes
+  return result.acknowledged;
+}
+
+BenchValvePort::BenchValvePort(SafeBenchConfig bench, BenchCamera camera, TimePoint now)
+    : board_id_(bench.board.board_id),
+      bench_(std::move(bench), now),
+      camera_(std::move(camera)),
+      frame_period_(std::chrono::nanoseconds(std::llround(1e9 / camera_.rate_Hz))),
+      next_frame_(now + frame_period_) {
+  out_.reserve(16);
+  deliver(protocol::Hello{.board_kind = protocol::BoardKind::Host}, now);
+  deliver(protocol::Arm{.armed = true}, now);
+}
+
+void BenchValvePort::command(std::uint8_t open_mask, TimePoint now) noexcept {
+  last_command_seq_ = seq_;
+  deliver(protocol::ValveCommand{.open_mask = open_mask}, now);
+}
+
+std::optional<drivers::Versioned<drivers::ValveReportSample>> BenchValvePort::latest(
+    TimePoint now) noexcept {
+  out_.clear();
+  bench_.tick(now, out_);
+  absorb(now);
+  if (generation_ == 0) return std::nullopt;
+  return drivers::Versioned<drivers::ValveReportSample>{report_, generation_};
+}
+
+drivers::LinkStats BenchValvePort::link_stats() const noexcept {
+  drivers::LinkStats s;
+  s.frames_tx = bench_.board().stats().frames_rx;
+  s.frames_rx = bench_.board().stats().frames_tx;
+  return s;
+}
+
+bool BenchValvePort::safe_stop() {
+  // Close, then look again once the valves' closing delay has passed.
+  command(0, last_now_);
+  command(0, last_now_ + 100ms);
+  return report_.ack_seq == last_command_seq_ && report_.applied_mask == 0;
+}
+
+void BenchValvePort::deliver(protocol::Message message, TimePoint now) {
+  out_.clear();
+  bench_.tick(now, out_);
+  bench_.on_frame(protocol::Frame{.board_id = board_id_, .seq = seq_++,
+                                  .message = std::move(message)},
+                  now, out_);
+  absorb(now);
+}
+
+void BenchValvePort::absorb(TimePoint now) {
+  last_now_ = now;
+  for (const auto& frame : out_) {
+    if (const auto* r = std::get_if<protocol::ValveReport>(&frame.message)) {
+      report_ = drivers::ValveReportSample{.ack_seq = r->ack_seq,
+                                           .applied_mask = r->applied_mask,
+                                           .status = r->status,
+                                           .t_rx_ns = to_ns(now)};
+      ++generation_;
+    }
+  }
+}
+
+void BenchValvePort::capture_until(TimePoint now, SafePoseFeed& feed) {
+  for (; next_frame_ <= now; next_frame_ += frame_period_) {
+    bench_.advance_to(next_frame_);
+    if (camera_dropping(next_frame_)) continue;
+    const std::optional<sim::SafeState> seen = bench_.state_at(next_frame_ - camera_.latency);
+    const sim::SafeState x = seen.value_or(bench_.state());
+    ++camera_.scene.seed;  // fresh sensor noise in every frame
+    vision::render_leds(camera_.calibration, camera_.marker,
+                        vision::PlanarPose{x.position_I_m.x(), x.position_I_m.y(), x.theta_rad},
+                        camera_.scene, frame_);
+    feed.on_frame(frame_, next_frame_);
+  }
+}
+
+bool BenchValvePort::camera_dropping(TimePoint t) const noexcept {
+  const auto origin = bench_.board().fault_origin();
+  if (!origin) return false;
+  const double t_s = to_s(t - *origin);
+  return std::any_of(camera_.faults.begin(), camera_.faults.end(), [t_s](const FaultSpec& f) {
+    return f.target == FaultTarget::Camera && f.kind == FaultKind::Drop && f.active_at(t_s);
+  });
+}
+
+CameraThread::CameraThread(const std::string& source, SafePoseFeed& feed,
+                           std::chrono::milliseconds stall_after)
+    : capture_(source, stall_after), feed_(feed) {
+  thread_ = std::thread([this] {
+    vision::CapturedFrame frame;
+    while (!stop_.load()) {
+      if (capture_.latest(frame)) {
+        // steady_clock and the session's SteadyClock are both CLOCK_MONOTONIC.
+        feed_.on_frame(frame.image, TimePoint{std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                        frame.captured_at.time_since_epoch())});
+      } else {
+        std::this_thread::sleep_for(2ms);
+      }
+    }
+  });
+}
+
+CameraThread::~CameraThread() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+}
+
+}  // namespace hilstation::daemon
