@@ -3,15 +3,8 @@
 namespace hilstation::controllers {
 namespace {
 
-using sim::SafeThruster;
+using sim::SafeSide;
 using sim::ValveMask;
-
-ValveMask pair(SafeThruster a, SafeThruster b) noexcept {
-  ValveMask mask;
-  mask.set(sim::index(a));
-  mask.set(sim::index(b));
-  return mask;
-}
 
 ValveMask axis_valves(ThrustDirection direction, const ValveMask& positive,
                       const ValveMask& negative) noexcept {
@@ -26,10 +19,10 @@ ValveMask axis_valves(ThrustDirection direction, const ValveMask& positive,
   return ValveMask{};
 }
 
-const ValveMask kLeft = pair(SafeThruster::Lt, SafeThruster::Lb);    // push +x
-const ValveMask kRight = pair(SafeThruster::Rt, SafeThruster::Rb);   // push -x
-const ValveMask kBottom = pair(SafeThruster::Bl, SafeThruster::Br);  // push +y
-const ValveMask kTop = pair(SafeThruster::Tl, SafeThruster::Tr);     // push -y
+constexpr ValveMask kLeft = sim::side_valves(SafeSide::L);    // Lt, Lb: push +x
+constexpr ValveMask kRight = sim::side_valves(SafeSide::R);   // Rt, Rb: push -x
+constexpr ValveMask kBottom = sim::side_valves(SafeSide::B);  // Bl, Br: push +y
+constexpr ValveMask kTop = sim::side_valves(SafeSide::T);     // Tl, Tr: push -y
 
 }  // namespace
 

@@ -24,28 +24,48 @@ ValveBank::ValveBank(const ValveTiming& timing) : timing_(timing) {
   assert(check_timing(timing) == ValveTimingStatus::Ok);
 }
 
-// Spec §14 G10: coil switching with a minimum on-time, then the valve's delayed response.
-void ValveBank::step_valve(Valve& valve, bool commanded) const noexcept {
-  if (commanded && !valve.coil) {
-    valve.coil = true;
-    valve.coil_age_s = 0.0;
-  } else if (!commanded && valve.coil &&
-             valve.coil_age_s + kTimeTolerance_s >= timing_.min_on_time_s) {
+// Spec §14 G10: a coil on stays on for the minimum on-time, then follows the command off.
+void ValveBank::release_or_hold(Valve& valve, bool commanded) const noexcept {
+  if (!commanded && valve.coil && valve.coil_age_s + kTimeTolerance_s >= timing_.min_on_time_s) {
     valve.coil = false;
     valve.coil_age_s = 0.0;
   }
+}
+
+// The valve follows its coil after the opening or closing delay.
+void ValveBank::settle(Valve& valve) const noexcept {
   const double delay_s = valve.coil ? timing_.open_delay_s : timing_.close_delay_s;
   if (valve.open != valve.coil && valve.coil_age_s + kTimeTolerance_s >= delay_s) {
     valve.open = valve.coil;
   }
 }
 
+// Spec G11 interlock: nothing on the opposing side open, energised or asked for in this step.
+bool ValveBank::may_energise(std::size_t valve, const ValveMask& commanded) const noexcept {
+  const ValveMask opposing = side_valves(opposing_side(side_of(valve)));
+  return (opposing & (valves_open() | coils_energised() | commanded)).none();
+}
+
 ValveMask ValveBank::step(const ValveMask& commanded, double dt_s) noexcept {
+  // Releases first, so that a side closing in this step frees its axis in the same step.
+  for (std::size_t i = 0; i < kSafeThrusterCount; ++i) {
+    release_or_hold(valves_[i], commanded[i]);
+    settle(valves_[i]);
+  }
+  ValveMask energise;
+  for (std::size_t i = 0; i < kSafeThrusterCount; ++i) {
+    energise[i] = commanded[i] && !valves_[i].coil && may_energise(i, commanded);
+  }
   ValveMask open;
   for (std::size_t i = 0; i < kSafeThrusterCount; ++i) {
-    step_valve(valves_[i], commanded[i]);
-    open[i] = valves_[i].open;
-    valves_[i].coil_age_s += dt_s;
+    Valve& valve = valves_[i];
+    if (energise[i]) {
+      valve.coil = true;
+      valve.coil_age_s = 0.0;
+      settle(valve);
+    }
+    open[i] = valve.open;
+    valve.coil_age_s += dt_s;
   }
   return open;
 }

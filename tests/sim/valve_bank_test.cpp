@@ -1,8 +1,10 @@
-// Tests for sim/valve_bank.hpp: opening and closing delays and the minimum on-time (spec G10).
+// Tests for sim/valve_bank.hpp: opening and closing delays and the minimum on-time (spec G10),
+// and the opposing-side interlock (spec G11).
 #include "sim/valve_bank.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -28,11 +30,11 @@ std::vector<bool> pulse(int on_from, int on_to, int length) {
   return v;
 }
 
-TEST(ValveBank, ZeroTimingPassesTheCommandThroughUnchanged) {
+TEST(ValveBank, ZeroTimingPassesACommandWithoutOpposingSidesThroughUnchanged) {
   ValveBank bank(ValveTiming{0.0, 0.0, 0.0});
-  ValveMask command("10110010");
+  ValveMask command("00110010");  // Lb, Bl, Br
   EXPECT_EQ(bank.step(command, kDt_s), command);
-  command = ValveMask("01001101");
+  command = ValveMask("11001100");  // Rt, Rb, Tl, Tr: both axes flip within one step
   EXPECT_EQ(bank.step(command, kDt_s), command);
 }
 
@@ -79,6 +81,88 @@ TEST(ValveBank, CheckTimingRejectsNegativeAndNonFiniteTimes) {
   EXPECT_EQ(check_timing(ValveTiming{-0.001, 0.0, 0.0}), ValveTimingStatus::NegativeOrNotFinite);
   EXPECT_EQ(check_timing(ValveTiming{0.0, std::numeric_limits<double>::infinity(), 0.0}),
             ValveTimingStatus::NegativeOrNotFinite);
+}
+
+// Valves open or energised on both sides of an axis: the overlap the interlock forbids.
+bool opposing_overlap(const ValveMask& active) {
+  const auto both = [&](SafeSide a) {
+    return (active & side_valves(a)).any() && (active & side_valves(opposing_side(a))).any();
+  };
+  return both(SafeSide::L) || both(SafeSide::B);
+}
+
+// First step (from 0) at which valve `valve` is open, for `first` held `flip_step` steps then
+// `second`; -1 if it never opens within `steps`.
+int first_open_step(const ValveTiming& timing, const ValveMask& first, const ValveMask& second,
+                    int flip_step, int steps, SafeThruster valve) {
+  ValveBank bank(timing);
+  for (int k = 0; k < steps; ++k) {
+    if (bank.step(k < flip_step ? first : second, kDt_s)[index(valve)]) return k;
+  }
+  return -1;
+}
+
+TEST(ValveBank, SidesPairTheFiringTableAcrossEachAxis) {
+  EXPECT_EQ(side_valves(SafeSide::L), ValveMask("00000011"));  // Lt, Lb
+  EXPECT_EQ(side_valves(SafeSide::R), ValveMask("00001100"));  // Rt, Rb
+  EXPECT_EQ(side_valves(SafeSide::B), ValveMask("00110000"));  // Bl, Br
+  EXPECT_EQ(side_valves(SafeSide::T), ValveMask("11000000"));  // Tl, Tr
+  EXPECT_EQ(opposing_side(SafeSide::L), SafeSide::R);
+  EXPECT_EQ(opposing_side(SafeSide::T), SafeSide::B);
+  EXPECT_EQ(side_of(index(SafeThruster::Rb)), SafeSide::R);
+  EXPECT_EQ(side_of(index(SafeThruster::Tl)), SafeSide::T);
+}
+
+TEST(ValveBank, NoFlipBetweenAnyTwoMasksEverOverlapsOpposingValves) {
+  const ValveTiming timing{};  // 10 ms open, 10 ms close, 20 ms minimum on-time
+  for (const int flip_step : {1, 4, 9}) {  // opening, open within min-on, at its end
+    for (unsigned a = 0; a < 256; ++a) {
+      for (unsigned b = 0; b < 256; ++b) {
+        ValveBank bank(timing);
+        for (int k = 0; k < 24; ++k) {
+          const ValveMask open = bank.step(ValveMask{k < flip_step ? a : b}, kDt_s);
+          ASSERT_FALSE(opposing_overlap(open | bank.coils_energised()))
+              << "masks " << a << " -> " << b << " flip " << flip_step << " step " << k;
+        }
+      }
+    }
+  }
+}
+
+TEST(ValveBank, FlipDelaysTheNewSideByRemainingMinOnPlusCloseDelay) {
+  const ValveMask left = side_valves(SafeSide::L);
+  const ValveMask right = side_valves(SafeSide::R);
+  const ValveMask bottom = side_valves(SafeSide::B);  // another axis: no interlock
+  for (const ValveTiming timing : {ValveTiming{0.010, 0.010, 0.020}, ValveTiming{0.004, 0.006, 0.030},
+                                   ValveTiming{0.0, 0.0, 0.012}}) {
+    for (const int flip_step : {1, 3, 6}) {
+      const int free = first_open_step(timing, left, bottom, flip_step, 60, SafeThruster::Bl);
+      const int flipped = first_open_step(timing, left, right, flip_step, 60, SafeThruster::Rt);
+      const double remaining_min_on_s = timing.min_on_time_s - flip_step * kDt_s;
+      const int expected_delay =
+          static_cast<int>(std::lround((remaining_min_on_s + timing.close_delay_s) / kDt_s));
+      EXPECT_EQ(free, flip_step + static_cast<int>(std::lround(timing.open_delay_s / kDt_s)));
+      EXPECT_EQ(flipped - free, expected_delay) << "flip at step " << flip_step;
+    }
+  }
+}
+
+TEST(ValveBank, BothSidesCommandedFromRestOpenNeitherUntilOneIsDropped) {
+  ValveBank bank(ValveTiming{.open_delay_s = 0.0, .close_delay_s = 0.0, .min_on_time_s = 0.0});
+  const ValveMask both = side_valves(SafeSide::B) | side_valves(SafeSide::T);
+  const ValveMask left = side_valves(SafeSide::L);
+  EXPECT_EQ(bank.step(both | left, kDt_s), left);  // the other axis is not affected
+  EXPECT_EQ(bank.coils_energised(), left);
+  EXPECT_EQ(bank.step(side_valves(SafeSide::T), kDt_s), side_valves(SafeSide::T));
+}
+
+TEST(ValveBank, AnEnergisedSideBlocksTheOtherForAsLongAsItIsCommanded) {
+  ValveBank bank(ValveTiming{.open_delay_s = 0.0, .close_delay_s = 0.0, .min_on_time_s = 0.0});
+  const ValveMask left = side_valves(SafeSide::L);
+  const ValveMask right = side_valves(SafeSide::R);
+  EXPECT_EQ(bank.step(left, kDt_s), left);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(bank.step(left | right, kDt_s), left) << k;
+  EXPECT_EQ(bank.step(right, kDt_s), right);  // zero delays: released and taken in one step
 }
 
 }  // namespace
