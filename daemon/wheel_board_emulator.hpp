@@ -11,7 +11,7 @@
 // physics_rate_Hz, without the wake-ups. Watchdog expiry and fault edges are resolved at the
 // physics step where they fall, however late tick() is called.
 //
-// Board rules (docs/emulator.md "Board rules"):
+// Board rules (docs/emulator.md "Board rules"; the common ones live in daemon/board_core.hpp):
 //   * frames for another board id are ignored; broadcast (255) frames are taken, and so is a
 //     Hello addressed to 0 (the host's id: "who is there?", as in the golden vectors);
 //   * power-up disarmed; Arm{true} arms and starts the watchdog, Arm{false} disarms (0 V held);
@@ -35,23 +35,16 @@
 #include <cstdint>
 #include <optional>
 #include <random>
-#include <span>
 #include <vector>
 
+#include "daemon/board_core.hpp"
 #include "daemon/clock.hpp"
 #include "daemon/emulator_options.hpp"
 #include "daemon/fault_spec.hpp"
-#include "protocol/frame_decoder.hpp"
 #include "protocol/messages.hpp"
 #include "sim/wheel_motor.hpp"
 
 namespace hilstation::daemon {
-
-// What fault times (FaultSpec::start_s/end_s) count from.
-enum class FaultClock {
-  Session,  // the first valid WheelVoltage frame received (the daemon's session start)
-  Start,    // the board's power-on (the emulator process start)
-};
 
 struct WheelBoardConfig {
   std::uint8_t board_id = 1;
@@ -69,18 +62,8 @@ struct WheelBoardConfig {
   FaultClock fault_clock = FaultClock::Session;
 };
 
-struct WheelBoardStats {
-  std::uint64_t frames_rx = 0;          // valid frames addressed to this board (or broadcast)
-  std::uint64_t frames_ignored = 0;     // valid frames for another board id
-  std::uint64_t frames_tx = 0;          // frames produced for transmission
-  std::uint64_t frames_suppressed = 0;  // frames not sent because board:silent was active
-  std::uint64_t commands_applied = 0;   // WheelVoltage applied while armed
-  std::uint64_t commands_disarmed = 0;  // WheelVoltage received while disarmed (0 V held)
-  std::uint64_t commands_refused = 0;   // wrong wheel count or non-finite voltage
-  std::uint64_t watchdog_trips = 0;
-  protocol::DecoderStats decoder;  // receive() only
-  bool operator==(const WheelBoardStats&) const = default;
-};
+// commands_* count WheelVoltage frames; refused: wrong wheel count or non-finite voltage.
+using WheelBoardStats = BoardStats;
 
 // One wheel as the board sees it (for tests and the exit summary).
 struct WheelBoardWheel {
@@ -90,38 +73,16 @@ struct WheelBoardWheel {
   bool operator==(const WheelBoardWheel&) const = default;
 };
 
-class WheelBoardEmulator {
+class WheelBoardEmulator final : public BoardCore {
  public:
   // Asserts on a config it cannot run (no wheels, more than kMaxWheels, rates <= 0); the CLI
   // validates first. `rng` must outlive the board.
   WheelBoardEmulator(WheelBoardConfig config, std::mt19937_64& rng, TimePoint power_on);
 
-  // Decodes wire bytes that arrived at `now`; each valid frame goes to on_frame(). Frames to
-  // transmit are appended to `out`.
-  void receive(std::span<const std::byte> bytes, TimePoint now, std::vector<protocol::Frame>& out);
+  // receive(), on_frame(), tick(), next_deadline(), host_lost(), fault_origin(),
+  // session_start(), armed() and watchdog_active() come from BoardCore; the session start is
+  // the first valid WheelVoltage.
 
-  // One decoded frame that arrived at `now`.
-  void on_frame(const protocol::Frame& frame, TimePoint now, std::vector<protocol::Frame>& out);
-
-  // Catches up physics, watchdog and periodic transmissions to `now`.
-  void tick(TimePoint now, std::vector<protocol::Frame>& out);
-
-  // Earliest time tick() has something to do (watchdog expiry, periodic report or status), or
-  // nullopt when only input can change anything.
-  [[nodiscard]] std::optional<TimePoint> next_deadline() const noexcept;
-
-  // The host went away (pty hang-up): catch up to `now`, disarm (0 V on every wheel), stop
-  // transmitting until a frame arrives, and forget the session start (a new session's fault
-  // times count from its own first command).
-  void host_lost(TimePoint now);
-
-  // Time zero of the fault clock: power-on (FaultClock::Start) or the session start (nullopt
-  // until the first valid WheelVoltage).
-  [[nodiscard]] std::optional<TimePoint> fault_origin() const noexcept;
-  [[nodiscard]] std::optional<TimePoint> session_start() const noexcept { return session_start_; }
-
-  [[nodiscard]] bool armed() const noexcept { return armed_; }
-  [[nodiscard]] bool watchdog_active() const noexcept { return watchdog_active_; }
   [[nodiscard]] std::size_t wheel_count() const noexcept { return wheels_.size(); }
   [[nodiscard]] WheelBoardWheel wheel(std::size_t index) const;
   [[nodiscard]] const WheelBoardStats& stats() const noexcept { return stats_; }
@@ -139,26 +100,26 @@ class WheelBoardEmulator {
     double bias_V = 0.0;  // added to the host's command (wheelN:bias)
   };
 
-  void advance_to(TimePoint now);
+  void advance_to(TimePoint now) override;
+  [[nodiscard]] protocol::Hello hello() const noexcept override;
+  void forget_command(TimePoint now) override;
+  void on_board_message(const protocol::Frame& frame, TimePoint now,
+                        std::vector<protocol::Frame>& out) override;
+  void send_report(TimePoint now, std::vector<protocol::Frame>& out) override;
+  [[nodiscard]] bool fault_present() const noexcept override;
+  [[nodiscard]] BoardStats& stats_storage() noexcept override { return stats_; }
+
   [[nodiscard]] bool quiescent() const noexcept;
   void step_physics();
-  void check_watchdog(TimePoint t) noexcept;
   void update_faults(TimePoint t);
   [[nodiscard]] double voltage_of(const Wheel& wheel) const noexcept;
-  [[nodiscard]] std::optional<double> fault_time_s(TimePoint t) const noexcept;
-  [[nodiscard]] bool silent_at(TimePoint t) const noexcept;
   [[nodiscard]] std::uint8_t wheel_status(const Wheel& wheel) const noexcept;
-  [[nodiscard]] std::uint8_t board_flags() const noexcept;
   [[nodiscard]] float tach_reading(std::size_t wheel, TimePoint now);
   void on_wheel_voltage(const protocol::Frame& frame, const protocol::WheelVoltage& command,
                         TimePoint now, std::vector<protocol::Frame>& out);
-  void send(protocol::Message message, TimePoint now, std::vector<protocol::Frame>& out);
-  void send_wheel_speed(TimePoint now, std::vector<protocol::Frame>& out);
-  void send_board_status(TimePoint now, std::vector<protocol::Frame>& out);
 
   WheelBoardConfig config_;
   std::mt19937_64& rng_;
-  TimePoint power_on_;
   std::chrono::nanoseconds physics_period_;
   double physics_dt_s_;
   TimePoint physics_time_;  // time of the last completed physics step
@@ -169,19 +130,6 @@ class WheelBoardEmulator {
   // step number, long enough to cover tach_delay.
   std::vector<std::array<double, protocol::kMaxWheels>> history_;
 
-  bool armed_ = false;
-  bool watchdog_active_ = false;
-  std::optional<TimePoint> watchdog_deadline_;
-  std::uint16_t ack_seq_ = 0;
-  std::uint16_t tx_seq_ = 0;
-  bool talking_ = false;  // a valid frame for this board has been received
-  std::optional<TimePoint> session_start_;
-  std::optional<TimePoint> next_status_;
-  std::optional<TimePoint> next_report_;
-  std::chrono::nanoseconds status_period_{0};
-  std::chrono::nanoseconds report_period_{0};
-
-  protocol::FrameDecoder decoder_;
   WheelBoardStats stats_;
 };
 
