@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -11,6 +12,8 @@
 #include "daemon/rwa_config.hpp"
 #include "daemon/rwa_numerical.hpp"
 #include "daemon/rwa_session.hpp"
+#include "daemon/safe_session.hpp"
+#include "daemon/toml_checker.hpp"
 
 namespace hilstation::daemon {
 
@@ -25,6 +28,8 @@ struct RunOptions {
   std::vector<std::string> faults;
   std::vector<std::string> board_faults;
   std::string scenario;
+  std::vector<double> start_m;
+  std::vector<double> target_m;
   bool emulate = false;
   bool quiet = false;
 };
@@ -53,7 +58,39 @@ int run_numerical(const RwaRunRequest& session, SessionMode mode) {
   return run_numerical_session(request);
 }
 
+std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+// session.kind = "safe": the SAFE air-bed acquisition (daemon/safe_session.hpp).
+int run_safe(const RunOptions& o, SessionMode mode) {
+  if (!o.law.empty() || !o.scenario.empty()) {
+    throw std::invalid_argument(o.config_path + " is a SAFE session: --law and --scenario are for "
+                                "RWA sessions (the configuration is session.configuration)");
+  }
+  SafeRunRequest request;
+  request.config = load_safe_config(o.config_path);
+  SafeConfig& c = request.config;
+  if (!o.profile.empty()) {
+    c.profile = o.profile == "thesis" ? controllers::GainProfile::thesis : controllers::GainProfile::lab;
+  }
+  if (o.duration_s > 0) c.duration_s = std::max(o.duration_s, c.tail_window_s);
+  if (!o.out_dir.empty()) c.out_dir = o.out_dir;
+  if (!o.start_m.empty()) c.start_m = {o.start_m[0], o.start_m[1]};
+  if (!o.target_m.empty()) c.target_m = {o.target_m[0], o.target_m[1]};
+  request.mode = mode;
+  request.start_emulator = o.emulate;
+  request.hilstation_binary = self_binary();
+  request.host_faults = parse_fault_specs(joined(c.host_faults, o.faults));
+  request.board_faults = joined(c.board_faults, o.board_faults);
+  (void)parse_fault_specs(request.board_faults);  // refuse a typo before anything starts
+  request.progress = !o.quiet;
+  return run_safe_session(request);
+}
+
 int run(const RunOptions& o, SessionMode mode) {
+  if (session_kind(o.config_path) == "safe") return run_safe(o, mode);
   RwaRunRequest request;
   request.config = load_rwa_config(o.config_path);
   RwaConfig& c = request.config;
@@ -116,11 +153,16 @@ CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
   cmd->add_option("--scenario", o->scenario,
                   "Thesis fault scenario preset: 4.68 (orthogonal3), 4.69 (standard4), "
                   "4.70 (pyramid4); numerical study 4.63, 4.65, 4.67 (same configurations)");
+  const auto point = [](CLI::App& c, const char* name, std::vector<double>& out, const char* what) {
+    c.add_option(name, out, what)->expected(2)->delimiter(',')->check(CLI::Range(-1.5, 1.5));
+  };
+  point(*cmd, "--start", o->start_m, "SAFE: start position X,Y on the table [m] (overrides acquisition.start_m)");
+  point(*cmd, "--target", o->target_m, "SAFE: target position X,Y on the table [m] (overrides acquisition.target_m)");
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   if (mode == SessionMode::Hil) {
     cmd->add_flag("--emulate", o->emulate,
-                  "Start the wheel-board emulator and connect to it (same as link.device = "
-                  "\"emulate\")");
+                  "Start the board emulator (RWA: wheel board; SAFE: valve board, platform and "
+                  "camera) and connect to it (same as link.device = \"emulate\")");
   }
   cmd->callback([o, mode, &exit_code] { exit_code = run(*o, mode); });
   return cmd;
