@@ -40,10 +40,10 @@ void ValveBank::settle(Valve& valve) const noexcept {
   }
 }
 
-// Spec G11 interlock: nothing on the opposing side open, energised or asked for in this step.
-bool ValveBank::may_energise(std::size_t valve, const ValveMask& commanded) const noexcept {
-  const ValveMask opposing = side_valves(opposing_side(side_of(valve)));
-  return (opposing & (valves_open() | coils_energised() | commanded)).none();
+// Spec G11 interlock: nothing on the opposing side open, energised or asked for in this step
+// (`busy`: the valves open, energised or commanded after this step's releases).
+bool ValveBank::may_energise(std::size_t valve, const ValveMask& busy) noexcept {
+  return (side_valves(opposing_side(side_of(valve))) & busy).none();
 }
 
 ValveMask ValveBank::step(const ValveMask& commanded, double dt_s) noexcept {
@@ -52,9 +52,10 @@ ValveMask ValveBank::step(const ValveMask& commanded, double dt_s) noexcept {
     release_or_hold(valves_[i], commanded[i]);
     settle(valves_[i]);
   }
+  const ValveMask busy = valves_open() | coils_energised() | commanded;
   ValveMask energise;
   for (std::size_t i = 0; i < kSafeThrusterCount; ++i) {
-    energise[i] = commanded[i] && !valves_[i].coil && may_energise(i, commanded);
+    energise[i] = commanded[i] && !valves_[i].coil && may_energise(i, busy);
   }
   ValveMask open;
   for (std::size_t i = 0; i < kSafeThrusterCount; ++i) {

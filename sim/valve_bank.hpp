@@ -76,7 +76,7 @@ class ValveBank {
   };
   void release_or_hold(Valve& valve, bool commanded) const noexcept;
   void settle(Valve& valve) const noexcept;
-  [[nodiscard]] bool may_energise(std::size_t valve, const ValveMask& commanded) const noexcept;
+  [[nodiscard]] static bool may_energise(std::size_t valve, const ValveMask& busy) noexcept;
 
   ValveTiming timing_;
   std::array<Valve, kSafeThrusterCount> valves_{};

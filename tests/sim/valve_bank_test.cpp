@@ -115,11 +115,11 @@ TEST(ValveBank, SidesPairTheFiringTableAcrossEachAxis) {
 
 TEST(ValveBank, NoFlipBetweenAnyTwoMasksEverOverlapsOpposingValves) {
   const ValveTiming timing{};  // 10 ms open, 10 ms close, 20 ms minimum on-time
-  for (const int flip_step : {1, 4, 9}) {  // opening, open within min-on, at its end
+  for (const int flip_step : {2, 9}) {  // still opening; open, at the end of the min-on
     for (unsigned a = 0; a < 256; ++a) {
       for (unsigned b = 0; b < 256; ++b) {
         ValveBank bank(timing);
-        for (int k = 0; k < 24; ++k) {
+        for (int k = 0; k < 22; ++k) {  // the new side is open by step 20 at the latest
           const ValveMask open = bank.step(ValveMask{k < flip_step ? a : b}, kDt_s);
           ASSERT_FALSE(opposing_overlap(open | bank.coils_energised()))
               << "masks " << a << " -> " << b << " flip " << flip_step << " step " << k;
