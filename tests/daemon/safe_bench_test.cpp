@@ -60,15 +60,20 @@ TEST(SafeBench, AtRestWithoutCommandsOnlyTheTableTiltMovesItAtGSinTilt) {
   EXPECT_EQ(bench.gas_used_kg(), 0.0);
 }
 
-TEST(SafeBench, TetherSpringAloneOscillatesAboutTheAnchor) {
+TEST(SafeBench, TetherSpringAloneOscillatesAboutTheAnchorAndKeepsItsEnergy) {
   SafeBenchConfig c = quiet_config();
   c.platform.tether.stiffness_N_m = 0.5;
   SafeBench bench(c, kT0);
   const double m = bench.model().mass_kg(bench.state());
   const double omega = std::sqrt(0.5 / m);
+  const auto energy_J = [&](const sim::SafeState& x) {
+    return 0.5 * m * x.velocity_I_m_s.squaredNorm() + 0.25 * x.position_I_m.squaredNorm();
+  };
+  const double e0 = energy_J(bench.state());
   bench.advance_to(kT0 + 4s);
   const Eigen::Vector2d expected = c.start_I_m * std::cos(omega * 4.0);
   EXPECT_LT((bench.state().position_I_m - expected).norm(), 1e-9);
+  EXPECT_NEAR(energy_J(bench.state()), e0, 1e-12 * e0);
 }
 
 TEST(SafeBench, CommandedPairGivesDeltaVOfFTOverMWithinTheValveDelays) {
