@@ -75,9 +75,11 @@ void BM_RenderFrame(benchmark::State& state) {
   scene.noise_sigma_DN = 3.0;
   scene.blur_length_px = 3.0;
   const TableCalibration calibration = nominal_safe_calibration();
+  LedRenderer renderer;  // as the emulator's camera: one renderer, fresh noise every frame
   cv::Mat frame;
   for (auto _ : state) {
-    render_leds(calibration, default_led_marker(), {0.3, 0.2, 1.0}, scene, frame);
+    ++scene.seed;
+    renderer.render(calibration, default_led_marker(), {0.3, 0.2, 1.0}, scene, frame);
     benchmark::DoNotOptimize(frame.data);
   }
 }

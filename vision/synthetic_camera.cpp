@@ -35,25 +35,6 @@ void paint_background(const SyntheticScene& scene, cv::Mat& canvas) {
   }
 }
 
-// A Gaussian spot whose profile crosses 255 DN at diameter/2 from the centre when the peak is
-// led_peak_DN (for a peak below 255 the diameter is the width at peak/e).
-void add_blob(cv::Point2d centre_px, double diameter_px, double peak_DN, cv::Mat& canvas) {
-  const double level = peak_DN > 255.0 ? peak_DN / 255.0 : std::exp(1.0);
-  const double sigma = 0.5 * diameter_px / std::sqrt(2.0 * std::log(level));
-  const int reach = static_cast<int>(std::ceil(4.0 * sigma));
-  const int u0 = std::max(0, static_cast<int>(centre_px.x) - reach);
-  const int u1 = std::min(canvas.cols - 1, static_cast<int>(centre_px.x) + reach + 1);
-  const int v0 = std::max(0, static_cast<int>(centre_px.y) - reach);
-  const int v1 = std::min(canvas.rows - 1, static_cast<int>(centre_px.y) + reach + 1);
-  for (int v = v0; v <= v1; ++v) {
-    auto* row = canvas.ptr<float>(v);
-    for (int u = u0; u <= u1; ++u) {
-      const double r2 = (u - centre_px.x) * (u - centre_px.x) + (v - centre_px.y) * (v - centre_px.y);
-      row[u] += static_cast<float>(peak_DN * std::exp(-r2 / (2.0 * sigma * sigma)));
-    }
-  }
-}
-
 // A normalised line kernel centred on its middle, so that blur moves no centroid.
 cv::Mat motion_kernel(double length_px, double angle_rad) {
   const int half = static_cast<int>(std::ceil(0.5 * length_px));
@@ -69,32 +50,71 @@ cv::Mat motion_kernel(double length_px, double angle_rad) {
 
 }  // namespace
 
-void render_leds(const TableCalibration& calibration, const LedMarker& marker,
-                 const PlanarPose& pose, const SyntheticScene& scene, cv::Mat& frame) {
+// A Gaussian spot whose profile crosses 255 DN at diameter/2 from the centre when the peak is
+// led_peak_DN (for a peak below 255 the diameter is the width at peak/e), drawn in its own
+// window (4 sigma, plus the blur kernel's reach), blurred there, and added to the canvas.
+void LedRenderer::add_blob(cv::Point2d centre_px, double diameter_px, const SyntheticScene& scene) {
+  const double peak_DN = scene.led_peak_DN;
+  const double level = peak_DN > 255.0 ? peak_DN / 255.0 : std::exp(1.0);
+  const double sigma = 0.5 * diameter_px / std::sqrt(2.0 * std::log(level));
+  const int blur_reach = blur_kernel_.empty() ? 0 : blur_kernel_.rows / 2;
+  const int reach = static_cast<int>(std::ceil(4.0 * sigma)) + blur_reach;
+  const cv::Rect window = cv::Rect(static_cast<int>(centre_px.x) - reach,
+                                   static_cast<int>(centre_px.y) - reach, 2 * reach + 2,
+                                   2 * reach + 2) &
+                          cv::Rect(cv::Point(0, 0), canvas_.size());
+  if (window.empty()) return;
+  patch_.create(window.size(), CV_32F);
+  for (int v = 0; v < window.height; ++v) {
+    auto* row = patch_.ptr<float>(v);
+    const double dv = window.y + v - centre_px.y;
+    for (int u = 0; u < window.width; ++u) {
+      const double du = window.x + u - centre_px.x;
+      row[u] = static_cast<float>(peak_DN * std::exp(-(du * du + dv * dv) / (2.0 * sigma * sigma)));
+    }
+  }
+  if (!blur_kernel_.empty()) {
+    cv::filter2D(patch_, patch_, -1, blur_kernel_, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+  }
+  cv::Mat target = canvas_(window);
+  target += patch_;
+}
+
+void LedRenderer::render(const TableCalibration& calibration, const LedMarker& marker,
+                         const PlanarPose& pose, const SyntheticScene& scene, cv::Mat& frame) {
   check_scene(scene);
-  cv::Mat canvas(scene.size, CV_32F);
-  paint_background(scene, canvas);
+  const BackgroundKey key{scene.size, scene.background_DN, scene.gradient_DN, scene.vignetting};
+  if (background_key_ != key) {
+    background_.create(scene.size, CV_32F);
+    paint_background(scene, background_);
+    background_key_ = key;
+  }
+  if (scene.noise_sigma_DN > 0.0) {
+    noise_.create(scene.size, CV_32F);
+    cv::RNG rng(scene.seed);
+    rng.fill(noise_, cv::RNG::NORMAL, 0.0, scene.noise_sigma_DN);
+    cv::add(background_, noise_, canvas_);
+  } else {
+    background_.copyTo(canvas_);
+  }
+  blur_kernel_ = scene.blur_length_px > 0.0
+                     ? motion_kernel(scene.blur_length_px, scene.blur_angle_rad)
+                     : cv::Mat();
   const auto& leds = marker.leds_body_m();
   for (std::size_t i = 0; i < leds.size(); ++i) {
     if (scene.missing_led == i) continue;
-    add_blob(calibration.to_pixel(pose.apply(leds[i])), scene.led_diameter_px, scene.led_peak_DN,
-             canvas);
+    add_blob(calibration.to_pixel(pose.apply(leds[i])), scene.led_diameter_px, scene);
   }
   if (scene.reflection_table_m) {
-    add_blob(calibration.to_pixel(*scene.reflection_table_m), scene.reflection_diameter_px,
-             scene.led_peak_DN, canvas);
+    add_blob(calibration.to_pixel(*scene.reflection_table_m), scene.reflection_diameter_px, scene);
   }
-  if (scene.blur_length_px > 0.0) {
-    cv::filter2D(canvas, canvas, -1, motion_kernel(scene.blur_length_px, scene.blur_angle_rad),
-                 cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
-  }
-  if (scene.noise_sigma_DN > 0.0) {
-    cv::Mat noise(scene.size, CV_32F);
-    cv::RNG rng(scene.seed);
-    rng.fill(noise, cv::RNG::NORMAL, 0.0, scene.noise_sigma_DN);
-    canvas += noise;
-  }
-  canvas.convertTo(frame, CV_8U, scene.gain);  // saturating: the 8-bit clip
+  canvas_.convertTo(frame, CV_8U, scene.gain);  // saturating: the 8-bit clip
+}
+
+void render_leds(const TableCalibration& calibration, const LedMarker& marker,
+                 const PlanarPose& pose, const SyntheticScene& scene, cv::Mat& frame) {
+  LedRenderer renderer;
+  renderer.render(calibration, marker, pose, scene, frame);
 }
 
 }  // namespace hilstation::vision

@@ -29,8 +29,34 @@ struct SyntheticScene {
   std::uint64_t seed = 1;
 };
 
-// Renders a CV_8UC1 frame of scene.size into `frame` (reallocated only when the size changes).
-// Throws std::invalid_argument for a diameter outside 4-20 px or a non-positive size.
+// Renders frame after frame, keeping what does not change between them: the background
+// (gradient and vignetting) for the last size and levels, and the float and noise buffers.
+// The blur is applied to the blobs only (the background is smooth: a line kernel moves it by
+// less than 0.01 DN), so a frame costs the noise and one pass over the image.
+class LedRenderer {
+ public:
+  // Renders a CV_8UC1 frame of scene.size into `frame` (reallocated only when the size
+  // changes). Throws std::invalid_argument for a diameter outside 4-20 px or a non-positive size.
+  void render(const TableCalibration& calibration, const LedMarker& marker,
+              const PlanarPose& pose, const SyntheticScene& scene, cv::Mat& frame);
+
+ private:
+  struct BackgroundKey {
+    cv::Size size;
+    double background_DN = 0.0, gradient_DN = 0.0, vignetting = 0.0;
+    bool operator==(const BackgroundKey&) const = default;
+  };
+  void add_blob(cv::Point2d centre_px, double diameter_px, const SyntheticScene& scene);
+
+  std::optional<BackgroundKey> background_key_;
+  cv::Mat background_;  // CV_32F
+  cv::Mat canvas_;      // CV_32F
+  cv::Mat noise_;       // CV_32F
+  cv::Mat patch_;       // CV_32F, one blob before its blur
+  cv::Mat blur_kernel_;
+};
+
+// One frame with a fresh LedRenderer (tests and one-off frames; a stream reuses a renderer).
 void render_leds(const TableCalibration& calibration, const LedMarker& marker,
                  const PlanarPose& pose, const SyntheticScene& scene, cv::Mat& frame);
 

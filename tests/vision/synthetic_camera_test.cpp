@@ -87,5 +87,51 @@ TEST(SyntheticCamera, MissingLedAndReflectionAndBackgroundAreWhereAsked) {
   EXPECT_THROW(render_leds(calibration, marker, {}, scene, frame), std::invalid_argument);
 }
 
+TEST(SyntheticCamera, ARendererReusedAcrossScenesDrawsWhatAFreshOneDraws) {
+  const TableCalibration calibration = test::tilted_calibration();
+  const LedMarker marker = default_led_marker();
+  LedRenderer renderer;
+  SyntheticScene scene;
+  scene.noise_sigma_DN = 2.0;
+  cv::Mat reused, fresh;
+  for (int i = 0; i < 4; ++i) {  // a new size, new levels, new blur: the cache must follow
+    scene.size = i == 2 ? cv::Size(640, 480) : cv::Size(1280, 960);
+    scene.background_DN = 30.0 + 5.0 * i;
+    scene.vignetting = 0.1 * i;
+    scene.blur_length_px = 2.0 * i;
+    scene.seed = static_cast<std::uint64_t>(i + 7);
+    const PlanarPose pose{0.1 * i, -0.05 * i, 0.4 * i};
+    renderer.render(calibration, marker, pose, scene, reused);
+    render_leds(calibration, marker, pose, scene, fresh);
+    ASSERT_EQ(reused.size(), scene.size);
+    EXPECT_EQ(cv::norm(reused, fresh, cv::NORM_INF), 0.0) << "scene " << i;
+  }
+}
+
+TEST(SyntheticCamera, BlurConservesEachSpotsFluxAndLeavesTheBackgroundAlone) {
+  const TableCalibration calibration = nominal_safe_calibration();
+  const LedMarker marker = default_led_marker();
+  SyntheticScene scene;
+  scene.led_peak_DN = 150.0;  // below the clip, so that the flux is all in the frame
+  scene.led_diameter_px = 10.0;
+  cv::Mat sharp, blurred;
+  render_leds(calibration, marker, {}, scene, sharp);
+  scene.blur_length_px = 7.0;
+  scene.blur_angle_rad = 0.3;
+  render_leds(calibration, marker, {}, scene, blurred);
+  for (const auto& led : marker.leds_body_m()) {
+    const cv::Point2d c = calibration.to_pixel(led);
+    const cv::Rect window(cvRound(c.x) - 20, cvRound(c.y) - 20, 41, 41);
+    const double flux_sharp = cv::sum(sharp(window))[0], flux_blurred = cv::sum(blurred(window))[0];
+    EXPECT_NEAR(flux_blurred, flux_sharp, 0.002 * flux_sharp);  // only 8-bit rounding differs
+    const double peak_sharp = cv::norm(sharp(window), cv::NORM_INF);
+    EXPECT_LT(peak_sharp, 255.0);  // nothing clipped: the flux is all in the frame
+    EXPECT_LT(cv::norm(blurred(window), cv::NORM_INF), peak_sharp - 10.0);  // spread out
+  }
+  EXPECT_EQ(cv::norm(sharp(cv::Rect(0, 0, 200, 200)), blurred(cv::Rect(0, 0, 200, 200)),
+                     cv::NORM_INF),
+            0.0);
+}
+
 }  // namespace
 }  // namespace hilstation::vision
