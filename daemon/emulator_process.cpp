@@ -74,6 +74,11 @@ EmulatorProcess::EmulatorProcess(const std::filesystem::path& binary,
                              ")");
   }
   pty_path_ = line.substr(4, newline - 4);
+  const std::string rest = line.substr(newline + 1);
+  const auto camera_end = rest.find('\n');
+  if (rest.rfind("camera ", 0) == 0 && camera_end != std::string::npos) {
+    camera_url_ = rest.substr(7, camera_end - 7);
+  }
 }
 
 int EmulatorProcess::wait_for_exit(std::chrono::milliseconds timeout) {

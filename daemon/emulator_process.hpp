@@ -1,6 +1,8 @@
 #pragma once
 // Starts `hilstation emulate ...` as a child process (--emulate) and learns its pty from the
-// first stdout line ("pty /dev/pts/N"). The child is a separate process on purpose: the
+// first stdout line ("pty /dev/pts/N") and, from a child with a camera (`emulate safe`), the
+// camera's URL from the second ("camera http://127.0.0.1:PORT/stream.mjpg"). A child prints
+// both lines with one flush, so they arrive together; a child without a camera prints one. The child is a separate process on purpose: the
 // session then exercises the real driver path, and a daemon killed with SIGKILL leaves a board
 // that notices the silence and zeroes its wheels through its own watchdog.
 
@@ -26,6 +28,8 @@ class EmulatorProcess {
   ~EmulatorProcess();
 
   [[nodiscard]] const std::string& pty_path() const noexcept { return pty_path_; }
+  // Empty for a child that printed no camera line.
+  [[nodiscard]] const std::string& camera_url() const noexcept { return camera_url_; }
   [[nodiscard]] pid_t pid() const noexcept { return pid_; }
   // Exit status once the child ended (after wait_for_exit), -1 while running.
   int wait_for_exit(std::chrono::milliseconds timeout);
@@ -34,6 +38,7 @@ class EmulatorProcess {
   pid_t pid_ = -1;
   int exit_status_ = -1;
   std::string pty_path_;
+  std::string camera_url_;
 };
 
 }  // namespace hilstation::daemon

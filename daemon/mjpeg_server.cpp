@@ -102,15 +102,16 @@ void MjpegServer::stream_to(int client) {
   std::vector<std::uint8_t> jpeg;
   auto deadline = std::chrono::steady_clock::now();
   for (std::uint64_t index = 1; !stop_; ++index) {
-    source_(index, frame);
-    cv::imencode(".jpg", frame, jpeg, parameters);
-    const std::string part = "--frame\r\nContent-Type: image/jpeg\r\nContent-Length: " +
-                             std::to_string(jpeg.size()) + "\r\n\r\n";
-    if (!send_all(client, part.data(), part.size()) || !send_all(client, jpeg.data(), jpeg.size()) ||
-        !send_all(client, "\r\n", 2)) {
-      return;  // the client went away
+    if (source_(index, frame)) {
+      cv::imencode(".jpg", frame, jpeg, parameters);
+      const std::string part = "--frame\r\nContent-Type: image/jpeg\r\nContent-Length: " +
+                               std::to_string(jpeg.size()) + "\r\n\r\n";
+      if (!send_all(client, part.data(), part.size()) ||
+          !send_all(client, jpeg.data(), jpeg.size()) || !send_all(client, "\r\n", 2)) {
+        return;  // the client went away
+      }
+      ++frames_sent_;
     }
-    ++frames_sent_;
     deadline += period;
     std::this_thread::sleep_until(deadline);
   }

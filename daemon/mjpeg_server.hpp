@@ -17,8 +17,10 @@ namespace hilstation::daemon {
 
 class MjpegServer {
  public:
-  // Fills `frame` with frame number `index` (from 1) of the stream; called on the server thread.
-  using FrameSource = std::function<void(std::uint64_t index, cv::Mat& frame)>;
+  // Fills `frame` with frame number `index` (from 1) of the stream and returns true, or returns
+  // false to send nothing at this tick (a camera that stalls; the connection stays open).
+  // Called on the server thread.
+  using FrameSource = std::function<bool(std::uint64_t index, cv::Mat& frame)>;
 
   // Listens on 127.0.0.1:port (0: any free port); throws std::runtime_error if it cannot.
   MjpegServer(std::uint16_t port, double rate_Hz, FrameSource source, int jpeg_quality = 95);

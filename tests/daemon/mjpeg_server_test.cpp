@@ -26,6 +26,7 @@ TEST(MjpegServer, FrameCaptureReadsTheStreamAndTheTrackerFindsThePose) {
   MjpegServer server(0, 50.0, [&](std::uint64_t index, cv::Mat& frame) {
     scene.seed = index;
     vision::render_leds(calibration, vision::default_led_marker(), pose, scene, frame);
+    return true;
   });
   vision::FrameCapture capture(server.url());
   vision::CapturedFrame frame;
@@ -47,6 +48,7 @@ TEST(MjpegServer, FrameCaptureReadsTheStreamAndTheTrackerFindsThePose) {
 TEST(MjpegServer, ASlowCameraShowsAsStalledBetweenFramesAndAStoppedOneAsAnError) {
   auto server = std::make_unique<MjpegServer>(0, 2.0, [](std::uint64_t, cv::Mat& frame) {
     frame = cv::Mat(96, 128, CV_8UC1, cv::Scalar::all(40));
+    return true;
   });
   vision::FrameCapture capture(server->url(), 150ms);
   vision::CapturedFrame frame;
@@ -68,8 +70,12 @@ TEST(MjpegServer, ASlowCameraShowsAsStalledBetweenFramesAndAStoppedOneAsAnError)
 }
 
 TEST(MjpegServer, RefusesABusyPort) {
-  MjpegServer first(0, 10.0, [](std::uint64_t, cv::Mat& frame) { frame = cv::Mat(8, 8, CV_8UC1); });
-  EXPECT_THROW(MjpegServer(first.port(), 10.0, [](std::uint64_t, cv::Mat&) {}), std::runtime_error);
+  MjpegServer first(0, 10.0, [](std::uint64_t, cv::Mat& frame) {
+    frame = cv::Mat(8, 8, CV_8UC1);
+    return true;
+  });
+  EXPECT_THROW(MjpegServer(first.port(), 10.0, [](std::uint64_t, cv::Mat&) { return false; }),
+               std::runtime_error);
 }
 
 }  // namespace

@@ -1,0 +1,46 @@
+#include "daemon/safe_camera_feed.hpp"
+
+#include <algorithm>
+#include <utility>
+
+namespace hilstation::daemon {
+
+SafeCameraFeed::SafeCameraFeed(SafeCameraConfig config, Clock& clock, PoseSource& poses)
+    : config_(std::move(config)), clock_(clock), poses_(poses) {
+  // A bad scene is refused here, not on the server thread.
+  renderer_.render(config_.calibration, config_.marker, {}, config_.scene, grey_);
+  server_ = std::make_unique<MjpegServer>(
+      config_.port, config_.rate_Hz,
+      [this](std::uint64_t index, cv::Mat& out) { return frame(index, out); });
+}
+
+SafeCameraStats SafeCameraFeed::stats() const noexcept {
+  return {.frames_rendered = rendered_, .frames_sent = server_->frames_sent(),
+          .frames_dropped = dropped_};
+}
+
+bool SafeCameraFeed::dropped_at(TimePoint now) {
+  const auto origin = poses_.fault_origin();
+  if (!origin) return false;
+  const double t_s = to_s(now - *origin);
+  return std::any_of(config_.faults.begin(), config_.faults.end(), [t_s](const FaultSpec& f) {
+    return f.target == FaultTarget::Camera && f.kind == FaultKind::Drop && f.active_at(t_s);
+  });
+}
+
+// Frame `index` of the stream: the pose `latency` ago, fresh noise for each frame.
+bool SafeCameraFeed::frame(std::uint64_t index, cv::Mat& out) {
+  const TimePoint now = clock_.now();
+  if (dropped_at(now)) {
+    ++dropped_;
+    return false;
+  }
+  const vision::PlanarPose pose = poses_.pose_at(now, now - config_.latency);
+  vision::SyntheticScene scene = config_.scene;
+  scene.seed = config_.scene.seed + index;
+  renderer_.render(config_.calibration, config_.marker, pose, scene, out);
+  ++rendered_;
+  return true;
+}
+
+}  // namespace hilstation::daemon
