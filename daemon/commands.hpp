@@ -12,6 +12,7 @@ void add_ports_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);
 void add_simulate_command(CLI::App& app, int& exit_code);
 void add_emulate_command(CLI::App& app, int& exit_code);
+void add_emulate_safe_command(CLI::App& emulate, int& exit_code);  // under "emulate"
 void add_track_command(CLI::App& app, int& exit_code);
 void add_calibrate_command(CLI::App& app, int& exit_code);
 

@@ -227,6 +227,7 @@ void add_emulate_command(CLI::App& app, int& exit_code) {
   auto* rwa = emulate->add_subcommand(
       "rwa", "Reaction-wheel board: wheel physics, tachometers, watchdog, radio impairments");
   add_rwa_options(*rwa, *options);
+  add_emulate_safe_command(*emulate, exit_code);
   rwa->callback([options, &exit_code] {
     run_emulator(options->process, "rwa", exit_code, [&options](spdlog::logger& log) {
       RwaEmulator emulator(*options, log);

@@ -30,7 +30,7 @@ class PoseSource {
   // Catches the world up to `now`, then returns the platform's pose at `seen` (<= now).
   virtual vision::PlanarPose pose_at(TimePoint now, TimePoint seen) = 0;
   // Time zero of the fault clock (nullopt until it starts).
-  [[nodiscard]] virtual std::optional<TimePoint> fault_origin() = 0;
+  [[nodiscard]] virtual std::optional<TimePoint> fault_origin() const = 0;
 };
 
 struct SafeCameraConfig {

@@ -26,7 +26,7 @@ class GlidingPlatform final : public PoseSource {
     last_seen = seen;
     return at(seen);
   }
-  std::optional<TimePoint> fault_origin() override { return TimePoint{}; }
+  std::optional<TimePoint> fault_origin() const override { return TimePoint{}; }
   static vision::PlanarPose at(TimePoint t) { return {-0.2 + 0.1 * to_s(t.time_since_epoch()), 0.1, 0.3}; }
 
   std::mutex mutex_;
