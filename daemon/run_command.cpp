@@ -153,8 +153,8 @@ CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
   cmd->add_option("--scenario", o->scenario,
                   "Thesis fault scenario preset: 4.68 (orthogonal3), 4.69 (standard4), "
                   "4.70 (pyramid4); numerical study 4.63, 4.65, 4.67 (same configurations)");
-  const auto point = [](CLI::App& c, const char* name, std::vector<double>& out, const char* what) {
-    c.add_option(name, out, what)->expected(2)->delimiter(',')->check(CLI::Range(-1.5, 1.5));
+  const auto point = [](CLI::App& c, const char* flag, std::vector<double>& out, const char* what) {
+    c.add_option(flag, out, what)->expected(2)->delimiter(',')->check(CLI::Range(-1.5, 1.5));
   };
   point(*cmd, "--start", o->start_m, "SAFE: start position X,Y on the table [m] (overrides acquisition.start_m)");
   point(*cmd, "--target", o->target_m, "SAFE: target position X,Y on the table [m] (overrides acquisition.target_m)");
