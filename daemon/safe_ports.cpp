@@ -100,9 +100,9 @@ void BenchValvePort::capture_until(TimePoint now, SafePoseFeed& feed) {
     const std::optional<sim::SafeState> seen = bench_.state_at(next_frame_ - camera_.latency);
     const sim::SafeState x = seen.value_or(bench_.state());
     ++camera_.scene.seed;  // fresh sensor noise in every frame
-    vision::render_leds(camera_.calibration, camera_.marker,
-                        vision::PlanarPose{x.position_I_m.x(), x.position_I_m.y(), x.theta_rad},
-                        camera_.scene, frame_);
+    renderer_.render(camera_.calibration, camera_.marker,
+                     vision::PlanarPose{x.position_I_m.x(), x.position_I_m.y(), x.theta_rad},
+                     camera_.scene, frame_);
     feed.on_frame(frame_, next_frame_);
   }
 }

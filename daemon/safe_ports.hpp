@@ -107,6 +107,7 @@ class BenchValvePort final : public ValvePort {
   BenchCamera camera_;
   std::chrono::nanoseconds frame_period_;
   TimePoint next_frame_;
+  vision::LedRenderer renderer_;
   cv::Mat frame_;
   std::vector<protocol::Frame> out_;
   drivers::ValveReportSample report_;
