@@ -37,11 +37,34 @@ Eigen::Vector3d disturbance_N(const FormationScenario& scenario, double rate_rad
   return Eigen::Vector3d::Zero();
 }
 
-}  // namespace
+// The underactuated law behind the step()/estimates() interface of FormationSmcController.
+struct UnderactuatedStep {
+  const UnderactuatedFormationController& law;
+  double mass_kg;
 
-FormationRunResult run_formation_scenario(const FormationScenario& scenario,
-                                          FormationSmcController controller,
-                                          const FormationObserver& observer) {
+  FormationSmcOutput step(const sim::RelativeState& X, const sim::FormationReferencePoint& ref,
+                          double /*dt_s*/) const noexcept {
+    const UnderactuatedOutput u = law.command(X, ref);  // Eq. 3.33, clipped per axis
+    FormationSmcOutput out;
+    out.thrust_N = mass_kg * u.accel_cmd_m_s2;
+    out.thrust_demand_N = out.thrust_N;
+    out.surface.head<2>() = u.surface_m_s;
+    return out;
+  }
+  [[nodiscard]] FormationEstimates estimates() const noexcept { return {}; }
+};
+
+struct ZeroStep {
+  FormationSmcOutput step(const sim::RelativeState&, const sim::FormationReferencePoint&,
+                          double) const noexcept {
+    return {};
+  }
+  [[nodiscard]] FormationEstimates estimates() const noexcept { return {}; }
+};
+
+template <class Law>
+FormationRunResult run_scenario(const FormationScenario& scenario, Law& controller,
+                                const FormationObserver& observer) {
   const double n_ref = scenario.orbit.mean_motion_rad_s();
   const sim::FormationSchedule schedule = schedule_of(scenario, n_ref);
   ThrusterFaultModel faults(scenario.faults);
@@ -87,6 +110,27 @@ FormationRunResult run_formation_scenario(const FormationScenario& scenario,
   result.delta_v_per_orbit_m_s = impulse_m_s / scenario.duration_orbits;
   result.final_estimates = controller.estimates();
   return result;
+}
+
+}  // namespace
+
+FormationRunResult run_formation_scenario(const FormationScenario& scenario,
+                                          FormationSmcController controller,
+                                          const FormationObserver& observer) {
+  return run_scenario(scenario, controller, observer);
+}
+
+FormationRunResult run_formation_scenario(const FormationScenario& scenario,
+                                          const UnderactuatedFormationController& controller,
+                                          const FormationObserver& observer) {
+  UnderactuatedStep law{controller, scenario.follower_mass_kg};
+  return run_scenario(scenario, law, observer);
+}
+
+FormationRunResult run_formation_scenario(const FormationScenario& scenario, NoFormationControl,
+                                          const FormationObserver& observer) {
+  ZeroStep law;
+  return run_scenario(scenario, law, observer);
 }
 
 }  // namespace hilstation::controllers

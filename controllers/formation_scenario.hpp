@@ -12,6 +12,7 @@
 
 #include "controllers/formation_smc.hpp"
 #include "controllers/thruster_fault.hpp"
+#include "controllers/underactuated_formation.hpp"
 #include "sim/formation_reference.hpp"
 #include "sim/relative_orbit.hpp"
 
@@ -66,6 +67,19 @@ using FormationObserver = std::function<void(const FormationStepRecord&)>;
 // Runs `controller` (a copy; its estimates start from its current ones) on `scenario`.
 FormationRunResult run_formation_scenario(const FormationScenario& scenario,
                                           FormationSmcController controller,
+                                          const FormationObserver& observer = {});
+
+// Thesis §3.2: the same run for an underactuated follower. The law of Eq. 3.33 commands an
+// acceleration (Eq. 3.12 has no 1/m_f); the thrusters deliver m_f times it, so the faults and
+// the Delta V metric are the same as above. The record's surface is [S1, S2, 0] and its
+// estimates stay at their defaults (the law adapts nothing).
+FormationRunResult run_formation_scenario(const FormationScenario& scenario,
+                                          const UnderactuatedFormationController& controller,
+                                          const FormationObserver& observer = {});
+
+// Thesis §3.2, Fig. 3.1: no control at all (the follower drifts on the true model).
+struct NoFormationControl {};
+FormationRunResult run_formation_scenario(const FormationScenario& scenario, NoFormationControl,
                                           const FormationObserver& observer = {});
 
 }  // namespace hilstation::controllers

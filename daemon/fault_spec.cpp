@@ -32,6 +32,9 @@ constexpr KindRule kRules[] = {
     {"latency", FaultKind::Latency, FaultTarget::Link, true, 0.0, 10000.0, "ms"},
     {"silent", FaultKind::Silent, FaultTarget::Board, false, 0, 0, ""},
     {"drop", FaultKind::Drop, FaultTarget::Camera, false, 0, 0, ""},
+    {"scale", FaultKind::Scale, FaultTarget::Thruster, true, 0.0, 1.0, ""},
+    {"stuck", FaultKind::Stuck, FaultTarget::Thruster, false, 0, 0, ""},
+    {"float", FaultKind::Float, FaultTarget::Thruster, false, 0, 0, ""},
 };
 
 [[noreturn]] void fail(std::string_view spec, const std::string& why) {
@@ -60,11 +63,12 @@ std::pair<FaultTarget, int> target_of(std::string_view spec, std::string_view te
   };
   if (text.starts_with("wheel")) return {FaultTarget::Wheel, channel("wheel", 4)};
   if (text.starts_with("valve")) return {FaultTarget::Valve, channel("valve", 8)};
+  if (text.starts_with("thruster")) return {FaultTarget::Thruster, channel("thruster", 3)};
   if (text == "link") return {FaultTarget::Link, 0};
   if (text == "board") return {FaultTarget::Board, 0};
   if (text == "camera") return {FaultTarget::Camera, 0};
   fail(spec, "unknown target \"" + std::string(text) +
-                 "\" (wheel1..wheel4, valve1..valve8, link, board, camera)");
+                 "\" (wheel1..wheel4, valve1..valve8, thruster1..thruster3, link, board, camera)");
 }
 
 }  // namespace

@@ -10,6 +10,10 @@
 //   wheelN:short       shorted windings: back-EMF brakes the wheel hard
 //   wheelN:stuck       the wheel holds its last command
 //   valveN:stuck       valve N holds its state;  valveN:fail  valve N stays closed
+//   thrusterN:scale=G  formation thruster N (1 = x radial, 2 = y along-track, 3 = z cross-track)
+//                      delivers G times its command (thesis §2.3.2 loss of effectiveness)
+//   thrusterN:stuck    thruster N holds the command of the fault instant (lock in place)
+//   thrusterN:float    thruster N delivers nothing (float / total failure)
 //   link:loss=P        each frame lost with probability P;  link:corrupt=P  a byte flipped
 //   link:drop          outage: nothing crosses the link
 //   link:latency=MS    extra one-way latency [ms]
@@ -23,13 +27,13 @@
 
 namespace hilstation::daemon {
 
-enum class FaultTarget { Wheel, Valve, Link, Board, Camera };
-enum class FaultKind { Bias, Scale, Fail, Short, Stuck, Loss, Corrupt, Drop, Latency, Silent };
+enum class FaultTarget { Wheel, Valve, Link, Board, Camera, Thruster };
+enum class FaultKind { Bias, Scale, Fail, Short, Stuck, Loss, Corrupt, Drop, Latency, Silent, Float };
 
 struct FaultSpec {
   std::string text;  // as the user wrote it, for logs and summary.json
   FaultTarget target = FaultTarget::Wheel;
-  int channel = 0;  // 1-based wheel or valve number; 0 for link, board and camera
+  int channel = 0;  // 1-based wheel, valve or thruster number; 0 for link, board and camera
   FaultKind kind = FaultKind::Fail;
   double value = 0.0;
   double start_s = 0.0;

@@ -8,9 +8,11 @@
 #include <memory>
 
 #include "daemon/commands.hpp"
+#include "daemon/formation_session.hpp"
 #include "daemon/rwa_config.hpp"
 #include "daemon/rwa_numerical.hpp"
 #include "daemon/rwa_session.hpp"
+#include "daemon/toml_checker.hpp"
 
 namespace hilstation::daemon {
 
@@ -53,7 +55,26 @@ int run_numerical(const RwaRunRequest& session, SessionMode mode) {
   return run_numerical_session(request);
 }
 
+// session.kind = "formation": the thesis §2.3 / §3.2 studies, offline only.
+int run_formation_study(const RunOptions& o, SessionMode mode) {
+  if (mode != SessionMode::Simulate) {
+    throw std::invalid_argument(o.config_path + " is an offline formation study (session.kind = "
+                                "\"formation\"): run it with `hilstation simulate`, not `run`");
+  }
+  FormationConfig c = load_formation_config(o.config_path);
+  if (!o.profile.empty()) {
+    c.profile = o.profile == "thesis" ? controllers::GainProfile::thesis
+                                      : controllers::GainProfile::lab;
+  }
+  if (o.duration_s > 0) c.scenario.duration_orbits = o.duration_s / c.scenario.orbit.period_s();
+  if (!o.out_dir.empty()) c.out_dir = o.out_dir;
+  const auto extra = parse_fault_specs(o.faults);
+  c.faults.insert(c.faults.end(), extra.begin(), extra.end());
+  return run_formation_session(c, !o.quiet);
+}
+
 int run(const RunOptions& o, SessionMode mode) {
+  if (session_kind(o.config_path) == "formation") return run_formation_study(o, mode);
   RwaRunRequest request;
   request.config = load_rwa_config(o.config_path);
   RwaConfig& c = request.config;
