@@ -57,12 +57,13 @@ void read_formation(TomlChecker& t, FormationConfig& c) {
   std::vector<double> start_orbits = {0.0};
   double phase_deg = 0.0;
   t.strings("formation", "shapes", shapes);
-  if (t.find("formation", "shapes") == nullptr) shapes = {"pcf"};
+  const bool shapes_given = t.find("formation", "shapes") != nullptr;
+  if (!shapes_given) shapes = {"pcf"};
   t.numbers("formation", "radii_m", radii_m, 1.0, 1e6, 16);
   t.numbers("formation", "start_orbits", start_orbits, 0.0, 100.0, 16);
   t.number("formation", "phase_deg", phase_deg, -360.0, 360.0, "deg");
   bool ok = shapes.size() == radii_m.size() && shapes.size() == start_orbits.size();
-  t.check(ok, "formation", "start_orbits",
+  t.check(ok, "formation", shapes_given ? "shapes" : "radii_m",
           "formation.shapes, radii_m and start_orbits must have the same length (one entry per "
           "step of the reconfiguration schedule)");
   t.check(start_orbits.front() == 0.0, "formation", "start_orbits",

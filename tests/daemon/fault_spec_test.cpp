@@ -58,9 +58,28 @@ TEST(FaultSpec, RejectsMalformedSpecsWithPreciseMessages) {
   EXPECT_THAT(error_of("wheel1:bias=0.1"), HasSubstr("missing '@START'"));
   EXPECT_THAT(error_of("wheel1:bias=abc@1"), HasSubstr("\"abc\" is not a number"));
   EXPECT_THAT(error_of("wheel1:fail@30-10"), HasSubstr("end time must be after start"));
-  EXPECT_THAT(error_of("thruster1:fail@1"), HasSubstr("unknown target"));
+  EXPECT_THAT(error_of("rudder1:fail@1"), HasSubstr("unknown target"));
   EXPECT_THAT(error_of("link"), HasSubstr("missing ':'"));
   EXPECT_THAT(error_of("board:silent@-1"), HasSubstr("start time must be >= 0"));
+}
+
+// The formation thruster faults of thesis §2.3.2 (F1 loss of effectiveness, F2 lock in place,
+// F3 float), one thruster per LVLH axis.
+TEST(FaultSpec, ParsesTheFormationThrusterFaults) {
+  const auto loe = parse_fault_spec("thruster1:scale=0.1@113.54");
+  EXPECT_EQ(loe.target, FaultTarget::Thruster);
+  EXPECT_EQ(loe.channel, 1);
+  EXPECT_EQ(loe.kind, FaultKind::Scale);
+  EXPECT_DOUBLE_EQ(loe.value, 0.1);
+  EXPECT_DOUBLE_EQ(loe.start_s, 113.54);
+  const auto lock = parse_fault_spec("thruster2:stuck@5676.81-12488.99");
+  EXPECT_EQ(lock.kind, FaultKind::Stuck);
+  EXPECT_EQ(lock.end_s, 12488.99);
+  EXPECT_EQ(parse_fault_spec("thruster3:float@2838.41-8515.22").kind, FaultKind::Float);
+  EXPECT_THAT(error_of("thruster4:float@1"), HasSubstr("thruster number must be 1..3"));
+  EXPECT_THAT(error_of("thruster1:fail@1"), HasSubstr("allowed: scale, stuck, float"));
+  EXPECT_THAT(error_of("thruster1:scale=2@1"), HasSubstr("value must be in [0"));
+  EXPECT_THAT(error_of("wheel1:float@1"), HasSubstr("unknown kind \"float\""));
 }
 
 }  // namespace
