@@ -59,8 +59,8 @@ void read_formation(TomlChecker& t, FormationConfig& c) {
   t.strings("formation", "shapes", shapes);
   const bool shapes_given = t.find("formation", "shapes") != nullptr;
   if (!shapes_given) shapes = {"pcf"};
-  t.numbers("formation", "radii_m", radii_m, 1.0, 1e6, 16);
-  t.numbers("formation", "start_orbits", start_orbits, 0.0, 100.0, 16);
+  t.numbers("formation", "radii_m", radii_m, 1.0, 1e6, 1, 16);
+  t.numbers("formation", "start_orbits", start_orbits, 0.0, 100.0, 1, 16);
   t.number("formation", "phase_deg", phase_deg, -360.0, 360.0, "deg");
   bool ok = shapes.size() == radii_m.size() && shapes.size() == start_orbits.size();
   t.check(ok, "formation", shapes_given ? "shapes" : "radii_m",
@@ -144,7 +144,7 @@ std::string_view to_string(FormationLawChoice law) noexcept {
 }
 
 FormationConfig load_formation_config(const std::filesystem::path& path) {
-  const toml::table root = parse_session_file(path);
+  const toml::table root = parse_toml_file(path);
   FormationConfig c;
   c.source = path;
   c.name = path.stem().string();

@@ -14,7 +14,7 @@ using controllers::WheelConfiguration;
 
 }  // namespace
 
-toml::table parse_session_file(const std::filesystem::path& path) {
+toml::table parse_toml_file(const std::filesystem::path& path) {
   try {
     return toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {
@@ -25,7 +25,7 @@ toml::table parse_session_file(const std::filesystem::path& path) {
 }
 
 std::string session_kind(const std::filesystem::path& path) {
-  const toml::table root = parse_session_file(path);
+  const toml::table root = parse_toml_file(path);
   const toml::node* kind = root["session"]["kind"].node();
   if (kind == nullptr) return "rwa";
   if (!kind->is_string()) {
@@ -49,7 +49,7 @@ std::string_view configuration_name(WheelConfiguration c) noexcept {
 }
 
 RwaConfig load_rwa_config(const std::filesystem::path& path) {
-  const toml::table root = parse_session_file(path);
+  const toml::table root = parse_toml_file(path);
   RwaConfig c;
   c.source = path;
   c.name = path.stem().string();

@@ -5,6 +5,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -22,7 +23,7 @@
 namespace hilstation::daemon {
 
 // Parses `path`; a syntax error becomes ConfigError "FILE:LINE: description".
-toml::table parse_session_file(const std::filesystem::path& path);
+toml::table parse_toml_file(const std::filesystem::path& path);
 
 // session.kind of a session file ("rwa" when absent); ConfigError for a syntax error or a
 // kind that is not a string.
@@ -124,36 +125,22 @@ class TomlChecker {
   template <std::size_t N>
   void vector(const std::string& table, const std::string& key, std::array<double, N>& out,
               double min, double max) {
-    const toml::node* node = find(table, key);
-    if (node == nullptr) return;
-    const toml::array* array = node->as_array();
-    if (array == nullptr || array->size() != N) {
-      error(node->source(), table + "." + key + " must be an array of " + std::to_string(N) +
-                                " numbers");
-      return;
-    }
-    for (std::size_t i = 0; i < N; ++i) {
-      const auto v = (*array)[i].value<double>();
-      if (!v || !std::isfinite(*v) || *v < min || *v > max) {
-        std::ostringstream msg;
-        msg << table << '.' << key << '[' << i << "] is out of range (allowed " << min << " to "
-            << max << ")";
-        error(node->source(), msg.str());
-        return;
-      }
-      out[i] = *v;
-    }
+    std::vector<double> values;
+    numbers(table, key, values, min, max, N, N);
+    if (values.size() == N) std::copy(values.begin(), values.end(), out.begin());
   }
 
-  // An array of 1..max_count numbers, each in [min, max].
+  // An array of min_count..max_count numbers, each in [min, max]; out is left alone on error.
   void numbers(const std::string& table, const std::string& key, std::vector<double>& out,
-               double min, double max, std::size_t max_count) {
+               double min, double max, std::size_t min_count, std::size_t max_count) {
     const toml::node* node = find(table, key);
     if (node == nullptr) return;
     const toml::array* array = node->as_array();
-    if (array == nullptr || array->empty() || array->size() > max_count) {
-      error(node->source(), table + "." + key + " must be an array of 1 to " +
-                                std::to_string(max_count) + " numbers");
+    if (array == nullptr || array->size() < min_count || array->size() > max_count) {
+      const std::string count = min_count == max_count
+                                    ? std::to_string(max_count)
+                                    : std::to_string(min_count) + " to " + std::to_string(max_count);
+      error(node->source(), table + "." + key + " must be an array of " + count + " numbers");
       return;
     }
     std::vector<double> values;

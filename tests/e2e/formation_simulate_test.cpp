@@ -1,0 +1,77 @@
+// End to end: the real `hilstation simulate` process on a short formation study (thesis §3.2,
+// Case I and Case II from Eq. 3.55 for two orbits), and `hilstation run` refusing it.
+
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "support/scratch_dir.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_all(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Runs the binary with the arguments, stderr into `log`; returns the exit code.
+int hilstation(const std::string& args, const fs::path& log) {
+  const std::string command =
+      std::string(HILSTATION_BINARY) + " " + args + " --quiet 2> '" + log.string() + "'";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+nlohmann::json simulate_two_orbits(const hilstation::test::ScratchDir& dir, const std::string& file) {
+  const fs::path config = fs::path(HILSTATION_SOURCE_DIR) / "config" / file;
+  const fs::path out = dir / file;
+  const int code = hilstation("simulate " + config.string() + " --duration 11353.62 --out '" +
+                                  out.string() + "'",
+                              dir / (file + ".log"));
+  EXPECT_EQ(code, 0) << read_all(dir / (file + ".log"));
+  for (const char* f : {"summary.json", "telemetry.csv", "events.log", "errors.png", "thrust.png",
+                        "trajectory.png"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  return nlohmann::json::parse(read_all(out / "summary.json"));
+}
+
+TEST(FormationSimulate, CaseIAndCaseIIRunOfflineAndCaseIIsCheaper) {
+  hilstation::test::ScratchDir dir("hilstation-e2e-formation");
+  const nlohmann::json one = simulate_two_orbits(dir, "formation_s1_case1.toml");
+  const nlohmann::json two = simulate_two_orbits(dir, "formation_s3_case2.toml");
+  for (const nlohmann::json* s : {&one, &two}) {
+    EXPECT_EQ((*s)["kind"], "formation");
+    EXPECT_TRUE((*s)["finite"].get<bool>());
+    EXPECT_NEAR((*s)["orbits"].get<double>(), 2.0, 1e-3);
+    for (const char* axis : {"x", "y", "z"}) {
+      const double e = (*s)["steady_state_error_m"][axis].get<double>();
+      EXPECT_TRUE(std::isfinite(e) && e < 10.0) << axis << " " << e;
+    }
+  }
+  EXPECT_EQ(one["delta_v_per_orbit_m_s"]["x"].get<double>(), 0.0);  // no radial thruster
+  EXPECT_EQ(two["delta_v_per_orbit_m_s"]["y"].get<double>(), 0.0);  // no along-track thruster
+  EXPECT_LT(one["delta_v_per_orbit_m_s"]["total"].get<double>(),
+            two["delta_v_per_orbit_m_s"]["total"].get<double>());
+}
+
+TEST(FormationSimulate, RunRefusesAnOfflineStudy) {
+  hilstation::test::ScratchDir dir("hilstation-e2e-formation");
+  const fs::path config = fs::path(HILSTATION_SOURCE_DIR) / "config" / "formation_nominal.toml";
+  EXPECT_NE(hilstation("run " + config.string(), dir / "run.log"), 0);
+  EXPECT_NE(read_all(dir / "run.log").find("run it with `hilstation simulate`"), std::string::npos);
+}
+
+}  // namespace
