@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   hilstation::daemon::add_emulate_command(app, exit_code);
   hilstation::daemon::add_track_command(app, exit_code);
   hilstation::daemon::add_calibrate_command(app, exit_code);
+  hilstation::daemon::add_report_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
