@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -66,7 +67,11 @@ int run_formation_study(const RunOptions& o, SessionMode mode) {
     c.profile = o.profile == "thesis" ? controllers::GainProfile::thesis
                                       : controllers::GainProfile::lab;
   }
-  if (o.duration_s > 0) c.scenario.duration_orbits = o.duration_s / c.scenario.orbit.period_s();
+  if (o.duration_s > 0) {  // a shorter run keeps a steady-state window: its second half at most
+    c.scenario.duration_orbits = o.duration_s / c.scenario.orbit.period_s();
+    c.scenario.steady_state_from_orbits =
+        std::min(c.scenario.steady_state_from_orbits, 0.5 * c.scenario.duration_orbits);
+  }
   if (!o.out_dir.empty()) c.out_dir = o.out_dir;
   const auto extra = parse_fault_specs(o.faults);
   c.faults.insert(c.faults.end(), extra.begin(), extra.end());

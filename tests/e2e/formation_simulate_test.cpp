@@ -56,9 +56,10 @@ TEST(FormationSimulate, CaseIAndCaseIIRunOfflineAndCaseIIsCheaper) {
     EXPECT_EQ((*s)["kind"], "formation");
     EXPECT_TRUE((*s)["finite"].get<bool>());
     EXPECT_NEAR((*s)["orbits"].get<double>(), 2.0, 1e-3);
+    EXPECT_NEAR((*s)["steady_state_from_orbits"].get<double>(), 1.0, 1e-3);  // --duration halves it
     for (const char* axis : {"x", "y", "z"}) {
       const double e = (*s)["steady_state_error_m"][axis].get<double>();
-      EXPECT_TRUE(std::isfinite(e) && e < 10.0) << axis << " " << e;
+      EXPECT_TRUE(std::isfinite(e) && e > 0.0 && e < 10.0) << axis << " " << e;
     }
   }
   EXPECT_EQ(one["delta_v_per_orbit_m_s"]["x"].get<double>(), 0.0);  // no radial thruster
