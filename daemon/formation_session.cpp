@@ -1,11 +1,13 @@
 #include "daemon/formation_session.hpp"
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
