@@ -6,6 +6,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -125,15 +126,25 @@ class TomlChecker {
   template <std::size_t N>
   void vector(const std::string& table, const std::string& key, std::array<double, N>& out,
               double min, double max) {
+    std::vector<double> values;
+    numbers(table, key, values, min, max, N, N);
+    if (values.size() == N) std::copy(values.begin(), values.end(), out.begin());
+  }
+
+  void numbers(const std::string& table, const std::string& key, std::vector<double>& out,
+               double min, double max, std::size_t min_count, std::size_t max_count) {
     const toml::node* node = find(table, key);
     if (node == nullptr) return;
     const toml::array* array = node->as_array();
-    if (array == nullptr || array->size() != N) {
-      error(node->source(), table + "." + key + " must be an array of " + std::to_string(N) +
-                                " numbers");
+    if (array == nullptr || array->size() < min_count || array->size() > max_count) {
+      const std::string count = min_count == max_count
+                                    ? std::to_string(max_count)
+                                    : std::to_string(min_count) + " to " + std::to_string(max_count);
+      error(node->source(), table + "." + key + " must be an array of " + count + " numbers");
       return;
     }
-    for (std::size_t i = 0; i < N; ++i) {
+    std::vector<double> values;
+    for (std::size_t i = 0; i < array->size(); ++i) {
       const auto v = (*array)[i].value<double>();
       if (!v || !std::isfinite(*v) || *v < min || *v > max) {
         std::ostringstream msg;
@@ -142,9 +153,11 @@ class TomlChecker {
         error(node->source(), msg.str());
         return;
       }
-      out[i] = *v;
+      values.push_back(*v);
     }
+    out = std::move(values);
   }
+
 
   void strings(const std::string& table, const std::string& key, std::vector<std::string>& out) {
     const toml::node* node = find(table, key);
