@@ -15,6 +15,9 @@ SafeControlProfile safe_profile(GainProfile profile, SafeConfiguration configura
     p.design_spin_rate_rad_s *= k;
     p.gains.P(0) *= k;
     p.gains.P(1) *= k;
+  } else {
+    p.gains.c1_1_s *= kSafeLabSurfaceScale;
+    p.gains.c2_1_s *= kSafeLabSurfaceScale;
   }
   return p;
 }

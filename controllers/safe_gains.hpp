@@ -40,8 +40,13 @@ SafeControlProfile safe_profile() noexcept;
 //     turn in 32 s), P1 and P2 [1/s] are k times larger, P3 is unchanged, so every eigenvalue
 //     of the sliding dynamics (Eq. 3.72) is k times the printed one (the slowest mode takes 17 s
 //     instead of 17 min). The fully actuated law keeps the printed spin: its surfaces
-//     (Eq. 3.65, c = 0.1-0.2 1/s) would read a fast spin as error rate and chase it.
+//     (Eq. 3.65, c = 0.1-0.2 1/s) would read a fast spin as error rate and chase it;
+//   * fully actuated: c1, c2 three times the printed 0.1, 0.2 1/s. At rest a surface
+//     S = c x~ inside the dead band fires nothing, so the law holds |x~| <= delta / c: 10 mm with
+//     the printed c and 1 mm/s, 3.3 mm with 0.3 1/s (the underactuated law's P1 = 0.306 1/s
+//     gives it the same band along x).
 inline constexpr double kSafeLabTimeScale = 60.0;
+inline constexpr double kSafeLabSurfaceScale = 3.0;
 SafeControlProfile safe_profile(GainProfile profile, SafeConfiguration configuration) noexcept;
 
 // The law of a configuration applied to one body-frame error.

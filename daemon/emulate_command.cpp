@@ -36,9 +36,10 @@ struct RwaOptions {
 std::vector<FaultSpec> rwa_faults(const RwaOptions& o) {
   auto faults = parse_fault_specs(o.process.faults);
   for (const FaultSpec& f : faults) {
-    if (f.target == FaultTarget::Valve || f.target == FaultTarget::Camera) {
+    if (f.target == FaultTarget::Valve || f.target == FaultTarget::Camera ||
+        f.target == FaultTarget::Led || f.target == FaultTarget::Thruster) {
       throw std::invalid_argument("fault \"" + f.text +
-                                  "\": valve and camera faults do not apply to the wheel board");
+                                  "\": valve, camera, LED and thruster faults do not apply to the wheel board");
     }
     if (f.target == FaultTarget::Wheel && f.channel > o.wheels) {
       throw std::invalid_argument("fault \"" + f.text + "\": the board has only " +

@@ -51,9 +51,9 @@ struct SafeOptions {
 std::vector<FaultSpec> safe_faults(const SafeOptions& o) {
   auto faults = parse_fault_specs(o.process.faults);
   for (const FaultSpec& f : faults) {
-    if (f.target == FaultTarget::Wheel) {
+    if (f.target == FaultTarget::Wheel || f.target == FaultTarget::Thruster) {
       throw std::invalid_argument("fault \"" + f.text +
-                                  "\": wheel faults do not apply to the valve board");
+                                  "\": wheel and thruster faults do not apply to the valve board");
     }
     if (f.target == FaultTarget::Valve &&
         (f.channel < 1 || f.channel > static_cast<int>(sim::kSafeThrusterCount))) {
@@ -181,7 +181,7 @@ class SafeEmulator final : public EmulatedBoard, public PoseSource {
   void open_truth() {
     truth_ = std::make_unique<std::ofstream>(o_.truth_csv);
     if (!*truth_) throw std::runtime_error("cannot write --truth-csv " + o_.truth_csv);
-    *truth_ << "t_s,X_m,Y_m,theta_rad,vx_m_s,vy_m_s,theta_rate_rad_s,valves_open,gas_kg\n";
+    *truth_ << "t_s,X_m,Y_m,theta_rad,vx_m_s,vy_m_s,theta_rate_rad_s,valves_open,gas_kg,monotonic_s\n";
   }
 
   // One row per 20 ms of the bench's time, written once the bench has passed it.
@@ -190,11 +190,14 @@ class SafeEmulator final : public EmulatedBoard, public PoseSource {
     while (next_truth_ + bench_.board().physics_period() <= now) {
       bench_.advance_to(now);
       const sim::SafeState s = bench_.state_at(next_truth_).value_or(bench_.state());
-      *truth_ << fmt::format("{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.6f}\n",
+      // monotonic_s: the clock's own time, CLOCK_MONOTONIC at --time-scale 1, so that a
+      // session's telemetry (summary.json session_start_monotonic_s) lines up with it.
+      *truth_ << fmt::format("{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{:.6f},{:.6f}\n",
                              to_s(next_truth_ - start_time_), s.position_I_m.x(),
                              s.position_I_m.y(), s.theta_rad, s.velocity_I_m_s.x(),
                              s.velocity_I_m_s.y(), s.theta_rate_rad_s,
-                             bench_.board().valves_open().to_ulong(), s.gas_mass_kg);
+                             bench_.board().valves_open().to_ulong(), s.gas_mass_kg,
+                             to_s(next_truth_.time_since_epoch()));
       next_truth_ += kTruthPeriod;
     }
     truth_->flush();
@@ -340,7 +343,7 @@ void add_safe_options(CLI::App& cmd, SafeOptions& o) {
   add_camera_options(cmd, o);
   cmd.add_option("--truth-csv", o.truth_csv,
                  "Write the true platform state at 50 Hz (t_s, X_m, Y_m, theta_rad, vx_m_s, "
-                 "vy_m_s, theta_rate_rad_s, valves_open mask, gas_kg)");
+                 "vy_m_s, theta_rate_rad_s, valves_open mask, gas_kg, monotonic_s)");
 }
 
 }  // namespace

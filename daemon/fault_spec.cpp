@@ -32,6 +32,7 @@ constexpr KindRule kRules[] = {
     {"latency", FaultKind::Latency, FaultTarget::Link, true, 0.0, 10000.0, "ms"},
     {"silent", FaultKind::Silent, FaultTarget::Board, false, 0, 0, ""},
     {"drop", FaultKind::Drop, FaultTarget::Camera, false, 0, 0, ""},
+    {"fail", FaultKind::Fail, FaultTarget::Led, false, 0, 0, ""},
     {"scale", FaultKind::Scale, FaultTarget::Thruster, true, 0.0, 1.0, ""},
     {"stuck", FaultKind::Stuck, FaultTarget::Thruster, false, 0, 0, ""},
     {"float", FaultKind::Float, FaultTarget::Thruster, false, 0, 0, ""},
@@ -64,11 +65,12 @@ std::pair<FaultTarget, int> target_of(std::string_view spec, std::string_view te
   if (text.starts_with("wheel")) return {FaultTarget::Wheel, channel("wheel", 4)};
   if (text.starts_with("valve")) return {FaultTarget::Valve, channel("valve", 8)};
   if (text.starts_with("thruster")) return {FaultTarget::Thruster, channel("thruster", 3)};
+  if (text.starts_with("led")) return {FaultTarget::Led, channel("led", 6)};
   if (text == "link") return {FaultTarget::Link, 0};
   if (text == "board") return {FaultTarget::Board, 0};
   if (text == "camera") return {FaultTarget::Camera, 0};
   fail(spec, "unknown target \"" + std::string(text) +
-                 "\" (wheel1..wheel4, valve1..valve8, thruster1..thruster3, link, board, camera)");
+                 "\" (wheel1..wheel4, valve1..valve8, thruster1..thruster3, led1..led6, link, board, camera)");
 }
 
 }  // namespace
@@ -124,6 +126,16 @@ std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts) 
   faults.reserve(texts.size());
   for (const auto& t : texts) faults.push_back(parse_fault_spec(t));
   return faults;
+}
+
+CameraFaults camera_faults_at(const std::vector<FaultSpec>& faults, double t_s) noexcept {
+  CameraFaults c;
+  for (const FaultSpec& f : faults) {
+    if (!f.active_at(t_s)) continue;
+    if (f.target == FaultTarget::Camera && f.kind == FaultKind::Drop) c.dropped = true;
+    if (f.target == FaultTarget::Led && !c.led_off) c.led_off = static_cast<std::size_t>(f.channel - 1);
+  }
+  return c;
 }
 
 }  // namespace hilstation::daemon

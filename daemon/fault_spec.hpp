@@ -19,6 +19,7 @@
 //   link:latency=MS    extra one-way latency [ms]
 //   board:silent       the board stops answering (keeps obeying its watchdog)
 //   camera:drop        the camera delivers no frames
+//   ledN:fail          platform LED N (1..6, the marker's order) is off: the camera sees the others
 
 #include <optional>
 #include <string>
@@ -27,7 +28,7 @@
 
 namespace hilstation::daemon {
 
-enum class FaultTarget { Wheel, Valve, Link, Board, Camera, Thruster };
+enum class FaultTarget { Wheel, Valve, Link, Board, Camera, Thruster, Led };
 enum class FaultKind { Bias, Scale, Fail, Short, Stuck, Loss, Corrupt, Drop, Latency, Silent, Float };
 
 struct FaultSpec {
@@ -48,5 +49,13 @@ struct FaultSpec {
 // Throws std::invalid_argument with a message quoting the spec and saying what is wrong.
 [[nodiscard]] FaultSpec parse_fault_spec(std::string_view text);
 [[nodiscard]] std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts);
+
+// What the camera faults of a list do at t_s: camera:drop (no frame) and ledN:fail (the first
+// LED off; the synthetic camera hides one at a time).
+struct CameraFaults {
+  bool dropped = false;
+  std::optional<std::size_t> led_off;  // 0-based LED index
+};
+[[nodiscard]] CameraFaults camera_faults_at(const std::vector<FaultSpec>& faults, double t_s) noexcept;
 
 }  // namespace hilstation::daemon

@@ -1,6 +1,5 @@
 #include "daemon/safe_camera_feed.hpp"
 
-#include <algorithm>
 #include <utility>
 
 namespace hilstation::daemon {
@@ -19,25 +18,23 @@ SafeCameraStats SafeCameraFeed::stats() const noexcept {
           .frames_dropped = dropped_};
 }
 
-bool SafeCameraFeed::dropped_at(TimePoint now) {
+CameraFaults SafeCameraFeed::faults_at(TimePoint now) const {
   const auto origin = poses_.fault_origin();
-  if (!origin) return false;
-  const double t_s = to_s(now - *origin);
-  return std::any_of(config_.faults.begin(), config_.faults.end(), [t_s](const FaultSpec& f) {
-    return f.target == FaultTarget::Camera && f.kind == FaultKind::Drop && f.active_at(t_s);
-  });
+  return origin ? camera_faults_at(config_.faults, to_s(now - *origin)) : CameraFaults{};
 }
 
 // Frame `index` of the stream: the pose `latency` ago, fresh noise for each frame.
 bool SafeCameraFeed::frame(std::uint64_t index, cv::Mat& out) {
   const TimePoint now = clock_.now();
-  if (dropped_at(now)) {
+  const CameraFaults faults = faults_at(now);
+  if (faults.dropped) {
     ++dropped_;
     return false;
   }
   const vision::PlanarPose pose = poses_.pose_at(now, now - config_.latency);
   vision::SyntheticScene scene = config_.scene;
   scene.seed = config_.scene.seed + index;
+  scene.missing_led = faults.led_off;
   renderer_.render(config_.calibration, config_.marker, pose, scene, out);
   ++rendered_;
   return true;

@@ -3,7 +3,8 @@
 // platform's LEDs rendered by vision::LedRenderer at the pose the platform had `latency` before
 // the frame leaves, served by MjpegServer at a fixed rate so that vision::FrameCapture opens it
 // as it would a network camera. The camera:drop fault sends nothing during its window (the
-// connection stays open, as a camera that stops delivering), times on the board's fault clock.
+// connection stays open, as a camera that stops delivering); ledN:fail renders the marker
+// without LED N. Times on the board's fault clock.
 
 #include <atomic>
 #include <chrono>
@@ -40,7 +41,7 @@ struct SafeCameraConfig {
   vision::TableCalibration calibration = vision::nominal_safe_calibration();
   vision::LedMarker marker = vision::default_led_marker();
   vision::SyntheticScene scene;  // noise, blur, gain, size; the seed of the first frame
-  std::vector<FaultSpec> faults;  // camera:drop windows are used, the others ignored
+  std::vector<FaultSpec> faults;  // camera:drop and ledN:fail are used, the others ignored
 };
 
 struct SafeCameraStats {
@@ -61,7 +62,7 @@ class SafeCameraFeed {
 
  private:
   bool frame(std::uint64_t index, cv::Mat& out);
-  [[nodiscard]] bool dropped_at(TimePoint now);
+  [[nodiscard]] CameraFaults faults_at(TimePoint now) const;
 
   SafeCameraConfig config_;
   Clock& clock_;

@@ -71,6 +71,7 @@ void read_camera(TomlChecker& t, SafeConfig& c) {
   t.number("camera", "pose_timeout_s", c.pose_timeout_s, 0.01, 10.0, "s");
   t.number("camera", "lost_s", c.camera_lost_s, 0.1, 600.0, "s");
   t.optional_number("camera", "estimator_bandwidth_hz", c.estimator_bandwidth_Hz, 0.01, 20.0);
+  t.optional_number("camera", "latency_ms", c.camera_latency_ms, 0.0, 2000.0);
   t.check(c.camera_lost_s >= c.pose_timeout_s, "camera", "lost_s",
           "camera.lost_s must be at least camera.pose_timeout_s");
 }

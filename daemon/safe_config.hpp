@@ -58,6 +58,9 @@ struct SafeConfig {
   std::filesystem::path marker;      // empty: the default three-LED marker
   double pose_timeout_s = 0.25;      // newest valid pose older than this: valves held closed
   double camera_lost_s = 3.0;        // no valid pose for this long: safe stop
+  // Exposure to arrival of a frame, measured for the camera; absent: the emulator's
+  // camera_latency_ms when the camera is emulated, 0 otherwise.
+  std::optional<double> camera_latency_ms;
 
   std::array<double, 2> start_m{0.06, -0.08};   // §3.3.3
   std::array<double, 2> target_m{0.0, 0.0};

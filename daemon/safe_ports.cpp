@@ -96,24 +96,19 @@ void BenchValvePort::absorb(TimePoint now) {
 void BenchValvePort::capture_until(TimePoint now, SafePoseFeed& feed) {
   for (; next_frame_ <= now; next_frame_ += frame_period_) {
     bench_.advance_to(next_frame_);
-    if (camera_dropping(next_frame_)) continue;
+    const auto origin = bench_.board().fault_origin();
+    const CameraFaults faults =
+        origin ? camera_faults_at(camera_.faults, to_s(next_frame_ - *origin)) : CameraFaults{};
+    if (faults.dropped) continue;
     const std::optional<sim::SafeState> seen = bench_.state_at(next_frame_ - camera_.latency);
     const sim::SafeState x = seen.value_or(bench_.state());
     ++camera_.scene.seed;  // fresh sensor noise in every frame
+    camera_.scene.missing_led = faults.led_off;
     renderer_.render(camera_.calibration, camera_.marker,
                      vision::PlanarPose{x.position_I_m.x(), x.position_I_m.y(), x.theta_rad},
                      camera_.scene, frame_);
     feed.on_frame(frame_, next_frame_);
   }
-}
-
-bool BenchValvePort::camera_dropping(TimePoint t) const noexcept {
-  const auto origin = bench_.board().fault_origin();
-  if (!origin) return false;
-  const double t_s = to_s(t - *origin);
-  return std::any_of(camera_.faults.begin(), camera_.faults.end(), [t_s](const FaultSpec& f) {
-    return f.target == FaultTarget::Camera && f.kind == FaultKind::Drop && f.active_at(t_s);
-  });
 }
 
 CameraThread::CameraThread(const std::string& source, SafePoseFeed& feed,

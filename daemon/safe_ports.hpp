@@ -78,7 +78,7 @@ struct BenchCamera {
   vision::SyntheticScene scene;
   double rate_Hz = 20.0;
   std::chrono::nanoseconds latency{0};
-  std::vector<FaultSpec> faults;  // camera:drop windows, on the valve board's fault clock
+  std::vector<FaultSpec> faults;  // camera:drop, ledN:fail, on the valve board's fault clock
 };
 
 class BenchValvePort final : public ValvePort {
@@ -100,7 +100,6 @@ class BenchValvePort final : public ValvePort {
  private:
   void deliver(protocol::Message message, TimePoint now);
   void absorb(TimePoint now);
-  [[nodiscard]] bool camera_dropping(TimePoint t) const noexcept;
 
   std::uint8_t board_id_;  // before bench_, which takes the config
   SafeBench bench_;

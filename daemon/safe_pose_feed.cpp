@@ -23,12 +23,14 @@ controllers::SafePose extrapolate(const PoseEstimate& e, TimePoint t) noexcept {
 }
 
 SafePoseFeed::SafePoseFeed(vision::LedTracker tracker, controllers::SafePoseEstimator estimator,
-                           double camera_rate_Hz)
+                           double camera_rate_Hz, std::chrono::nanoseconds camera_latency)
     : tracker_(std::move(tracker)),
       estimator_(estimator),
-      frame_period_(std::chrono::nanoseconds(std::llround(1e9 / camera_rate_Hz))) {}
+      frame_period_(std::chrono::nanoseconds(std::llround(1e9 / camera_rate_Hz))),
+      camera_latency_(camera_latency) {}
 
-void SafePoseFeed::on_frame(const cv::Mat& frame, TimePoint captured_at) noexcept {
+void SafePoseFeed::on_frame(const cv::Mat& frame, TimePoint arrived_at) noexcept {
+  const TimePoint captured_at = arrived_at - camera_latency_;
   if (ignoring_.load()) {
     ++state_.frames_ignored;
     published_.set(state_);

@@ -30,8 +30,8 @@ struct PoseEstimate {
   bool valid = false;                 // the estimator has seen at least one pose
   controllers::SafePose pose;         // at frame_time (table frame, theta unwrapped)
   controllers::SafePoseRate rate;
-  std::int64_t pose_time_ns = 0;      // capture time of the newest frame with a pose
-  std::int64_t frame_time_ns = 0;     // capture time of the newest frame (the estimate's time)
+  std::int64_t pose_time_ns = 0;      // exposure time of the newest frame with a pose
+  std::int64_t frame_time_ns = 0;     // exposure time of the newest frame (the estimate's time)
   std::array<double, 3> measured{};   // that frame's tracked X, Y, theta; NaN without a pose
   vision::TrackStatus status = vision::TrackStatus::bad_frame;  // that frame's
   std::size_t leds = 0;
@@ -47,10 +47,12 @@ struct PoseEstimate {
 
 class SafePoseFeed {
  public:
+  // camera_latency: how much earlier than its arrival a frame was exposed (measured for the
+  // camera: the emulator's truth, an LED blink test); the pose is dated to the exposure.
   SafePoseFeed(vision::LedTracker tracker, controllers::SafePoseEstimator estimator,
-               double camera_rate_Hz);
+               double camera_rate_Hz, std::chrono::nanoseconds camera_latency = {});
 
-  void on_frame(const cv::Mat& frame, TimePoint captured_at) noexcept;
+  void on_frame(const cv::Mat& frame, TimePoint arrived_at) noexcept;
   // While true, frames are counted and dropped before the tracker (fault injection).
   void set_ignoring(bool ignoring) noexcept { ignoring_.store(ignoring); }
 
@@ -62,6 +64,7 @@ class SafePoseFeed {
   vision::LedTracker tracker_;
   controllers::SafePoseEstimator estimator_;
   std::chrono::nanoseconds frame_period_;
+  std::chrono::nanoseconds camera_latency_;
   std::atomic<bool> ignoring_{false};
   std::optional<TimePoint> last_frame_;
   PoseEstimate state_;

@@ -195,6 +195,12 @@ class SafeSession {
 
  private:
   [[nodiscard]] bool simulate() const noexcept { return request_.mode == SessionMode::Simulate; }
+  [[nodiscard]] bool camera_emulated() const noexcept {
+    return simulate() || request_.start_emulator || cfg_.camera == "emulate";
+  }
+  [[nodiscard]] double camera_latency_ms() const noexcept {
+    return cfg_.camera_latency_ms.value_or(camera_emulated() ? cfg_.bench.camera_latency_ms : 0.0);
+  }
   void open_hardware();
   bool wait_for_first_pose();
   CycleResult cycle(TimePoint now, std::uint64_t index) noexcept;
@@ -248,7 +254,7 @@ void SafeSession::open_hardware() {
       value_or_throw(controllers::SafePoseEstimator::make(profile_.estimator_bandwidth_Hz,
                                                           1.0 / profile_.camera_rate_Hz),
                      "pose estimator"),
-      profile_.camera_rate_Hz);
+      profile_.camera_rate_Hz, from_s(1e-3 * camera_latency_ms()));
   if (simulate()) {
     vision::SyntheticScene scene;
     scene.noise_sigma_DN = cfg_.bench.camera_noise_DN;
@@ -515,6 +521,9 @@ void SafeSession::write_summary(const TimingSnapshot& loop, bool acknowledged,
   summary["profile"] = controllers::to_string(cfg_.profile);
   summary["mode"] = simulate() ? "simulate" : "hil";
   summary["duration_s"] = records.empty() ? 0.0 : records.back().t_s;
+  // Telemetry t_s = 0 on the session clock (CLOCK_MONOTONIC in HIL): lines the rows up with
+  // the emulator's truth.csv (its monotonic_s column).
+  summary["session_start_monotonic_s"] = to_s(start_.time_since_epoch());
   summary["control"] = {
       {"rate_hz", cfg_.rate_Hz},
       {"spin_rate_rad_s", profile_.design_spin_rate_rad_s},
@@ -546,7 +555,8 @@ void SafeSession::write_summary(const TimingSnapshot& loop, bool acknowledged,
       {"frames_ignored", e.frames_ignored},
       {"dropped", simulate() ? e.frames_missing : capture.dropped + e.frames_missing},
       {"latency_ms", {{"p50", m.pose_age_ms_p50}, {"p99", m.pose_age_ms_p99}, {"max", m.pose_age_ms_max}}},
-      {"latency_definition", "age of the pose the law used: frame capture stamp to control cycle"}};
+      {"latency_definition", "age of the pose the law used: frame exposure to control cycle"},
+      {"camera_latency_ms", camera_latency_ms()}};
   summary["loop"] = loop_summary_json(loop, cfg_.rate_Hz, cfg_.overrun, rt_, simulate(), stale_cycles_);
   summary["link"] = link_summary_json(link, link_name_);
   ordered_json faults = ordered_json::array();

@@ -236,7 +236,7 @@ TEST(SafeAcquisition, LabProfileUnderactuatedAcquiresWithinAMinuteAndFullyActuat
   const AcquisitionResult fa = run_acquisition(lab_acquisition(SafeConfiguration::fully_actuated));
   report("lab underactuated, 0.5 mm camera", ua);
   report("lab fully actuated, 0.5 mm camera", fa);
-  // Measured: underactuated 25.5 s, hold 3.4 mm max; fully actuated 12.2 s, 1.1 mm max.
+  // Measured: underactuated 25.5 s, hold 3.0 mm max; fully actuated 4.7 s, 0.7 mm max.
   EXPECT_LT(ua.settling_time_s, 40.0);
   EXPECT_LT(ua.hold_max_error_m, 0.01);
   EXPECT_LT(fa.settling_time_s, 20.0);

@@ -84,3 +84,25 @@ TEST(FaultSpec, ParsesTheFormationThrusterFaults) {
 
 }  // namespace
 }  // namespace hilstation::daemon
+
+namespace hilstation::daemon {
+namespace {
+
+TEST(FaultSpec, CameraFaultsSayWhichFramesAreDroppedAndWhichLedIsOff) {
+  const auto faults = parse_fault_specs({"led2:fail@5-6", "led3:fail@5.5", "camera:drop@10-11",
+                                         "valve1:fail@0"});
+  EXPECT_EQ(faults[0].target, FaultTarget::Led);
+  EXPECT_EQ(faults[0].channel, 2);
+  EXPECT_FALSE(camera_faults_at(faults, 4.9).led_off.has_value());
+  EXPECT_EQ(camera_faults_at(faults, 5.0).led_off, 1U);  // 0-based
+  EXPECT_EQ(camera_faults_at(faults, 5.7).led_off, 1U);  // the first listed wins
+  EXPECT_EQ(camera_faults_at(faults, 6.0).led_off, 2U);
+  EXPECT_FALSE(camera_faults_at(faults, 9.9).dropped);
+  EXPECT_TRUE(camera_faults_at(faults, 10.0).dropped);
+  EXPECT_FALSE(camera_faults_at(faults, 11.0).dropped);
+  EXPECT_THROW((void)parse_fault_spec("led7:fail@1"), std::invalid_argument);
+  EXPECT_THROW((void)parse_fault_spec("led1:stuck@1"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hilstation::daemon

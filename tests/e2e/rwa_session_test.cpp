@@ -2,10 +2,7 @@
 // emulator process and talks to it over a pty through the real driver path. Each test reads
 // the run directory the session leaves behind (summary.json, telemetry.csv, emulator.log).
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -20,12 +17,18 @@
 #include <thread>
 #include <vector>
 
-extern char** environ;
+#include "support/daemon_process.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
+using hilstation::test::DaemonProcess;
+using hilstation::test::last_telemetry_time_s;
+using hilstation::test::read_summary;
+using hilstation::test::run_session;
+using hilstation::test::wait_for_telemetry;
+using hilstation::test::write_session_file;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() /
@@ -34,88 +37,8 @@ fs::path fresh_dir(const std::string& name) {
   return dir;
 }
 
-class DaemonProcess {
- public:
-  explicit DaemonProcess(const std::vector<std::string>& args) {
-    std::vector<std::string> storage{HILSTATION_BINARY};
-    storage.insert(storage.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : storage) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    EXPECT_EQ(posix_spawn(&pid_, HILSTATION_BINARY, &actions, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~DaemonProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  // Exit code (128 + signal for a signal death); -1 on timeout.
-  int wait(std::chrono::seconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(50ms);
-    }
-    return -1;
-  }
-  void signal(int s) const { kill(pid_, s); }
-
- private:
-  pid_t pid_ = -1;
-};
-
-nlohmann::json read_summary(const fs::path& dir) {
-  std::ifstream in(dir / "summary.json");
-  EXPECT_TRUE(in.good()) << "no summary.json in " << dir;
-  nlohmann::json j;
-  if (in.good()) in >> j;
-  return j;
-}
-
-// Session time of the last telemetry row (the CSV is flushed while the session runs).
-double last_telemetry_time_s(const fs::path& dir) {
-  std::ifstream in(dir / "telemetry.csv");
-  std::string line, last;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    if (!line.empty()) last = line;
-  }
-  return last.empty() ? -1.0 : std::stod(last.substr(0, last.find(',')));
-}
-
-bool wait_for_telemetry(const fs::path& dir, double t_s, std::chrono::seconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (fs::exists(dir / "telemetry.csv") && last_telemetry_time_s(dir) >= t_s) return true;
-    std::this_thread::sleep_for(100ms);
-  }
-  return false;
-}
-
 std::string config(const std::string& name) {
   return std::string(HILSTATION_SOURCE_DIR) + "/config/" + name + ".toml";
-}
-
-int run_session(const std::vector<std::string>& args, std::chrono::seconds timeout = 120s) {
-  DaemonProcess daemon(args);
-  return daemon.wait(timeout);
-}
-
-// dir/name.toml holding toml (dir created).
-fs::path write_session_file(const fs::path& dir, const std::string& name, const std::string& toml) {
-  fs::create_directories(dir);
-  const fs::path file = dir / (name + ".toml");
-  std::ofstream(file) << toml;
-  return file;
 }
 
 // `hilstation simulate` on a session file written from toml into dir/name.toml; the summary.

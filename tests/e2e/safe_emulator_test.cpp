@@ -23,6 +23,7 @@
 #include "daemon/emulator_process.hpp"
 #include "drivers/framed_link.hpp"
 #include "drivers/tty_transport.hpp"
+#include "support/safe_truth.hpp"
 #include "support/scratch_dir.hpp"
 #include "vision/frame_capture.hpp"
 #include "vision/led_tracker.hpp"
@@ -31,6 +32,8 @@ namespace hilstation {
 namespace {
 
 using namespace std::chrono_literals;
+using test::read_truth;
+using test::TruthRow;
 
 constexpr double kThrust_N = 0.05;
 constexpr double kDryMass_kg = 12.0;  // sim::SafePlatformParams
@@ -73,28 +76,6 @@ class ValveHost {
   std::thread thread_;
   std::uint16_t seq_ = 0;
 };
-
-struct TruthRow {
-  double t_s, x_m, y_m, theta_rad, vx_m_s, vy_m_s, mask, gas_kg;
-};
-
-std::vector<TruthRow> read_truth(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  EXPECT_EQ(line, "t_s,X_m,Y_m,theta_rad,vx_m_s,vy_m_s,theta_rate_rad_s,valves_open,gas_kg");
-  std::vector<TruthRow> rows;
-  while (std::getline(in, line)) {
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::istringstream fields(line);
-    TruthRow r{};
-    double theta_rate = 0;
-    fields >> r.t_s >> r.x_m >> r.y_m >> r.theta_rad >> r.vx_m_s >> r.vy_m_s >> theta_rate >>
-        r.mask >> r.gas_kg;
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path);
