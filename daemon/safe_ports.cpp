@@ -4,6 +4,8 @@
 #include <cmath>
 #include <variant>
 
+#include <opencv2/imgproc.hpp>
+
 namespace hilstation::daemon {
 
 using namespace std::chrono_literals;
@@ -116,11 +118,18 @@ CameraThread::CameraThread(const std::string& source, SafePoseFeed& feed,
     : capture_(source, stall_after), feed_(feed) {
   thread_ = std::thread([this] {
     vision::CapturedFrame frame;
+    cv::Mat grey;
     while (!stop_.load()) {
       if (capture_.latest(frame)) {
+        // The tracker takes 8-bit grey; a stream decodes to BGR.
+        const cv::Mat* image = &frame.image;
+        if (frame.image.channels() == 3) {
+          cv::cvtColor(frame.image, grey, cv::COLOR_BGR2GRAY);
+          image = &grey;
+        }
         // steady_clock and the session's SteadyClock are both CLOCK_MONOTONIC.
-        feed_.on_frame(frame.image, TimePoint{std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                        frame.captured_at.time_since_epoch())});
+        feed_.on_frame(*image, TimePoint{std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                   frame.captured_at.time_since_epoch())});
       } else {
         std::this_thread::sleep_for(2ms);
       }

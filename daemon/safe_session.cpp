@@ -479,8 +479,13 @@ int SafeSession::run() {
     });
   } else if (StopSignals::signal_number() == 0) {
     stop_reason_ = port_->failed() ? "link_failed" : "camera_lost";
+    const auto e = feed_->latest();
     events_.write(EventLevel::Error, "camera",
-                  "no pose within camera.lost_s = " + fmt(cfg_.camera_lost_s) + " s of the start");
+                  "no pose within camera.lost_s = " + fmt(cfg_.camera_lost_s) + " s of the start (" +
+                      (e ? std::to_string(e->value.frames) + " frames tracked, the last: " +
+                               std::string(vision::track_status_text(e->value.status))
+                         : std::string("no frame from ") + camera_name_) +
+                      ")");
   }
   if (loop.stop_reason == StopReason::StopRequested && stop_reason_ == "completed") {
     stop_reason_ = "signal";
