@@ -135,11 +135,20 @@ Acquisition judge(const fs::path& dir) {
 
 TEST(SafeSession, FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedHoldsCloser) {
   const ScratchDir dir("hilstation-e2e-safe");
+  // The underactuated law closes in with the slowest mode of Eq. 3.72 (17 s in the lab
+  // profile): 60 s puts its last 10 s some 5 mm from the target; the fully actuated one settles
+  // in 5 s.
+#if defined(__SANITIZE_ADDRESS__)
+  // Instrumented rendering and tracking need about a core per session: one after the other.
+  ASSERT_EQ(run_session(session_args("safe_full", dir / "full", 40.0), 90s), 0);
+  ASSERT_EQ(run_session(session_args("safe_underactuated", dir / "under", 60.0), 90s), 0);
+#else
   // Both at once: each process pair needs well under a core (20 frames/s each way).
   DaemonProcess full(session_args("safe_full", dir / "full", 40.0));
-  DaemonProcess under(session_args("safe_underactuated", dir / "under", 40.0));
+  DaemonProcess under(session_args("safe_underactuated", dir / "under", 60.0));
   ASSERT_EQ(full.wait(90s), 0);
   ASSERT_EQ(under.wait(90s), 0);
+#endif
   const Acquisition fa = judge(dir / "full");
   const Acquisition ua = judge(dir / "under");
   for (const Acquisition* a : {&fa, &ua}) {
@@ -153,7 +162,7 @@ TEST(SafeSession, FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedH
     EXPECT_LT(s["position"]["max_error_m_tail"].get<double>(), 0.02);  // the thesis asks 0.1 m
     EXPECT_LT(a->truth_tail_max_m, 0.02);                                // and so says the truth
     EXPECT_LT(a->tracking_rms_m, 0.003);  // estimate vs truth, latency compensated
-    EXPECT_GT(s["vision"]["frames"].get<double>(), 0.9 * 20 * 40);
+    EXPECT_GT(s["vision"]["frames"].get<double>(), 0.9 * 20 * s["duration_s"].get<double>());
     EXPECT_GT(s["vision"]["latency_ms"]["p50"].get<double>(), 30.0);  // the camera's 30 ms, at least
     EXPECT_LT(s["vision"]["latency_ms"]["p99"].get<double>(), 250.0);
     EXPECT_GT(s["valves"]["open_time_total_s"].get<double>(), 0.0);
