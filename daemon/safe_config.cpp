@@ -17,7 +17,7 @@ controllers::SafeControlProfile SafeConfig::control_profile() const {
   if (deadband_m_s) p.gains.deadband_m_s = *deadband_m_s;
   if (estimator_bandwidth_Hz) p.estimator_bandwidth_Hz = *estimator_bandwidth_Hz;
   p.control_rate_Hz = rate_Hz;
-  p.camera_rate_Hz = bench.camera_rate_Hz;
+  p.camera_rate_Hz = camera_rate_Hz.value_or(bench.camera_rate_Hz);
   p.start_I_m = {start_m[0], start_m[1]};
   p.target_I_m = {target_m[0], target_m[1]};
   return p;
@@ -72,6 +72,7 @@ void read_camera(TomlChecker& t, SafeConfig& c) {
   t.number("camera", "lost_s", c.camera_lost_s, 0.1, 600.0, "s");
   t.optional_number("camera", "estimator_bandwidth_hz", c.estimator_bandwidth_Hz, 0.01, 20.0);
   t.optional_number("camera", "latency_ms", c.camera_latency_ms, 0.0, 2000.0);
+  t.optional_number("camera", "rate_hz", c.camera_rate_Hz, 1.0, 120.0);
   t.check(c.camera_lost_s >= c.pose_timeout_s, "camera", "lost_s",
           "camera.lost_s must be at least camera.pose_timeout_s");
 }
@@ -132,8 +133,9 @@ SafeConfig load_safe_config(const std::filesystem::path& path) {
   t.check(c.report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",
           "link.report_timeout_s must cover at least three control periods (" +
               std::to_string(3.0 * period_ms / 1000.0) + " s)");
-  t.check(c.pose_timeout_s * c.bench.camera_rate_Hz >= 2.0, "camera", "pose_timeout_s",
-          "camera.pose_timeout_s must cover at least two camera frames at emulator.camera_hz");
+  t.check(c.pose_timeout_s * c.control_profile().camera_rate_Hz >= 2.0, "camera", "pose_timeout_s",
+          "camera.pose_timeout_s must cover at least two camera frames (camera.rate_hz, default "
+          "emulator.camera_hz)");
   t.reject_unknown();
   t.throw_if_errors();
   return c;

@@ -61,6 +61,8 @@ struct SafeConfig {
   // Exposure to arrival of a frame, measured for the camera; absent: the emulator's
   // camera_latency_ms when the camera is emulated, 0 otherwise.
   std::optional<double> camera_latency_ms;
+  // Frame rate the pose tracker is tuned for; absent: the emulator's camera_hz.
+  std::optional<double> camera_rate_Hz;
 
   std::array<double, 2> start_m{0.06, -0.08};   // §3.3.3
   std::array<double, 2> target_m{0.0, 0.0};

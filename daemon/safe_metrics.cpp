@@ -30,15 +30,18 @@ SafeRunMetrics compute_safe_metrics(std::span<const SafeTelemetry> records, doub
   });
   const auto tail = tail_window(records, tail_s);
   double sum_sq = 0.0;
+  std::size_t with_pose = 0;
   for (const SafeTelemetry& r : tail) {
     const double e = error_m(r);
-    m.max_error_m_tail = std::max(m.max_error_m_tail, std::isfinite(e) ? e : INFINITY);
+    if (!std::isfinite(e)) continue;  // no pose yet: counted nowhere, as in the band test
+    m.max_error_m_tail = std::max(m.max_error_m_tail, e);
     sum_sq += e * e;
+    ++with_pose;
     for (std::size_t k = 0; k < 2; ++k) {
       m.max_abs_error_m_tail[k] = std::max(m.max_abs_error_m_tail[k], std::abs(r.error_I_m[k]));
     }
   }
-  m.rms_error_m_tail = std::sqrt(sum_sq / static_cast<double>(tail.size()));
+  m.rms_error_m_tail = with_pose > 0 ? std::sqrt(sum_sq / static_cast<double>(with_pose)) : NAN;
   m.final_error_m = error_m(records.back());
   std::vector<double> ages;
   ages.reserve(records.size());
@@ -51,7 +54,10 @@ SafeRunMetrics compute_safe_metrics(std::span<const SafeTelemetry> records, doub
       if ((r.valves_applied >> v) & 1u) m.valve_open_time_s[v] += dt;
     }
     if (r.status_flags & safe_status::kSafetyHold) m.time_safety_hold_s += dt;
-    if (std::isfinite(r.pose_age_ms)) ages.push_back(r.pose_age_ms);
+    // The age of the poses the law used: cycles held on a stale pose do not count.
+    if (std::isfinite(r.pose_age_ms) && !(r.status_flags & safe_status::kPoseStale)) {
+      ages.push_back(r.pose_age_ms);
+    }
   }
   for (const double t : m.valve_open_time_s) m.valve_open_time_total_s += t;
   m.pose_age_ms_p50 = percentile(ages, 50.0);

@@ -23,12 +23,13 @@ struct SafeRunMetrics {
   std::array<double, kSafeValves> valve_open_time_s{};
   double valve_open_time_total_s = 0.0;
   double time_safety_hold_s = 0.0;  // valves held closed by the session (stale pose, link)
-  double pose_age_ms_p50 = 0.0;     // age of the pose the law used, over the cycles that fired
-  double pose_age_ms_p99 = 0.0;     //   or could have (a valid pose)
+  double pose_age_ms_p50 = 0.0;     // age of the pose the law used, over the cycles with a
+  double pose_age_ms_p99 = 0.0;     //   fresh pose
   double pose_age_ms_max = 0.0;
 };
 
-// All zero for no records; errors are NaN where the estimate had no pose yet. Errors are taken
+// All zero for no records; cycles without a pose (NaN error) are left out of the error numbers
+// (rms NaN if the whole tail had none). Errors are taken
 // from the pose estimate (what the daemon knows); the emulator's truth is compared in tests.
 [[nodiscard]] SafeRunMetrics compute_safe_metrics(std::span<const SafeTelemetry> records,
                                                   double band_m, double tail_s);

@@ -28,6 +28,11 @@ LinkValvePort::LinkValvePort(const drivers::LinkConfig& link, std::uint8_t board
   }
 }
 
+LinkValvePort::~LinkValvePort() {
+  if (client_.state() == drivers::BoardState::Active) (void)safe_stop();
+  link_.shutdown();
+}
+
 bool LinkValvePort::safe_stop() {
   const auto result = client_.deactivate(1000ms);
   link_.drain_tx(200ms);  // the disarm frame leaves before the transport closes
@@ -36,6 +41,8 @@ bool LinkValvePort::safe_stop() {
 
 BenchValvePort::BenchValvePort(SafeBenchConfig bench, BenchCamera camera, TimePoint now)
     : board_id_(bench.board.board_id),
+      close_wait_(std::chrono::nanoseconds(std::llround(
+          1e9 * (bench.board.timing.close_delay_s + bench.board.timing.min_on_time_s)))),
       bench_(std::move(bench), now),
       camera_(std::move(camera)),
       frame_period_(std::chrono::nanoseconds(std::llround(1e9 / camera_.rate_Hz))),
@@ -67,9 +74,9 @@ drivers::LinkStats BenchValvePort::link_stats() const noexcept {
 }
 
 bool BenchValvePort::safe_stop() {
-  // Close, then look again once the valves' closing delay has passed.
+  // Close, then look again once every valve has had its minimum on-time and closing delay.
   command(0, last_now_);
-  command(0, last_now_ + 100ms);
+  command(0, last_now_ + close_wait_ + 10ms);
   return report_.ack_seq == last_command_seq_ && report_.applied_mask == 0;
 }
 
@@ -120,19 +127,26 @@ CameraThread::CameraThread(const std::string& source, SafePoseFeed& feed,
     vision::CapturedFrame frame;
     cv::Mat grey;
     while (!stop_.load()) {
-      if (capture_.latest(frame)) {
-        // The tracker takes 8-bit grey; a stream decodes to BGR.
-        const cv::Mat* image = &frame.image;
-        if (frame.image.channels() == 3) {
-          cv::cvtColor(frame.image, grey, cv::COLOR_BGR2GRAY);
-          image = &grey;
-        }
-        // steady_clock and the session's SteadyClock are both CLOCK_MONOTONIC.
-        feed_.on_frame(*image, TimePoint{std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                   frame.captured_at.time_since_epoch())});
-      } else {
+      state_.store(capture_.stats().state);
+      if (!capture_.latest(frame)) {
         std::this_thread::sleep_for(2ms);
+        continue;
       }
+      // The tracker takes 8-bit grey; a stream decodes to BGR. A frame OpenCV cannot convert
+      // is counted and skipped: the pose ages and the session holds the valves closed.
+      const cv::Mat* image = &frame.image;
+      if (frame.image.channels() == 3) {
+        try {
+          cv::cvtColor(frame.image, grey, cv::COLOR_BGR2GRAY);
+        } catch (const cv::Exception&) {
+          ++frame_errors_;
+          continue;
+        }
+        image = &grey;
+      }
+      // steady_clock and the session's SteadyClock are both CLOCK_MONOTONIC.
+      feed_.on_frame(*image, TimePoint{std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                 frame.captured_at.time_since_epoch())});
     }
   });
 }

@@ -52,7 +52,9 @@ class LinkValvePort final : public ValvePort {
   // Hello and arm within handshake_timeout; throws std::runtime_error naming the cause.
   LinkValvePort(const drivers::LinkConfig& link, std::uint8_t board_id,
                 std::chrono::milliseconds handshake_timeout, spdlog::logger& logger);
-  ~LinkValvePort() override { link_.shutdown(); }  // the I/O thread calls into client_
+  // An exception between arming and safe_stop() still closes and disarms; then the I/O thread,
+  // which calls into client_, stops.
+  ~LinkValvePort() override;
 
   void command(std::uint8_t open_mask, TimePoint) noexcept override {
     (void)client_.command_valves(open_mask);
@@ -102,6 +104,7 @@ class BenchValvePort final : public ValvePort {
   void absorb(TimePoint now);
 
   std::uint8_t board_id_;  // before bench_, which takes the config
+  std::chrono::nanoseconds close_wait_;  // closing delay + minimum on-time of the valves
   SafeBench bench_;
   BenchCamera camera_;
   std::chrono::nanoseconds frame_period_;
@@ -125,10 +128,15 @@ class CameraThread {
   CameraThread(const CameraThread&) = delete;
   CameraThread& operator=(const CameraThread&) = delete;
   [[nodiscard]] vision::CaptureStats stats() const { return capture_.stats(); }
+  // Lock-free, for the control cycle (stats() takes the capture's lock).
+  [[nodiscard]] vision::CaptureState state() const noexcept { return state_.load(); }
+  [[nodiscard]] std::uint64_t frame_errors() const noexcept { return frame_errors_.load(); }
 
  private:
   vision::FrameCapture capture_;
   SafePoseFeed& feed_;
+  std::atomic<vision::CaptureState> state_{vision::CaptureState::running};
+  std::atomic<std::uint64_t> frame_errors_{0};  // frames OpenCV could not convert
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

@@ -23,11 +23,14 @@ controllers::SafePose extrapolate(const PoseEstimate& e, TimePoint t) noexcept {
 }
 
 SafePoseFeed::SafePoseFeed(vision::LedTracker tracker, controllers::SafePoseEstimator estimator,
-                           double camera_rate_Hz, std::chrono::nanoseconds camera_latency)
+                           double camera_rate_Hz, std::chrono::nanoseconds camera_latency,
+                           std::chrono::nanoseconds restart_after)
     : tracker_(std::move(tracker)),
       estimator_(estimator),
+      fresh_estimator_(estimator),
       frame_period_(std::chrono::nanoseconds(std::llround(1e9 / camera_rate_Hz))),
-      camera_latency_(camera_latency) {}
+      camera_latency_(camera_latency),
+      restart_after_(restart_after) {}
 
 void SafePoseFeed::on_frame(const cv::Mat& frame, TimePoint arrived_at) noexcept {
   const TimePoint captured_at = arrived_at - camera_latency_;
@@ -53,6 +56,10 @@ void SafePoseFeed::on_frame(const cv::Mat& frame, TimePoint arrived_at) noexcept
   state_.track_ms = result.elapsed_ms;
   if (result.ok()) {
     const controllers::SafePose measured{result.pose.x_m, result.pose.y_m, result.pose.theta_rad};
+    if (state_.valid && state_.frame_time_ns - state_.pose_time_ns > restart_after_.count()) {
+      estimator_ = fresh_estimator_;
+      ++state_.restarts;
+    }
     estimator_.update(measured);
     state_.measured = {measured.X_m, measured.Y_m, measured.theta_rad};
     state_.pose_time_ns = state_.frame_time_ns;

@@ -40,6 +40,7 @@ struct PoseEstimate {
   std::uint64_t frames_without_pose = 0;
   std::uint64_t frames_ignored = 0;   // arrived while set_ignoring(true) (host camera:drop)
   std::uint64_t frames_missing = 0;   // camera periods with no frame, between two frames
+  std::uint64_t restarts = 0;         // estimator restarted after a gap
 };
 
 // A pose estimate carried forward to `t` with its rates (constant velocity and spin).
@@ -49,8 +50,11 @@ class SafePoseFeed {
  public:
   // camera_latency: how much earlier than its arrival a frame was exposed (measured for the
   // camera: the emulator's truth, an LED blink test); the pose is dated to the exposure.
+  // restart_after: a pose that follows a gap this long (no pose) restarts the estimator from it,
+  // so that the rates are not the jump across the gap.
   SafePoseFeed(vision::LedTracker tracker, controllers::SafePoseEstimator estimator,
-               double camera_rate_Hz, std::chrono::nanoseconds camera_latency = {});
+               double camera_rate_Hz, std::chrono::nanoseconds camera_latency = {},
+               std::chrono::nanoseconds restart_after = std::chrono::milliseconds(250));
 
   void on_frame(const cv::Mat& frame, TimePoint arrived_at) noexcept;
   // While true, frames are counted and dropped before the tracker (fault injection).
@@ -63,8 +67,10 @@ class SafePoseFeed {
  private:
   vision::LedTracker tracker_;
   controllers::SafePoseEstimator estimator_;
+  const controllers::SafePoseEstimator fresh_estimator_;
   std::chrono::nanoseconds frame_period_;
   std::chrono::nanoseconds camera_latency_;
+  std::chrono::nanoseconds restart_after_;
   std::atomic<bool> ignoring_{false};
   std::optional<TimePoint> last_frame_;
   PoseEstimate state_;

@@ -243,8 +243,10 @@ class SafeSession {
   std::uint64_t stale_cycles_ = 0;
   std::uint64_t overruns_seen_ = 0;
   std::uint64_t link_rx_frames_ = 0;
+  PoseEstimate last_estimate_;
   const drivers::LatestValue<TimingSnapshot>* scheduler_live_ = nullptr;
   vision::CaptureStats camera_stats_;  // taken before the camera thread stops
+  std::uint64_t camera_frame_errors_ = 0;
   std::string stop_reason_ = "completed";
 };
 
@@ -254,7 +256,7 @@ void SafeSession::open_hardware() {
       value_or_throw(controllers::SafePoseEstimator::make(profile_.estimator_bandwidth_Hz,
                                                           1.0 / profile_.camera_rate_Hz),
                      "pose estimator"),
-      profile_.camera_rate_Hz, from_s(1e-3 * camera_latency_ms()));
+      profile_.camera_rate_Hz, from_s(1e-3 * camera_latency_ms()), from_s(cfg_.pose_timeout_s));
   if (simulate()) {
     vision::SyntheticScene scene;
     scene.noise_sigma_DN = cfg_.bench.camera_noise_DN;
@@ -295,10 +297,12 @@ void SafeSession::open_hardware() {
   }
   if (emulator_ && (request_.start_emulator || camera == "emulate")) camera = emulator_->camera_url();
   camera_name_ = camera;
-  port_ = std::make_unique<LinkValvePort>(link, cfg_.board_id, std::chrono::milliseconds(std::llround(1e3 * cfg_.handshake_timeout_s)),
-                                          *logger_);
+  // The camera first: a source that will not open fails the start before the board is armed.
   camera_ = std::make_unique<CameraThread>(
       camera, *feed_, std::chrono::milliseconds(std::llround(1e3 * cfg_.pose_timeout_s)));
+  port_ = std::make_unique<LinkValvePort>(
+      link, cfg_.board_id, std::chrono::milliseconds(std::llround(1e3 * cfg_.handshake_timeout_s)),
+      *logger_);
 }
 
 
@@ -343,13 +347,14 @@ CycleResult SafeSession::cycle(TimePoint now, std::uint64_t index) noexcept {
   if (bench_ != nullptr) bench_->capture_until(now, *feed_);
 
   // 1. The newest pose, and whether it is recent enough to fire on.
-  const auto estimate = feed_->latest();
-  const PoseEstimate e = estimate ? estimate->value : PoseEstimate{};
+  // A read that lost the race with the camera thread keeps the previous estimate.
+  if (const auto estimate = feed_->latest()) last_estimate_ = estimate->value;
+  const PoseEstimate& e = last_estimate_;
   rec.camera_frames = e.frames;
   rec.leds = static_cast<double>(e.leds);
   rec.pose_measured = e.measured;
   if (e.frames > 0 && e.status != vision::TrackStatus::ok) rec.status_flags |= safe_status::kNoPose;
-  if (camera_ && camera_->stats().state != vision::CaptureState::running) {
+  if (camera_ && camera_->state() != vision::CaptureState::running) {
     rec.status_flags |= safe_status::kCameraStalled;
   }
   rec.pose_age_ms = e.valid ? ms_between(e.pose_time_ns, now) : kNan;
@@ -390,25 +395,31 @@ CycleResult SafeSession::cycle(TimePoint now, std::uint64_t index) noexcept {
   mask = static_cast<std::uint8_t>((mask & ~faults.stuck_valves) | (stuck_mask_ & faults.stuck_valves));
   mask = static_cast<std::uint8_t>(mask & ~faults.failed_valves);
   mask = static_cast<std::uint8_t>(controllers::interlock(sim::ValveMask(mask)).to_ulong());
-  rec.valves_commanded = mask;
-  if (!faults.link_drop && !faults.lose_command) port_->command(mask, now);
-  sent_mask_ = mask;
-
-  // 5. Timing, then the safety checks that end the session.
-  if (const auto snap = scheduler_live_ ? scheduler_live_->try_get() : std::nullopt) {
-    overruns_seen_ = snap->value.overruns;
-    rec.exec_time_us = snap->value.execution.max_us;
-  }
-  rec.wake_latency_us = 1e-3 * static_cast<double>((now - (start_ + index * period_)).count());
-  rec.overruns = overruns_seen_;
-  if (index % 10 == 0) link_rx_frames_ = port_->link_stats().frames_rx;
-  rec.link_rx_frames = link_rx_frames_;
+  // 5. The checks that end the session come before the send: a stopping cycle fires nothing,
+  //    and neither does a stale one, whatever a host valve fault says.
   stop_reason_ = stop_check(rec, now);
   CycleResult result = CycleResult::Ok;
   if (stop_reason_ != "completed") {
     rec.status_flags |= safe_status::kSafeStop;
     result = CycleResult::Error;
   }
+  if (!pose_fresh || result != CycleResult::Ok) mask = 0;
+  rec.valves_commanded = mask;
+  if (!faults.link_drop && !faults.lose_command) {
+    port_->command(mask, now);
+    sent_mask_ = mask;
+  }
+
+  // 6. Timing.
+  if (const auto snap = scheduler_live_ ? scheduler_live_->try_get() : std::nullopt) {
+    overruns_seen_ = snap->value.overruns;
+    rec.exec_time_us = snap->value.execution.max_us;
+  }
+  rec.wake_latency_us =
+      1e-3 * static_cast<double>((now - (start_ + static_cast<std::int64_t>(index) * period_)).count());
+  rec.overruns = overruns_seen_;
+  if (index % 10 == 0) link_rx_frames_ = port_->link_stats().frames_rx;
+  rec.link_rx_frames = link_rx_frames_;
   (void)recorder_->try_push(rec);
   live_.set(rec);
   return result;
@@ -427,19 +438,21 @@ std::string SafeSession::stop_check(const SafeTelemetry& rec, TimePoint now) con
 }
 
 int SafeSession::run() {
-  open_hardware();
+  // Everything that can fail without hardware first, and the signals before the board is armed
+  // (a Ctrl-C from here on ends in the safe stop).
   RecorderOptions recorder_options;
   recorder_options.csv_path = dir_ / "telemetry.csv";
   recorder_options.events = &events_;
   for (const auto& f : request_.host_faults) recorder_options.fault_labels.push_back(f.text);
   recorder_ = std::make_unique<SafeTelemetryRecorder>(recorder_options);
   recorder_->start();
+  std::optional<StopSignals> stop_signals(std::in_place);
+  open_hardware();
   if (!simulate() && cfg_.realtime_priority > 0) {
     rt_ = try_realtime(cfg_.realtime_priority);
     if (!rt_.fully_realtime()) logger_->warn("real-time setup incomplete: {}", rt_.summary());
     events_.write(rt_.fully_realtime() ? EventLevel::Info : EventLevel::Warn, "realtime", rt_.summary());
   }
-  std::optional<StopSignals> stop_signals(std::in_place);
 
   LoopTiming timing{.period = period_,
                     .overrun = cfg_.overrun,
@@ -470,7 +483,7 @@ int SafeSession::run() {
     last_report_at_ = clock_.now();
     loop = scheduler.run([&](TimePoint now, std::chrono::nanoseconds, std::uint64_t index) noexcept {
       if (!started) {
-        start_ = now - index * period_;
+        start_ = now - static_cast<std::int64_t>(index) * period_;
         started = true;
         events_.set_session_start(start_);
         last_report_at_ = now;
@@ -491,18 +504,21 @@ int SafeSession::run() {
     stop_reason_ = "signal";
   }
   if (StopSignals::signal_number() != 0 && stop_reason_ == "completed") stop_reason_ = "signal";
-  const int stop_signal = StopSignals::signal_number();
-  stop_signals.reset();
   scheduler_live_ = nullptr;
 
   // ---- Safe stop: every valve closed, acknowledged by the board ----------------------------
   const bool acknowledged = port_->safe_stop();
+  const int stop_signal = StopSignals::signal_number();
+  stop_signals.reset();
   events_.write(stop_reason_ == "completed" ? EventLevel::Info : EventLevel::Error, "safe_stop",
                 "reason " + stop_reason_ +
                     (acknowledged ? ", all valves closed, acknowledged by the board"
                                   : ", closing not acknowledged: the board watchdog closes the valves"));
   if (port_->failed()) events_.write(EventLevel::Error, "link", port_->failure());
-  if (camera_) camera_stats_ = camera_->stats();
+  if (camera_) {
+    camera_stats_ = camera_->stats();
+    camera_frame_errors_ = camera_->frame_errors();
+  }
   camera_.reset();
   const drivers::LinkStats link = port_->link_stats();
   progress.reset();
@@ -517,8 +533,9 @@ void SafeSession::write_summary(const TimingSnapshot& loop, bool acknowledged,
                                 const drivers::LinkStats& link) {
   const std::vector<SafeTelemetry>& records = recorder_->records();
   const SafeRunMetrics m = compute_safe_metrics(records, cfg_.settle_band_m, cfg_.tail_window_s);
-  const auto estimate = feed_->latest();
-  const PoseEstimate e = estimate ? estimate->value : PoseEstimate{};
+  // A read that lost the race with the camera thread keeps the previous estimate.
+  if (const auto estimate = feed_->latest()) last_estimate_ = estimate->value;
+  const PoseEstimate& e = last_estimate_;
   ordered_json summary;
   summary["kind"] = "safe";
   summary["config"] = cfg_.name;
@@ -558,6 +575,8 @@ void SafeSession::write_summary(const TimingSnapshot& loop, bool acknowledged,
       {"frames", e.frames},
       {"frames_without_pose", e.frames_without_pose},
       {"frames_ignored", e.frames_ignored},
+      {"frames_unreadable", camera_ ? camera_->frame_errors() : camera_frame_errors_},
+      {"estimator_restarts", e.restarts},
       {"dropped", simulate() ? e.frames_missing : capture.dropped + e.frames_missing},
       {"latency_ms", {{"p50", m.pose_age_ms_p50}, {"p99", m.pose_age_ms_p99}, {"max", m.pose_age_ms_max}}},
       {"latency_definition", "age of the pose the law used: frame exposure to control cycle"},

@@ -75,3 +75,20 @@ TEST(SafePoseFeed, LostFramesAreCountedAndPredictedThroughIgnoredOnesAreNotTrack
 
 }  // namespace
 }  // namespace hilstation::daemon
+
+namespace hilstation::daemon {
+namespace {
+
+TEST(SafePoseFeed, APoseAfterAGapRestartsTheEstimatorInsteadOfReadingTheJumpAsVelocity) {
+  Feed f;
+  for (int k = 0; k <= 20; ++k) f.show({0.0, 0.0, 0.0}, at_s(0.05 * k));
+  f.show({0.1, 0.0, 0.0}, at_s(2.0));  // 1 s without a pose, the platform 0.1 m away
+  const auto e = f.feed.latest();
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->value.restarts, 1U);
+  EXPECT_NEAR(e->value.pose.X_m, 0.1, 1e-3);  // starts from the new pose
+  EXPECT_NEAR(e->value.rate.X_dot_m_s, 0.0, 1e-9);  // not 0.1 m/s of jump
+}
+
+}  // namespace
+}  // namespace hilstation::daemon

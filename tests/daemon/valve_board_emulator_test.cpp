@@ -2,6 +2,7 @@
 // watchdog, every valve fault, board:silent, the id filter, the disarmed board and host_lost
 // (docs/emulator.md "The valve board").
 #include "daemon/valve_board_emulator.hpp"
+#include "support/frames.hpp"
 
 #include <gtest/gtest.h>
 
@@ -29,14 +30,7 @@ const ValveMask kBottom = sim::side_valves(SafeSide::B);
 
 std::uint8_t byte_of(const ValveMask& mask) { return static_cast<std::uint8_t>(mask.to_ulong()); }
 
-template <class T>
-std::vector<T> messages_of(const std::vector<Frame>& frames) {
-  std::vector<T> out;
-  for (const Frame& f : frames) {
-    if (const auto* m = std::get_if<T>(&f.message)) out.push_back(*m);
-  }
-  return out;
-}
+using test::messages_of;
 
 // Drives a valve board like a daemon: hello and arm at 0.5 ms, then commands at given times.
 class ValveDriver {

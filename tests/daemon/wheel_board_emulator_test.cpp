@@ -11,6 +11,7 @@
 #include "protocol/cobs.hpp"
 #include "protocol/crc.hpp"
 #include "protocol/frame_encoder.hpp"
+#include "support/frames.hpp"
 
 namespace hilstation::daemon {
 namespace {
@@ -54,14 +55,7 @@ protocol::WheelVoltage volts(std::initializer_list<float> v) {
   return command;
 }
 
-template <class T>
-std::vector<T> messages_of(const std::vector<Frame>& frames) {
-  std::vector<T> out;
-  for (const Frame& f : frames) {
-    if (const auto* m = std::get_if<T>(&f.message)) out.push_back(*m);
-  }
-  return out;
-}
+using test::messages_of;
 
 // Drives a board like a daemon would: Hello, Arm, then commands at a fixed rate.
 class BoardDriver {

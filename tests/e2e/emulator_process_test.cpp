@@ -32,6 +32,7 @@
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/messages.hpp"
+#include "support/pty_host.hpp"
 
 extern char** environ;
 
@@ -163,47 +164,18 @@ const T* as(const protocol::Frame& f) {
   return std::get_if<T>(&f.message);
 }
 
-// The daemon side: TtyTransport + FramedLink on an I/O thread.
+// The daemon side, with everything the board sends in an inbox.
 class Host {
  public:
   explicit Host(const std::string& pty_path)
-      : logger_("e2e", std::make_shared<spdlog::sinks::null_sink_mt>()),
-        transport_(io_, logger_),
-        link_(transport_, logger_) {
-    transport_.open(drivers::PtyLink{.path = pty_path});
-    link_.set_frame_handler([this](const protocol::Frame& f) { inbox.push(f); });
-    link_.set_error_handler([](const drivers::TransportError&) {});
-    link_.start();
-    thread_ = std::thread([this] { io_.run(); });
-  }
-  Host(const Host&) = delete;
-  Host& operator=(const Host&) = delete;
-  ~Host() { close(); }
-
-  std::uint16_t send(protocol::Message message) {
-    const std::uint16_t seq = seq_++;
-    EXPECT_EQ(link_.send(protocol::Frame{.board_id = 1, .seq = seq, .message = std::move(message)}),
-              drivers::SendStatus::Ok);
-    return seq;
-  }
-  void close() {
-    transport_.close();
-    guard_.reset();
-    io_.stop();
-    if (thread_.joinable()) thread_.join();
-  }
+      : link_(pty_path, 1, [this](const protocol::Frame& f) { inbox.push(f); }) {}
+  std::uint16_t send(protocol::Message message) { return link_.send(std::move(message)); }
+  void close() { link_.close(); }
 
   Inbox inbox;
 
  private:
-  boost::asio::io_context io_;
-  boost::asio::executor_work_guard<boost::asio::io_context::executor_type> guard_ =
-      boost::asio::make_work_guard(io_);
-  spdlog::logger logger_;
-  drivers::TtyTransport transport_;
-  drivers::FramedLink link_;
-  std::thread thread_;
-  std::uint16_t seq_ = 0;
+  test::PtyHost link_;  // after inbox: its I/O thread pushes into it
 };
 
 protocol::WheelVoltage three_volts(float v) {

@@ -23,6 +23,7 @@
 #include "daemon/emulator_process.hpp"
 #include "drivers/framed_link.hpp"
 #include "drivers/tty_transport.hpp"
+#include "support/pty_host.hpp"
 #include "support/safe_truth.hpp"
 #include "support/scratch_dir.hpp"
 #include "vision/frame_capture.hpp"
@@ -37,45 +38,6 @@ using test::TruthRow;
 
 constexpr double kThrust_N = 0.05;
 constexpr double kDryMass_kg = 12.0;  // sim::SafePlatformParams
-
-// The daemon side of the valve board's radio (the board's answers are read and dropped).
-class ValveHost {
- public:
-  explicit ValveHost(const std::string& pty_path)
-      : logger_("e2e", std::make_shared<spdlog::sinks::null_sink_mt>()),
-        transport_(io_, logger_),
-        link_(transport_, logger_) {
-    transport_.open(drivers::PtyLink{.path = pty_path});
-    link_.set_frame_handler([](const protocol::Frame&) {});
-    link_.set_error_handler([](const drivers::TransportError&) {});
-    link_.start();
-    thread_ = std::thread([this] { io_.run(); });
-  }
-  ValveHost(const ValveHost&) = delete;
-  ValveHost& operator=(const ValveHost&) = delete;
-  ~ValveHost() { close(); }
-
-  void send(protocol::Message message) {
-    EXPECT_EQ(link_.send(protocol::Frame{.board_id = 2, .seq = seq_++, .message = message}),
-              drivers::SendStatus::Ok);
-  }
-  void close() {
-    transport_.close();
-    guard_.reset();
-    io_.stop();
-    if (thread_.joinable()) thread_.join();
-  }
-
- private:
-  boost::asio::io_context io_;
-  boost::asio::executor_work_guard<boost::asio::io_context::executor_type> guard_ =
-      boost::asio::make_work_guard(io_);
-  spdlog::logger logger_;
-  drivers::TtyTransport transport_;
-  drivers::FramedLink link_;
-  std::thread thread_;
-  std::uint16_t seq_ = 0;
-};
 
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -120,7 +82,7 @@ TEST(SafeEmulator, CameraShowsTheStartPoseAndOneValvePairPushesThePlatformByFtOv
   EXPECT_NEAR(seen.pose.y_m, -0.08, 0.002);
   EXPECT_NEAR(seen.pose.theta_rad, 0.0, 0.01);
 
-  ValveHost host(emulator.pty_path());
+  test::PtyHost host(emulator.pty_path(), 2);  // the board's answers are dropped
   host.send(protocol::Arm{.armed = true});
   const auto first_command = std::chrono::steady_clock::now();
   auto last_command = first_command;
@@ -192,7 +154,7 @@ TEST(SafeEmulator, RefusesAWheelFaultNamingIt) {
   const test::ScratchDir dir;
   EXPECT_THROW(start_safe(dir, {"--fault", "wheel1:fail@1"}), std::runtime_error);
   const std::string log = read_text(dir.path() / "emulator.log");
-  EXPECT_NE(log.find("wheel faults do not apply to the valve board"), std::string::npos) << log;
+  EXPECT_NE(log.find("wheel and thruster faults do not apply to the valve board"), std::string::npos) << log;
 }
 
 }  // namespace

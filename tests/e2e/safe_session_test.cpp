@@ -79,11 +79,12 @@ const TruthRow* truth_at(const std::vector<TruthRow>& truth, double session_star
 }
 
 // The daemon never fires on a stale pose: every cycle whose pose was older than the timeout
-// commanded all valves closed.
+// (camera.pose_timeout_s = 0.25 s), or that had none, commanded all valves closed and said so.
 void expect_no_fire_on_stale_pose(const std::vector<Row>& rows) {
   for (const Row& r : rows) {
-    if (r.status & kPoseStale) {
+    if (!(r.pose_age_ms <= 250.0)) {
       EXPECT_EQ(r.commanded, 0U) << "fired on a stale pose at t = " << r.t_s;
+      EXPECT_TRUE(r.status & kPoseStale) << "stale pose not flagged at t = " << r.t_s;
     }
   }
 }
@@ -238,6 +239,17 @@ TEST(SafeSession, SigintStopsTheSessionWithEveryValveClosedAndAcknowledged) {
   const std::vector<TruthRow> truth = read_truth(out / "truth.csv");
   ASSERT_FALSE(truth.empty());
   EXPECT_EQ(truth.back().mask, 0.0);
+}
+
+TEST(SafeSession, ACameraThatWillNotOpenStopsTheStartBeforeTheBoardIsArmed) {
+  const ScratchDir dir("hilstation-e2e-safe");
+  const fs::path file = write_session_file(dir.path(), "no_camera",
+                                           "[session]\nkind = \"safe\"\n[camera]\nsource = \"" +
+                                               (dir / "no_such_camera.avi").string() + "\"\n");
+  EXPECT_EQ(run_session({"run", file.string(), "--quiet", "--out", (dir / "run").string()}, 30s), 1);
+  std::ifstream log(dir / "run" / "emulator.log");
+  const std::string text{std::istreambuf_iterator<char>(log), std::istreambuf_iterator<char>()};
+  EXPECT_EQ(text.find("board armed"), std::string::npos) << text;
 }
 
 TEST(SafeSession, HostFaultsOutsideTheSafeSetAreRefusedBeforeAnythingStarts) {
