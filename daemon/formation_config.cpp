@@ -16,10 +16,7 @@ using controllers::Table3_2Reading;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 void read_session(TomlChecker& t, FormationConfig& c) {
-  std::string kind = "rwa";
-  t.string("session", "kind", kind);
-  t.check(kind == "formation", "session", "kind",
-          "session.kind = \"" + kind + "\" is not a formation study (expected \"formation\")");
+  t.session_kind_is("formation", "a formation study");
   t.string("session", "title", c.title);
   t.choice<FormationLawChoice>("session", "law", c.law,
                                {{"asmc", FormationLawChoice::Asmc},

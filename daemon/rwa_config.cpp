@@ -29,10 +29,7 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   c.name = path.stem().string();
   TomlChecker t(path, root);
 
-  std::string kind = "rwa";
-  t.string("session", "kind", kind);
-  t.check(kind == "rwa", "session", "kind",
-          "session.kind = \"" + kind + "\" is not an RWA session (this build runs \"rwa\")");
+  t.session_kind_is("rwa", "an RWA session");
   t.choice<WheelConfiguration>("session", "configuration", c.configuration,
                                {{"orthogonal3", WheelConfiguration::orthogonal3},
                                 {"standard4", WheelConfiguration::skew3p1},

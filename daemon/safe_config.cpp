@@ -32,10 +32,7 @@ std::filesystem::path beside(const std::filesystem::path& session_file, const st
 }
 
 void read_session(TomlChecker& t, SafeConfig& c) {
-  std::string kind = "safe";
-  t.string("session", "kind", kind);
-  t.check(kind == "safe", "session", "kind",
-          "session.kind = \"" + kind + "\" is not a SAFE session (expected \"safe\")");
+  t.session_kind_is("safe", "a SAFE session");
   t.choice<SafeConfiguration>("session", "configuration", c.configuration,
                               {{"fully_actuated", SafeConfiguration::fully_actuated},
                                {"underactuated", SafeConfiguration::underactuated}});

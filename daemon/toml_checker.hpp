@@ -203,6 +203,15 @@ class TomlChecker {
     }
   }
 
+  // session.kind must be `expected` (absent counts as "rwa", the first kind there was); `what`
+  // names the loader's kind in the message, e.g. "a SAFE session".
+  void session_kind_is(const std::string& expected, const std::string& what) {
+    std::string kind = "rwa";
+    string("session", "kind", kind);
+    check(kind == expected, "session", "kind",
+          "session.kind = \"" + kind + "\" is not " + what + " (expected \"" + expected + "\")");
+  }
+
   void check(bool ok, const std::string& table, const std::string& key, const std::string& what) {
     if (ok) return;
     const toml::node* node = root_[table].as_table() ? root_[table].as_table()->get(key) : nullptr;

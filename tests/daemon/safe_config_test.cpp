@@ -41,7 +41,7 @@ TEST(SafeConfig, OverridesReachTheControlProfile) {
   const test::ScratchDir dir("safe_config_test");
   const SafeConfig c = load_safe_config(dir.write(
       "s.toml",
-      "[session]\nprofile = \"thesis\"\n[acquisition]\nstart_m = [0.5, 0.25]\ntarget_m = [-0.1, 0.2]\n"
+      "[session]\nkind = \"safe\"\nprofile = \"thesis\"\n[acquisition]\nstart_m = [0.5, 0.25]\ntarget_m = [-0.1, 0.2]\n"
       "spin_rate_rad_s = 0.01\n[control]\ndeadband_m_s = 0.002\n[camera]\nestimator_bandwidth_hz = 1.5\n"));
   const controllers::SafeControlProfile p = c.control_profile();
   EXPECT_EQ(p.profile, controllers::GainProfile::thesis);
