@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
+#include <variant>
 #include <vector>
 
 #include "controllers/formation_smc.hpp"
@@ -81,5 +82,61 @@ FormationRunResult run_formation_scenario(const FormationScenario& scenario,
 struct NoFormationControl {};
 FormationRunResult run_formation_scenario(const FormationScenario& scenario, NoFormationControl,
                                           const FormationObserver& observer = {});
+
+// The same run one control sample at a time: run_formation_scenario() steps it to the end, and
+// `hilstation simulate` steps it from the daemon's Scheduler on a manual clock (design.md §4).
+class FormationRun {
+ public:
+  FormationRun(const FormationScenario& scenario, FormationSmcController controller);
+  FormationRun(const FormationScenario& scenario, const UnderactuatedFormationController& controller);
+  FormationRun(const FormationScenario& scenario, NoFormationControl);
+
+  // One sample: law, faults, RK4 over step_s. False once the run is over (its duration
+  // reached, or a non-finite state or command, which is not integrated).
+  bool step(const FormationObserver& observer = {});
+  [[nodiscard]] bool done() const noexcept { return k_ >= step_count_ || !result_.finite; }
+  [[nodiscard]] long step_count() const noexcept { return step_count_; }
+  // The metrics so far (final error and Delta V per orbit of the whole scenario duration).
+  [[nodiscard]] FormationRunResult result() const;
+
+ private:
+  // The underactuated law behind the step()/estimates() interface of FormationSmcController.
+  struct UnderactuatedStep {
+    UnderactuatedFormationController law;
+    double mass_kg;
+    FormationSmcOutput step(const sim::RelativeState& X, const sim::FormationReferencePoint& ref,
+                            double /*dt_s*/) const noexcept {
+      const UnderactuatedOutput u = law.command(X, ref);  // Eq. 3.33, clipped per axis
+      FormationSmcOutput out;
+      out.thrust_N = mass_kg * u.accel_cmd_m_s2;
+      out.thrust_demand_N = out.thrust_N;
+      out.surface.head<2>() = u.surface_m_s;
+      return out;
+    }
+    [[nodiscard]] FormationEstimates estimates() const noexcept { return {}; }
+  };
+  struct ZeroStep {
+    FormationSmcOutput step(const sim::RelativeState&, const sim::FormationReferencePoint&,
+                            double) const noexcept {
+      return {};
+    }
+    [[nodiscard]] FormationEstimates estimates() const noexcept { return {}; }
+  };
+  using Law = std::variant<FormationSmcController, UnderactuatedStep, ZeroStep>;
+  FormationRun(const FormationScenario& scenario, Law law);
+  [[nodiscard]] FormationEstimates estimates() const;
+
+  FormationScenario scenario_;
+  Law law_;
+  double n_ref_;
+  sim::FormationSchedule schedule_;
+  ThrusterFaultModel faults_;
+  FormationRunResult result_;
+  long step_count_ = 0;
+  long k_ = 0;
+  double steady_from_s_ = 0.0;
+  sim::TrueOrbitState state_;
+  Eigen::Vector3d impulse_m_s_ = Eigen::Vector3d::Zero();
+};
 
 }  // namespace hilstation::controllers

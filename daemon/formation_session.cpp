@@ -14,6 +14,7 @@
 #include "daemon/clock.hpp"
 #include "daemon/events_log.hpp"
 #include "daemon/plot.hpp"
+#include "daemon/scheduler.hpp"
 #include "daemon/session_support.hpp"
 
 namespace hilstation::daemon {
@@ -30,8 +31,8 @@ using nlohmann::ordered_json;
 constexpr std::array<const char*, 3> kAxis = {"x", "y", "z"};
 constexpr std::size_t kMaxPlotPoints = 20000;
 
-FormationRunResult run_law(const FormationConfig& c, const controllers::FormationScenario& sc,
-                           const FormationObserver& observer) {
+// The configured law on the scenario, ready to step.
+controllers::FormationRun make_run(const FormationConfig& c, const controllers::FormationScenario& sc) {
   const double n = sc.orbit.perigee_rate_rad_s();
   if (c.law == FormationLawChoice::Asmc || c.law == FormationLawChoice::Antsmc) {
     const FormationLaw law = c.law == FormationLawChoice::Asmc ? FormationLaw::Asmc
@@ -43,10 +44,10 @@ FormationRunResult run_law(const FormationConfig& c, const controllers::Formatio
     auto ctl = controllers::FormationSmcController::make(gains,
                                                          sim::DesignModel::for_orbit(sc.orbit));
     if (!ctl) throw std::invalid_argument(c.name + ": the formation law rejects its gains");
-    return controllers::run_formation_scenario(sc, std::move(*ctl), observer);
+    return controllers::FormationRun(sc, std::move(*ctl));
   }
   if (c.law == FormationLawChoice::None) {
-    return controllers::run_formation_scenario(sc, controllers::NoFormationControl{}, observer);
+    return controllers::FormationRun(sc, controllers::NoFormationControl{});
   }
   const UnderactuatedCase which = c.law == FormationLawChoice::CaseI
                                       ? UnderactuatedCase::NoRadialThrust
@@ -57,7 +58,23 @@ FormationRunResult run_law(const FormationConfig& c, const controllers::Formatio
   gains.reference_feedforward = c.reference_feedforward;
   const auto ctl = controllers::UnderactuatedFormationController::make(gains, n);
   if (!ctl) throw std::invalid_argument(c.name + ": the underactuated law rejects its gains");
-  return controllers::run_formation_scenario(sc, *ctl, observer);
+  return controllers::FormationRun(sc, *ctl);
+}
+
+// One sample per Scheduler cycle on a manual clock: the same loop as every session
+// (design.md §4), as fast as the CPU allows.
+FormationRunResult run_scheduled(controllers::FormationRun run, double step_s,
+                                 const FormationObserver& observer) {
+  ManualClock clock;
+  const LoopTiming timing{.period = std::chrono::nanoseconds(std::llround(step_s * 1e9)),
+                          .max_cycles = static_cast<std::uint64_t>(run.step_count())};
+  Scheduler scheduler(clock, timing);
+  if (run.step_count() > 0) {
+    (void)scheduler.run([&](TimePoint, std::chrono::nanoseconds, std::uint64_t) noexcept {
+      return run.step(observer) ? CycleResult::Ok : CycleResult::Stop;
+    });
+  }
+  return run.result();
 }
 
 // Everything the session derives from the per-step records: metrics, events, files, plots.
@@ -311,7 +328,8 @@ FormationSessionResult run_formation(const FormationConfig& config,
     });
   }
   const auto start = std::chrono::steady_clock::now();
-  result.run = run_law(config, sc, [&](const FormationStepRecord& r) { recorder.on_step(r); });
+  result.run = run_scheduled(make_run(config, sc), sc.step_s,
+                             [&](const FormationStepRecord& r) { recorder.on_step(r); });
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   progress.reset();
   result.orbits = sc.duration_orbits;
