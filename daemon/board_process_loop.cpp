@@ -1,5 +1,6 @@
 #include "daemon/board_process_loop.hpp"
 
+#include <poll.h>
 #include <unistd.h>
 
 #include <algorithm>

@@ -5,8 +5,8 @@
 // host input or a signal), the host's hang-up and --stay. The board itself is an EmulatedBoard;
 // the options every board shares are ProcessOptions, added to a command by add_process_options.
 
-#include <poll.h>
 #include <signal.h>
+#include <time.h>
 
 #include <cstdint>
 #include <functional>
