@@ -1,6 +1,7 @@
 // End-to-end: the real `hilstation emulate safe` process, started by the daemon's
 // EmulatorProcess, driven over its pty with the drivers' TtyTransport and FramedLink, watched
 // through its camera with vision::FrameCapture and LedTracker, and judged on its --truth-csv.
+// Each test is a few seconds of wall time (real radio and camera timing).
 
 #include <gtest/gtest.h>
 
@@ -23,6 +24,7 @@
 #include "daemon/emulator_process.hpp"
 #include "drivers/framed_link.hpp"
 #include "drivers/tty_transport.hpp"
+#include "drivers/valve_board_client.hpp"
 #include "support/scratch_dir.hpp"
 #include "vision/frame_capture.hpp"
 #include "vision/led_tracker.hpp"
@@ -35,15 +37,16 @@ using namespace std::chrono_literals;
 constexpr double kThrust_N = 0.05;
 constexpr double kDryMass_kg = 12.0;  // sim::SafePlatformParams
 
-// The daemon side of the valve board's radio (the board's answers are read and dropped).
+// The daemon side of the valve board: TtyTransport, FramedLink and ValveBoardClient on an I/O
+// thread, exactly as a session holds them.
 class ValveHost {
  public:
   explicit ValveHost(const std::string& pty_path)
       : logger_("e2e", std::make_shared<spdlog::sinks::null_sink_mt>()),
         transport_(io_, logger_),
-        link_(transport_, logger_) {
+        link_(transport_, logger_),
+        client_(link_, 2, logger_) {
     transport_.open(drivers::PtyLink{.path = pty_path});
-    link_.set_frame_handler([](const protocol::Frame&) {});
     link_.set_error_handler([](const drivers::TransportError&) {});
     link_.start();
     thread_ = std::thread([this] { io_.run(); });
@@ -52,10 +55,8 @@ class ValveHost {
   ValveHost& operator=(const ValveHost&) = delete;
   ~ValveHost() { close(); }
 
-  void send(protocol::Message message) {
-    EXPECT_EQ(link_.send(protocol::Frame{.board_id = 2, .seq = seq_++, .message = message}),
-              drivers::SendStatus::Ok);
-  }
+  drivers::ValveBoardClient& client() { return client_; }
+
   void close() {
     transport_.close();
     guard_.reset();
@@ -71,7 +72,7 @@ class ValveHost {
   drivers::TtyTransport transport_;
   drivers::FramedLink link_;
   std::thread thread_;
-  std::uint16_t seq_ = 0;
+  drivers::ValveBoardClient client_;
 };
 
 struct TruthRow {
@@ -120,7 +121,7 @@ daemon::EmulatorProcess start_safe(const test::ScratchDir& dir, std::vector<std:
   return daemon::EmulatorProcess(HILSTATION_BINARY, args, dir.path() / "emulator.log", 10s);
 }
 
-TEST(SafeEmulator, CameraShowsTheStartPoseAndOneValvePairPushesThePlatformByFtOverM) {
+TEST(SafeEmulator, CameraShowsTheStartPoseAValvePairGivesFtOverMAndTheWatchdogClosesIt) {
   const test::ScratchDir dir;
   const auto truth_csv = dir.path() / "truth.csv";
   // A quiet table (no tether, tilt or spin), so that only the valves move the platform.
@@ -140,15 +141,26 @@ TEST(SafeEmulator, CameraShowsTheStartPoseAndOneValvePairPushesThePlatformByFtOv
   EXPECT_NEAR(seen.pose.theta_rad, 0.0, 0.01);
 
   ValveHost host(emulator.pty_path());
-  host.send(protocol::Arm{.armed = true});
+  EXPECT_EQ(host.client().configure(5s).channel_count, 8);
+  host.client().activate(5s);
   const auto first_command = std::chrono::steady_clock::now();
   auto last_command = first_command;
   for (int i = 0; i <= 10; ++i) {  // Lt + Lb (push +x) for 1 s, refreshed every 100 ms
     last_command = std::chrono::steady_clock::now();
-    host.send(protocol::ValveCommand{.open_mask = 0b11});
+    EXPECT_EQ(host.client().command_valves(0b11), drivers::SendStatus::Ok);
     std::this_thread::sleep_for(100ms);
   }
-  std::this_thread::sleep_for(500ms);  // no more commands: the watchdog closes the valves
+  const auto report = host.client().latest_report();
+  ASSERT_TRUE(report.has_value());
+  EXPECT_EQ(report->value.applied_mask, 0b11);
+  // No more commands: the watchdog closes the valves, and the board's 1 Hz status says so.
+  bool watchdog_seen = false;
+  for (int i = 0; i < 300 && !watchdog_seen; ++i) {
+    std::this_thread::sleep_for(10ms);
+    const auto status = host.client().latest_board_status();
+    watchdog_seen = status && (status->flags & protocol::board_flag::kWatchdogActive) != 0;
+  }
+  EXPECT_TRUE(watchdog_seen);
   host.close();
   EXPECT_EQ(emulator.wait_for_exit(5000ms), 0);  // the host hung up
   const double commanded_s = std::chrono::duration<double>(last_command - first_command).count();
