@@ -1,6 +1,7 @@
 // End-to-end: the real `hilstation emulate safe` process, started by the daemon's
-// EmulatorProcess, driven over its pty with the drivers' TtyTransport and FramedLink, watched
-// through its camera with vision::FrameCapture and LedTracker, and judged on its --truth-csv.
+// EmulatorProcess, driven over its pty with the drivers' TtyTransport, FramedLink and
+// ValveBoardClient, watched through its camera with vision::FrameCapture and LedTracker, and
+// judged on its --truth-csv.
 // Each test is a few seconds of wall time (real radio and camera timing).
 
 #include <gtest/gtest.h>
