@@ -21,6 +21,7 @@
 #include "daemon/clock.hpp"
 #include "daemon/commands.hpp"
 #include "daemon/fault_spec.hpp"
+#include "daemon/rwa_config.hpp"  // ConfigError
 #include "daemon/safe_bench.hpp"
 #include "daemon/safe_camera_feed.hpp"
 #include "daemon/valve_board_emulator.hpp"
@@ -46,20 +47,14 @@ struct SafeOptions {
   std::string truth_csv;
 };
 
-// Refuses faults that do not belong on the valve board and its camera, naming them.
+// Refuses faults that do not belong on the valve board and its camera, naming them (the parser
+// has checked valve numbers and kinds).
 std::vector<FaultSpec> safe_faults(const SafeOptions& o) {
   auto faults = parse_fault_specs(o.process.faults);
   for (const FaultSpec& f : faults) {
     if (f.target == FaultTarget::Wheel) {
       throw std::invalid_argument("fault \"" + f.text +
                                   "\": wheel faults do not apply to the valve board");
-    }
-    if (f.target == FaultTarget::Valve &&
-        (f.channel < 1 || f.channel > static_cast<int>(sim::kSafeThrusterCount))) {
-      throw std::invalid_argument("fault \"" + f.text + "\": the valves are valve1..valve8");
-    }
-    if (f.target == FaultTarget::Valve && f.kind != FaultKind::Stuck && f.kind != FaultKind::Fail) {
-      throw std::invalid_argument("fault \"" + f.text + "\": a valve can be stuck or fail");
     }
   }
   return faults;
@@ -91,8 +86,12 @@ SafeCameraConfig camera_config(const SafeOptions& o, const std::vector<FaultSpec
   c.port = static_cast<std::uint16_t>(o.camera_port);
   c.rate_Hz = o.camera_Hz;
   c.latency = std::chrono::nanoseconds{static_cast<std::int64_t>(o.camera_latency_ms * 1e6)};
-  if (!o.calib_file.empty()) c.calibration = load_table_calibration(o.calib_file);
-  if (!o.marker_file.empty()) c.marker = load_led_marker(o.marker_file);
+  try {
+    if (!o.calib_file.empty()) c.calibration = load_table_calibration(o.calib_file);
+    if (!o.marker_file.empty()) c.marker = load_led_marker(o.marker_file);
+  } catch (const ConfigError& e) {
+    throw std::invalid_argument(e.what());  // FILE:LINE: what; a bad option, exit code 2
+  }
   c.scene.noise_sigma_DN = o.camera_noise_DN;
   c.scene.blur_length_px = o.camera_blur_px;
   c.scene.gain = o.camera_gain;

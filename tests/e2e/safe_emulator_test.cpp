@@ -227,5 +227,14 @@ TEST(SafeEmulator, RefusesAWheelFaultNamingIt) {
   EXPECT_NE(log.find("wheel faults do not apply to the valve board"), std::string::npos) << log;
 }
 
+TEST(SafeEmulator, RefusesABadCalibrationFileWithItsLine) {
+  const test::ScratchDir dir;
+  const auto calib = dir.path() / "calib.toml";
+  std::ofstream(calib) << "# camera\nhomography = [[1, 0], [0, 1]]\n";
+  EXPECT_THROW(start_safe(dir, {"--calib", calib.string()}), std::runtime_error);
+  const std::string log = read_text(dir.path() / "emulator.log");
+  EXPECT_NE(log.find(calib.string() + ":2: homography"), std::string::npos) << log;
+}
+
 }  // namespace
 }  // namespace hilstation
