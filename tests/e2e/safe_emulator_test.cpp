@@ -1,6 +1,8 @@
 // End-to-end: the real `hilstation emulate safe` process, started by the daemon's
-// EmulatorProcess, driven over its pty with the drivers' TtyTransport and FramedLink, watched
-// through its camera with vision::FrameCapture and LedTracker, and judged on its --truth-csv.
+// EmulatorProcess, driven over its pty with the drivers' TtyTransport, FramedLink and
+// ValveBoardClient, watched through its camera with vision::FrameCapture and LedTracker, and
+// judged on its --truth-csv.
+// Each test is a few seconds of wall time (real radio and camera timing).
 
 #include <gtest/gtest.h>
 
@@ -23,7 +25,7 @@
 #include "daemon/emulator_process.hpp"
 #include "drivers/framed_link.hpp"
 #include "drivers/tty_transport.hpp"
-#include "support/pty_host.hpp"
+#include "drivers/valve_board_client.hpp"
 #include "support/safe_truth.hpp"
 #include "support/scratch_dir.hpp"
 #include "vision/frame_capture.hpp"
@@ -38,6 +40,44 @@ using test::TruthRow;
 
 constexpr double kThrust_N = 0.05;
 constexpr double kDryMass_kg = 12.0;  // sim::SafePlatformParams
+
+// The daemon side of the valve board: TtyTransport, FramedLink and ValveBoardClient on an I/O
+// thread, exactly as a session holds them.
+class ValveHost {
+ public:
+  explicit ValveHost(const std::string& pty_path)
+      : logger_("e2e", std::make_shared<spdlog::sinks::null_sink_mt>()),
+        transport_(io_, logger_),
+        link_(transport_, logger_),
+        client_(link_, 2, logger_) {
+    transport_.open(drivers::PtyLink{.path = pty_path});
+    link_.set_error_handler([](const drivers::TransportError&) {});
+    link_.start();
+    thread_ = std::thread([this] { io_.run(); });
+  }
+  ValveHost(const ValveHost&) = delete;
+  ValveHost& operator=(const ValveHost&) = delete;
+  ~ValveHost() { close(); }
+
+  drivers::ValveBoardClient& client() { return client_; }
+
+  void close() {
+    transport_.close();
+    guard_.reset();
+    io_.stop();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  boost::asio::io_context io_;
+  boost::asio::executor_work_guard<boost::asio::io_context::executor_type> guard_ =
+      boost::asio::make_work_guard(io_);
+  spdlog::logger logger_;
+  drivers::TtyTransport transport_;
+  drivers::FramedLink link_;
+  std::thread thread_;
+  drivers::ValveBoardClient client_;
+};
 
 std::string read_text(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -63,7 +103,7 @@ daemon::EmulatorProcess start_safe(const test::ScratchDir& dir, std::vector<std:
   return daemon::EmulatorProcess(HILSTATION_BINARY, args, dir.path() / "emulator.log", 10s);
 }
 
-TEST(SafeEmulator, CameraShowsTheStartPoseAndOneValvePairPushesThePlatformByFtOverM) {
+TEST(SafeEmulator, CameraShowsTheStartPoseAValvePairGivesFtOverMAndTheWatchdogClosesIt) {
   const test::ScratchDir dir;
   const auto truth_csv = dir.path() / "truth.csv";
   // A quiet table (no tether, tilt or spin), so that only the valves move the platform.
@@ -82,16 +122,27 @@ TEST(SafeEmulator, CameraShowsTheStartPoseAndOneValvePairPushesThePlatformByFtOv
   EXPECT_NEAR(seen.pose.y_m, -0.08, 0.002);
   EXPECT_NEAR(seen.pose.theta_rad, 0.0, 0.01);
 
-  test::PtyHost host(emulator.pty_path(), 2);  // the board's answers are dropped
-  host.send(protocol::Arm{.armed = true});
+  ValveHost host(emulator.pty_path());
+  EXPECT_EQ(host.client().configure(5s).channel_count, 8);
+  host.client().activate(5s);
   const auto first_command = std::chrono::steady_clock::now();
   auto last_command = first_command;
   for (int i = 0; i <= 10; ++i) {  // Lt + Lb (push +x) for 1 s, refreshed every 100 ms
     last_command = std::chrono::steady_clock::now();
-    host.send(protocol::ValveCommand{.open_mask = 0b11});
+    EXPECT_EQ(host.client().command_valves(0b11), drivers::SendStatus::Ok);
     std::this_thread::sleep_for(100ms);
   }
-  std::this_thread::sleep_for(500ms);  // no more commands: the watchdog closes the valves
+  const auto report = host.client().latest_report();
+  ASSERT_TRUE(report.has_value());
+  EXPECT_EQ(report->value.applied_mask, 0b11);
+  // No more commands: the watchdog closes the valves, and the board's 1 Hz status says so.
+  bool watchdog_seen = false;
+  for (int i = 0; i < 300 && !watchdog_seen; ++i) {
+    std::this_thread::sleep_for(10ms);
+    const auto status = host.client().latest_board_status();
+    watchdog_seen = status && (status->flags & protocol::board_flag::kWatchdogActive) != 0;
+  }
+  EXPECT_TRUE(watchdog_seen);
   host.close();
   EXPECT_EQ(emulator.wait_for_exit(5000ms), 0);  // the host hung up
   const double commanded_s = std::chrono::duration<double>(last_command - first_command).count();
@@ -155,6 +206,15 @@ TEST(SafeEmulator, RefusesAWheelFaultNamingIt) {
   EXPECT_THROW(start_safe(dir, {"--fault", "wheel1:fail@1"}), std::runtime_error);
   const std::string log = read_text(dir.path() / "emulator.log");
   EXPECT_NE(log.find("wheel and thruster faults do not apply to the valve board"), std::string::npos) << log;
+}
+
+TEST(SafeEmulator, RefusesABadCalibrationFileWithItsLine) {
+  const test::ScratchDir dir;
+  const auto calib = dir.path() / "calib.toml";
+  std::ofstream(calib) << "# camera\nhomography = [[1, 0], [0, 1]]\n";
+  EXPECT_THROW(start_safe(dir, {"--calib", calib.string()}), std::runtime_error);
+  const std::string log = read_text(dir.path() / "emulator.log");
+  EXPECT_NE(log.find(calib.string() + ":2: homography"), std::string::npos) << log;
 }
 
 }  // namespace
