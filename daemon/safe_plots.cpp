@@ -96,7 +96,7 @@ Figure valves_figure(std::span<const SafeTelemetry> records, const SafePlotOptio
   f.subplots.push_back(std::move(valves));
   f.subplots.push_back(make_subplot(
       "Age of the pose the law used", "age [ms]",
-      {make_series("capture to control", t,
+      {make_series("exposure to control", t,
                    column(records, [](const SafeTelemetry& r) { return r.pose_age_ms; }))},
       onsets));
   return f;

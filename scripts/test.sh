@@ -9,9 +9,10 @@ cmake_args=()
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   build=$root/build-asan
-  # -O1 halves the instrumented compile time against -O2 (rwa_session.cpp: 122 s -> 57 s);
-  # no NDEBUG here, so the sanitizer run also checks every assert and Eigen's bounds.
-  cmake_args=(-DHILSTATION_SANITIZE=ON -DHILSTATION_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1")
+  # -O1 -g0 compiles the instrumented tree in less than half the time of -O2 -g
+  # (rwa_session.cpp: 122 s -> 50 s); reports still name the functions. No NDEBUG here, so the
+  # sanitizer run also checks every assert and Eigen's bounds.
+  cmake_args=(-DHILSTATION_SANITIZE=ON -DHILSTATION_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g0")
 fi
 "$root/scripts/build.sh" "$build" "${cmake_args[@]}"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}

@@ -63,6 +63,7 @@ class FaultFreeSession : public ::testing::TestWithParam<std::string> {};
 // Thesis §4.5: Euler angles inside ±0.5 deg, settling about 15 s. Required here: inside the
 // band by 20 s and after, the 0 V stop acknowledged by the board.
 TEST_P(FaultFreeSession, SettlesInsideHalfADegreeBy20Seconds) {
+  SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
   const fs::path dir = fresh_dir(GetParam());
   ASSERT_EQ(run_session({"run", config(GetParam()), "--emulate", "--duration", "25", "--out",
                          dir.string(), "--quiet"}),
@@ -92,6 +93,7 @@ class ThesisFaultSession : public ::testing::TestWithParam<Case> {};
 // 20 s and after, through the +0.1 V bias on wheel 1 ending at 30 s; the bias found by the
 // wheel-offset observer while it lasts, and gone after it.
 TEST_P(ThesisFaultSession, HoldsHalfADegreeFrom20SecondsThroughTheFaults) {
+  SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
   const Case c = GetParam();
   const fs::path dir = fresh_dir(c.config + "-" + c.scenario);
   ASSERT_EQ(run_session({"run", config(c.config), "--emulate", "--scenario", c.scenario,
@@ -174,6 +176,7 @@ TEST(PyramidSession, ReportsTheAxisLostWithWheels1And3) {
 // shorter than the 0.5 s report timeout. The session rides through, counts what it lost and
 // still points inside the band.
 TEST(ImpairedLink, RidesThroughLossCorruptionAndAShortOutage) {
+  SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
   const fs::path dir = fresh_dir("impaired");
   const fs::path file = write_session_file(dir, "impaired",
                                            "[session]\nconfiguration = \"orthogonal3\"\n"

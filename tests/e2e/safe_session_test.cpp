@@ -135,21 +135,15 @@ Acquisition judge(const fs::path& dir) {
 }
 
 TEST(SafeSession, FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedHoldsCloser) {
+  SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
   const ScratchDir dir("hilstation-e2e-safe");
   // The underactuated law closes in with the slowest mode of Eq. 3.72 (17 s in the lab
   // profile): 60 s puts its last 10 s some 5 mm from the target; the fully actuated one settles
-  // in 5 s.
-#if defined(__SANITIZE_ADDRESS__)
-  // Instrumented rendering and tracking need about a core per session: one after the other.
-  ASSERT_EQ(run_session(session_args("safe_full", dir / "full", 40.0), 90s), 0);
-  ASSERT_EQ(run_session(session_args("safe_underactuated", dir / "under", 60.0), 90s), 0);
-#else
-  // Both at once: each process pair needs well under a core (20 frames/s each way).
+  // in 5 s. Both at once: each process pair needs well under a core (20 frames/s each way).
   DaemonProcess full(session_args("safe_full", dir / "full", 40.0));
   DaemonProcess under(session_args("safe_underactuated", dir / "under", 60.0));
   ASSERT_EQ(full.wait(90s), 0);
   ASSERT_EQ(under.wait(90s), 0);
-#endif
   const Acquisition fa = judge(dir / "full");
   const Acquisition ua = judge(dir / "under");
   for (const Acquisition* a : {&fa, &ua}) {

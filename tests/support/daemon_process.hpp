@@ -20,6 +20,16 @@
 
 extern char** environ;
 
+// Sessions that judge control performance in real time (settling, tail error over 25-60 s)
+// belong to the plain suite; under ASan the short safety sessions drive the same daemon and
+// emulator code for memory errors in a fraction of the time.
+#if defined(__SANITIZE_ADDRESS__)
+#define SKIP_CONTROL_PERFORMANCE_UNDER_ASAN() \
+  GTEST_SKIP() << "real-time control performance: judged in the plain suite"
+#else
+#define SKIP_CONTROL_PERFORMANCE_UNDER_ASAN() (void)0
+#endif
+
 namespace hilstation::test {
 
 using namespace std::chrono_literals;
