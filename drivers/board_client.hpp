@@ -46,6 +46,8 @@ struct DeactivateResult {
 // CLOCK_MONOTONIC in nanoseconds (report receive stamps).
 [[nodiscard]] std::int64_t monotonic_ns() noexcept;
 
+// The client installs its handlers on a FramedLink it does not own: the link's I/O must be
+// stopped before the client is destroyed, or a frame in flight reaches a dead client.
 class BoardClient {
  public:
   BoardClient(const BoardClient&) = delete;

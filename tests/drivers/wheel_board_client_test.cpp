@@ -70,13 +70,16 @@ struct ClientFixture : ::testing::Test {
     wheel_client = std::make_unique<WheelBoardClient>(host, 1, 3, *logger);
     return *wheel_client;
   }
+  void TearDown() override {
+    if (io_thread) io_thread->stop();  // before the client and the board go away
+  }
 
   boost::asio::io_context io;
   std::shared_ptr<spdlog::logger> logger = test::make_null_logger();
   LoopbackTransport::Pair pair = LoopbackTransport::make_pair(io);
   FramedLink host{*pair.first, *logger};
   std::unique_ptr<FakeBoard> fake_board;
-  std::unique_ptr<test::IoThread> io_thread;  // stopped before the board goes away
+  std::unique_ptr<test::IoThread> io_thread;
   std::unique_ptr<WheelBoardClient> wheel_client;
 };
 
@@ -185,7 +188,8 @@ TEST_F(ClientFixture, RefusesABoardOfAnotherKind) {
 
 TEST_F(ClientFixture, RefusesAnotherProtocolVersionNamingBoth) {
   pair.second->start();
-  test::IoThread thread(io);
+  WheelBoardClient client(host, 1, 3, *logger);
+  test::IoThread thread(io);  // declared after the client: stopped before it goes away
   // A hello of protocol version 2, built by hand: version byte 2, then a valid CRC.
   std::array<std::byte, 32> packet{};
   protocol::ByteWriter w(packet);
@@ -196,7 +200,6 @@ TEST_F(ClientFixture, RefusesAnotherProtocolVersionNamingBoth) {
   const std::size_t n = protocol::cobs_encode(w.written(), std::span<std::byte>(wire).subspan(1));
   wire[n + 1] = std::byte{0};
   wire.resize(n + 2);
-  WheelBoardClient client(host, 1, 3, *logger);
   std::atomic<bool> stop{false};
   std::thread board([&] {
     while (!stop.load()) {
@@ -217,8 +220,8 @@ TEST_F(ClientFixture, RefusesAnotherProtocolVersionNamingBoth) {
 
 TEST_F(ClientFixture, NoAnswerNamesTheBoardAndTheTimeout) {
   pair.second->start();
-  test::IoThread thread(io);
   WheelBoardClient client(host, 7, 3, *logger);
+  test::IoThread thread(io);  // declared after the client: stopped before it goes away
   try {
     (void)client.configure(300ms);
     ADD_FAILURE() << "configure without a board succeeded";
