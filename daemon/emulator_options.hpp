@@ -4,8 +4,11 @@
 // (`[emulator]` of the session file). docs/emulator.md describes each.
 
 #include <cstdint>
+#include <string_view>
 
 namespace hilstation::daemon {
+
+class TomlChecker;
 
 struct EmulatorOptions {
   double latency_ms = 5.0;          // one-way radio latency, each direction
@@ -18,5 +21,11 @@ struct EmulatorOptions {
   double watchdog_ms = 250.0;       // no valid command for this long -> 0 V on every wheel
   std::uint64_t seed = 1;           // noise, loss, corruption and jitter
 };
+
+// Reads the `[emulator]` keys every emulated board has (radio, watchdog, seed) and refuses a
+// watchdog shorter than two control periods at `rate_Hz`; `watchdog_effect` ends that message
+// with what the board would do between commands ("zero the wheels").
+void read_radio_options(TomlChecker& t, EmulatorOptions& e, double rate_Hz,
+                        std::string_view watchdog_effect);
 
 }  // namespace hilstation::daemon

@@ -76,15 +76,10 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   }
 
   EmulatorOptions& e = c.emulator;
-  t.number("emulator", "latency_ms", e.latency_ms, 0.0, 5000.0, "ms");
-  t.number("emulator", "jitter_ms", e.jitter_ms, 0.0, 5000.0, "ms");
-  t.number("emulator", "loss", e.loss, 0.0, 1.0);
-  t.number("emulator", "corrupt", e.corrupt, 0.0, 1.0);
+  read_radio_options(t, e, c.rate_Hz, "zero the wheels");
   t.number("emulator", "tach_quantum_rad_s", e.tach_quantum_rad_s, 0.0, 100.0, "rad/s");
   t.number("emulator", "tach_noise_rad_s", e.tach_noise_rad_s, 0.0, 100.0, "rad/s");
   t.number("emulator", "tach_delay_ms", e.tach_delay_ms, 0.0, 5000.0, "ms");
-  t.number("emulator", "watchdog_ms", e.watchdog_ms, 10.0, 60000.0, "ms");
-  t.number("emulator", "seed", e.seed, 0, 4294967295.0);
 
   NumericalOptions& nu = c.numerical;
   t.number("numerical", "step_s", nu.step_s, 1e-7, 0.1, "s");
@@ -100,10 +95,6 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   t.strings("faults", "board", c.board_faults);
 
   const double period_ms = 1000.0 / c.rate_Hz;
-  t.check(e.watchdog_ms >= 2.0 * period_ms, "emulator", "watchdog_ms",
-          "emulator.watchdog_ms = " + std::to_string(e.watchdog_ms) +
-              " is shorter than two control periods (" + std::to_string(2.0 * period_ms) +
-              " ms at loop.rate_hz): the board would zero the wheels between commands");
   t.check(c.report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",
           "link.report_timeout_s must cover at least three control periods (" +
               std::to_string(3.0 * period_ms / 1000.0) + " s), or one lost report stops the session");

@@ -47,24 +47,14 @@ void RwaTelemetryLayout::append_csv_row(std::string& out, const RwaTelemetry& r,
   append_csv_doubles(out, r.euler321_deg, 3);
   append_csv_doubles(out, r.omega_e_B_rad_s, 3);
   append_csv_doubles(out, r.sigma_B_rad_s, 3);
-  out += ',';
-  append_csv_double(out, r.rho);
+  append_csv_doubles(out, {r.rho});
   append_csv_doubles(out, r.torque_B_Nm, 3);
   append_csv_doubles(out, r.voltage_cmd_V, wheels);
   append_csv_doubles(out, r.wheel_speed_rad_s, wheels);
   append_csv_doubles(out, r.reaction_torque_Nm, wheels);
-  out += ',';
-  append_csv_int(out, r.fault_flags);
-  out += ',';
-  append_csv_int(out, r.status_flags);
-  out += ',';
-  append_csv_double(out, r.wake_latency_us);
-  out += ',';
-  append_csv_double(out, r.exec_time_us);
-  out += ',';
-  append_csv_int(out, r.overruns);
-  out += ',';
-  append_csv_int(out, r.link_rx_frames);
+  append_csv_ints(out, {r.fault_flags, r.status_flags});
+  append_csv_doubles(out, {r.wake_latency_us, r.exec_time_us});
+  append_csv_ints(out, {r.overruns, r.link_rx_frames});
   out += '\n';
 }
 

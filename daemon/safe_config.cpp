@@ -84,13 +84,7 @@ void read_acquisition(TomlChecker& t, SafeConfig& c) {
 }
 
 void read_emulator(TomlChecker& t, SafeConfig& c) {
-  EmulatorOptions& e = c.emulator;
-  t.number("emulator", "latency_ms", e.latency_ms, 0.0, 5000.0, "ms");
-  t.number("emulator", "jitter_ms", e.jitter_ms, 0.0, 5000.0, "ms");
-  t.number("emulator", "loss", e.loss, 0.0, 1.0);
-  t.number("emulator", "corrupt", e.corrupt, 0.0, 1.0);
-  t.number("emulator", "watchdog_ms", e.watchdog_ms, 10.0, 60000.0, "ms");
-  t.number("emulator", "seed", e.seed, 0, 4294967295.0);
+  read_radio_options(t, c.emulator, c.rate_Hz, "close the valves");
   SafeEmulatorOptions& b = c.bench;
   t.number("emulator", "thrust_n", b.thrust_N, 1e-4, 10.0, "N");
   t.number("emulator", "tether_stiffness_n_m", b.tether_stiffness_N_m, 0.0, 10.0, "N/m");
@@ -123,10 +117,6 @@ SafeConfig load_safe_config(const std::filesystem::path& path) {
   t.strings("faults", "board", c.board_faults);
 
   const double period_ms = 1000.0 / c.rate_Hz;
-  t.check(c.emulator.watchdog_ms >= 2.0 * period_ms, "emulator", "watchdog_ms",
-          "emulator.watchdog_ms = " + std::to_string(c.emulator.watchdog_ms) +
-              " is shorter than two control periods (" + std::to_string(2.0 * period_ms) +
-              " ms at loop.rate_hz): the board would close the valves between commands");
   t.check(c.report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",
           "link.report_timeout_s must cover at least three control periods (" +
               std::to_string(3.0 * period_ms / 1000.0) + " s)");

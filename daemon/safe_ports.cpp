@@ -127,7 +127,6 @@ CameraThread::CameraThread(const std::string& source, SafePoseFeed& feed,
     vision::CapturedFrame frame;
     cv::Mat grey;
     while (!stop_.load()) {
-      state_.store(capture_.stats().state);
       if (!capture_.latest(frame)) {
         std::this_thread::sleep_for(2ms);
         continue;

@@ -129,13 +129,12 @@ class CameraThread {
   CameraThread& operator=(const CameraThread&) = delete;
   [[nodiscard]] vision::CaptureStats stats() const { return capture_.stats(); }
   // Lock-free, for the control cycle (stats() takes the capture's lock).
-  [[nodiscard]] vision::CaptureState state() const noexcept { return state_.load(); }
+  [[nodiscard]] vision::CaptureState state() const noexcept { return capture_.state(); }
   [[nodiscard]] std::uint64_t frame_errors() const noexcept { return frame_errors_.load(); }
 
  private:
   vision::FrameCapture capture_;
   SafePoseFeed& feed_;
-  std::atomic<vision::CaptureState> state_{vision::CaptureState::running};
   std::atomic<std::uint64_t> frame_errors_{0};  // frames OpenCV could not convert
   std::atomic<bool> stop_{false};
   std::thread thread_;

@@ -204,7 +204,8 @@ class SafeSession {
   void open_hardware();
   bool wait_for_first_pose();
   CycleResult cycle(TimePoint now, std::uint64_t index) noexcept;
-  void command_law(const PoseEstimate& e, TimePoint now, SafeTelemetry& rec) noexcept;
+  void command_law(const controllers::SafePose& pose, const controllers::SafePoseRate& rate,
+                   SafeTelemetry& rec) noexcept;
   [[nodiscard]] std::string stop_check(const SafeTelemetry& rec, TimePoint now) const noexcept;
   void write_summary(const TimingSnapshot& loop, bool acknowledged, const drivers::LinkStats& link);
 
@@ -326,10 +327,10 @@ bool SafeSession::wait_for_first_pose() {
   return false;
 }
 
-void SafeSession::command_law(const PoseEstimate& e, TimePoint now, SafeTelemetry& rec) noexcept {
-  const controllers::SafePose pose = extrapolate(e, now);
-  const controllers::SafeBodyError error = body_frame_error(pose, e.rate, profile_.target_I_m);
-  const controllers::SafeSpin spin{e.rate.theta_rate_rad_s, 0.0};
+void SafeSession::command_law(const controllers::SafePose& pose,
+                              const controllers::SafePoseRate& rate, SafeTelemetry& rec) noexcept {
+  const controllers::SafeBodyError error = body_frame_error(pose, rate, profile_.target_I_m);
+  const controllers::SafeSpin spin{rate.theta_rate_rad_s, 0.0};
   const controllers::SafeForceCommand command =
       controllers::safe_control_law(cfg_.configuration, error, spin, profile_.gains);
   rec.error_B = {error.x_m, error.y_m, error.x_dot_m_s, error.y_dot_m_s};
@@ -382,7 +383,7 @@ CycleResult SafeSession::cycle(TimePoint now, std::uint64_t index) noexcept {
   //    otherwise every valve closed in this very cycle.
   rec.error_B = {kNan, kNan, kNan, kNan};
   if (pose_fresh) {
-    command_law(e, now, rec);
+    command_law(pose, e.rate, rec);
   } else {
     rec.status_flags |= safe_status::kPoseStale | safe_status::kSafetyHold;
   }

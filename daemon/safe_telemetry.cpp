@@ -32,21 +32,14 @@ void SafeTelemetryLayout::append_csv_row(std::string& out, const SafeTelemetry& 
   append_csv_doubles(out, r.pose_estimate);
   append_csv_doubles(out, r.rate_estimate);
   append_csv_doubles(out, r.pose_measured);
-  append_csv_doubles(out, std::array<double, 2>{r.pose_age_ms, r.leds});
+  append_csv_doubles(out, {r.pose_age_ms, r.leds});
   append_csv_doubles(out, r.error_I_m);
   append_csv_doubles(out, r.error_B);
   append_csv_doubles(out, r.surface_m_s);
   append_csv_doubles(out, r.force_B_N);
-  for (const std::uint64_t v : {std::uint64_t{r.valves_commanded}, std::uint64_t{r.valves_applied},
-                                std::uint64_t{r.fault_flags}, std::uint64_t{r.status_flags}}) {
-    out += ',';
-    append_csv_int(out, v);
-  }
-  append_csv_doubles(out, std::array<double, 2>{r.wake_latency_us, r.exec_time_us});
-  for (const std::uint64_t v : {r.overruns, r.link_rx_frames, r.camera_frames}) {
-    out += ',';
-    append_csv_int(out, v);
-  }
+  append_csv_ints(out, {r.valves_commanded, r.valves_applied, r.fault_flags, r.status_flags});
+  append_csv_doubles(out, {r.wake_latency_us, r.exec_time_us});
+  append_csv_ints(out, {r.overruns, r.link_rx_frames, r.camera_frames});
   out += '\n';
 }
 

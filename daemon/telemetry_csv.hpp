@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 
 #include "daemon/events_log.hpp"
@@ -43,6 +44,21 @@ void append_csv_doubles(std::string& out, const std::array<double, N>& values, s
   for (std::size_t i = 0; i < count; ++i) {
     out += ',';
     append_csv_double(out, values[i]);
+  }
+}
+
+inline void append_csv_doubles(std::string& out, std::initializer_list<double> values) {
+  for (const double v : values) {
+    out += ',';
+    append_csv_double(out, v);
+  }
+}
+
+// ",n0,n1,..." for counters and flag words.
+inline void append_csv_ints(std::string& out, std::initializer_list<std::uint64_t> values) {
+  for (const std::uint64_t v : values) {
+    out += ',';
+    append_csv_int(out, v);
   }
 }
 

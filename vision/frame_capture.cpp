@@ -28,7 +28,7 @@ FrameCapture::FrameCapture(const std::string& source, std::chrono::milliseconds 
                              (is_file_ ? ": OpenCV has no decoder for this file"
                                        : ": no such device, file or stream"));
   }
-  last_frame_at_ = std::chrono::steady_clock::now();
+  last_frame_ns_ = std::chrono::steady_clock::now().time_since_epoch().count();
   thread_ = std::thread([this] { run(); });
 }
 
@@ -46,7 +46,7 @@ void FrameCapture::run() {
     }
     if (!capture_.read(back.image) || back.image.empty()) {
       const std::lock_guard lock(mutex_);
-      stats_.state = is_file_ ? CaptureState::ended : CaptureState::error;
+      final_state_ = is_file_ ? CaptureState::ended : CaptureState::error;
       stats_.reason = is_file_ ? "end of " + source_ + " after " + std::to_string(stats_.frames) +
                                      " frame(s)"
                                : "the camera stopped delivering frames after " +
@@ -56,7 +56,7 @@ void FrameCapture::run() {
     back.captured_at = std::chrono::steady_clock::now();
     const std::lock_guard lock(mutex_);
     back.index = ++stats_.frames;
-    last_frame_at_ = back.captured_at;
+    last_frame_ns_ = back.captured_at.time_since_epoch().count();
     if (!newest_taken_) ++stats_.dropped;
     std::swap(back, newest_);
     newest_taken_ = false;
@@ -71,17 +71,25 @@ bool FrameCapture::latest(CapturedFrame& out) {
   return true;
 }
 
+std::chrono::nanoseconds FrameCapture::quiet_for() const noexcept {
+  return std::chrono::steady_clock::now().time_since_epoch() -
+         std::chrono::nanoseconds(last_frame_ns_.load());
+}
+
+CaptureState FrameCapture::state() const noexcept {
+  const CaptureState final_state = final_state_.load();
+  if (final_state != CaptureState::running) return final_state;
+  return quiet_for() > stall_after_ ? CaptureState::stalled : CaptureState::running;
+}
+
 CaptureStats FrameCapture::stats() const {
   const std::lock_guard lock(mutex_);
   CaptureStats now = stats_;
-  if (now.state == CaptureState::running) {
-    const auto quiet = std::chrono::steady_clock::now() - last_frame_at_;
-    if (quiet > stall_after_) {
-      now.state = CaptureState::stalled;
-      now.reason = "no frame for " +
-                   std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(quiet).count()) +
-                   " ms";
-    }
+  now.state = state();
+  if (now.state == CaptureState::stalled) {
+    now.reason = "no frame for " +
+                 std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(quiet_for()).count()) +
+                 " ms";
   }
   return now;
 }

@@ -53,9 +53,12 @@ class FrameCapture {
   // alone and returns false. Holds the lock only for a cv::Mat header swap.
   bool latest(CapturedFrame& out);
   [[nodiscard]] CaptureStats stats() const;
+  // stats().state without the lock, for a thread that polls it every cycle.
+  [[nodiscard]] CaptureState state() const noexcept;
 
  private:
   void run();
+  [[nodiscard]] std::chrono::nanoseconds quiet_for() const noexcept;  // since the last frame
 
   std::string source_;
   bool is_file_ = false;
@@ -64,8 +67,9 @@ class FrameCapture {
   mutable std::mutex mutex_;
   CapturedFrame newest_;        // guarded by mutex_
   bool newest_taken_ = true;    // guarded by mutex_
-  CaptureStats stats_;          // guarded by mutex_
-  std::chrono::steady_clock::time_point last_frame_at_;  // guarded by mutex_; opening time at first
+  CaptureStats stats_;          // guarded by mutex_; its state is final_state_ and the stall
+  std::atomic<CaptureState> final_state_{CaptureState::running};  // ended or error once set
+  std::atomic<std::int64_t> last_frame_ns_{0};  // steady_clock; the opening time at first
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

@@ -63,6 +63,13 @@ TEST(RwaConfig, RefusesOutOfRangeValueWithTheAllowedRange) {
               HasSubstr(":2: wheels.offset_observer_hz = 30.000000 must be below half of loop.rate_hz"));
 }
 
+TEST(RwaConfig, RefusesAWatchdogShorterThanTwoControlPeriods) {
+  EXPECT_THAT(error_of("[loop]\nrate_hz = 10\n[emulator]\nwatchdog_ms = 150\n"),
+              HasSubstr("emulator.watchdog_ms = 150.000000 is shorter than two control periods "
+                        "(200.000000 ms at loop.rate_hz): the board would zero the wheels "
+                        "between commands"));
+}
+
 TEST(RwaConfig, ReportsEveryProblemAtOnce) {
   const auto error = error_of("[loop]\nrate_hz = -1\n[link]\nbaud = 3\ntypo = 1\n");
   EXPECT_THAT(error, HasSubstr(":2:"));

@@ -65,7 +65,8 @@ TEST(SafeConfig, RefusesEveryProblemAtOnceWithFileAndLine) {
 
 TEST(SafeConfig, RefusesTimeoutsThatCannotWork) {
   EXPECT_THAT(error_of("[emulator]\nwatchdog_ms = 150\n"),
-              HasSubstr("emulator.watchdog_ms = 150.000000 is shorter than two control periods"));
+              HasSubstr("emulator.watchdog_ms = 150.000000 is shorter than two control periods "
+                        "(200.000000 ms at loop.rate_hz): the board would close the valves"));
   EXPECT_THAT(error_of("[camera]\npose_timeout_s = 0.05\n"),
               HasSubstr("camera.pose_timeout_s must cover at least two camera frames"));
   EXPECT_THAT(error_of("[camera]\nlost_s = 0.2\n"),
