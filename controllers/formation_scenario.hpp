@@ -51,6 +51,7 @@ struct FormationStepRecord {
   Eigen::Vector3d applied_thrust_N = Eigen::Vector3d::Zero();
   Eigen::Vector3d disturbance_N = Eigen::Vector3d::Zero();  // F_d at t_s
   FormationEstimates estimates;                             // before this sample's update
+  double control_effort_m2_s3 = 0.0;  // J of Eq. 3.56 over [0, t_s): the Figs. 3.12-3.13 curve
 };
 
 struct FormationRunResult {
@@ -58,6 +59,9 @@ struct FormationRunResult {
   Eigen::Vector3d max_steady_error_m = Eigen::Vector3d::Zero();  // Table 2.2
   // (1 / orbits) * integral |u_applied| / m_f dt per axis (spec Q11), Table 2.3.
   Eigen::Vector3d delta_v_per_orbit_m_s = Eigen::Vector3d::Zero();
+  // Eq. 3.56: J = integral of |u_f|^2 dt over the run, u_f = applied thrust / m_f (the
+  // specific force of Eq. 3.12), in m^2/s^3; Figs. 3.12-3.13 compare it over 10 orbits.
+  double control_effort_m2_s3 = 0.0;
   Eigen::Vector3d final_error_m = Eigen::Vector3d::Zero();
   FormationEstimates final_estimates;
   bool finite = true;  // false if the state or command ever went non-finite (run stopped)
@@ -137,6 +141,7 @@ class FormationRun {
   double steady_from_s_ = 0.0;
   sim::TrueOrbitState state_;
   Eigen::Vector3d impulse_m_s_ = Eigen::Vector3d::Zero();
+  double effort_m2_s3_ = 0.0;
 };
 
 }  // namespace hilstation::controllers

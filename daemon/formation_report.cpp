@@ -13,6 +13,7 @@
 
 #include "daemon/commands.hpp"
 #include "daemon/formation_session.hpp"
+#include "daemon/plot.hpp"
 
 namespace hilstation::daemon {
 
@@ -225,26 +226,36 @@ std::string ratio_range(const std::vector<Ch3Case>& cases,
   return ratio(lo, 1.0) + " to " + ratio(hi, 1.0);
 }
 
+// A fully actuated chapter 2 law (lab gains, every thruster, 0.1 s loop) on the scenarios of
+// the underactuated cases: S1 (no disturbance) and S2 (differential J2), at 1 km and 0.5 km.
 struct Baseline {
   const char* law_name;
   FormationLawChoice law;
-  FormationSessionResult km1, km05;
+  FormationSessionResult km1, km05;        // S1
+  FormationSessionResult j2_km1, j2_km05;  // S2
 };
 
-// The abstract's claim: Case I against fully actuated ASMC and ANTSMC (lab gains, every thruster)
-// on the same scenario (S1: circular leader, no disturbance, on the reference from Eq. 3.55,
-// 10 orbits), metric total Delta V per orbit.
-void write_fuel_claim(std::ostream& md, Runner& runner, const std::vector<Ch3Case>& cases) {
-  std::vector<Baseline> baselines = {{"ASMC (§2.2.3, lab gains)", FormationLawChoice::Asmc, {}, {}},
-                                     {"ANTSMC (§2.2.4, lab gains)", FormationLawChoice::Antsmc, {}, {}}};
-  FormationConfig config = runner.load(cases[0].file);
-  config.scenario.step_s = 0.1;  // the loop the lab gains are designed for
+std::vector<Baseline> run_baselines(Runner& runner, const std::vector<Ch3Case>& cases) {
+  std::vector<Baseline> baselines = {
+      {"ASMC (§2.2.3, lab gains)", FormationLawChoice::Asmc, {}, {}, {}, {}},
+      {"ANTSMC (§2.2.4, lab gains)", FormationLawChoice::Antsmc, {}, {}, {}, {}}};
   for (Baseline& b : baselines) {
-    config.law = b.law;
-    b.km1 = runner.run(config, std::string("fully actuated baseline ") + b.law_name + ", 1 km");
-    b.km05 = runner.run(at_radius(config, 500.0),
-                        std::string("fully actuated baseline ") + b.law_name + ", 0.5 km");
+    for (const bool j2 : {false, true}) {
+      FormationConfig config = runner.load(cases[j2 ? 2 : 0].file);
+      config.scenario.step_s = 0.1;  // the loop the lab gains are designed for
+      config.law = b.law;
+      const std::string label = std::string("fully actuated ") + b.law_name + (j2 ? ", J2" : "");
+      (j2 ? b.j2_km1 : b.km1) = runner.run(config, label + ", 1 km");
+      (j2 ? b.j2_km05 : b.km05) = runner.run(at_radius(config, 500.0), label + ", 0.5 km");
+    }
   }
+  return baselines;
+}
+
+// The abstract's claim: Case I against fully actuated ASMC and ANTSMC on S1, metric total
+// Delta V per orbit.
+void write_fuel_claim(std::ostream& md, const std::vector<Ch3Case>& cases,
+                      const std::vector<Baseline>& baselines) {
   double best = -std::numeric_limits<double>::infinity();
   md << "| PCF | Case I law | Case I total Delta V | baseline | baseline total Delta V | baseline "
         "max \\|e\\| | saving of Case I | > 60 %? |\n|---|---|---|---|---|---|---|---|\n";
@@ -268,6 +279,146 @@ void write_fuel_claim(std::ostream& md, Runner& runner, const std::vector<Ch3Cas
         "fully actuated baseline (u = -E(X_d), 0.5 km) is 5.95e-4 m/s per orbit. The abstract's "
         "number is not backed by any table of chapter 3 (spec ch3 §9.4); the closest printed "
         "one is Case I 59.5 % below Case II (Table 3.4).\n\n";
+}
+
+// Figs. 3.12 and 3.13: J of Eq. 3.56 for Case I, Case II and the fully actuated baselines, and
+// the orderings the thesis draws from them (it prints no values).
+// J from `from_orbits` to the end of the run (J(t) read at the last plot point at or before it).
+double effort_after(const FormationSessionResult& r, double from_orbits) {
+  double at_from = 0.0;
+  for (std::size_t i = 0; i < r.effort_t_orbits.size() && r.effort_t_orbits[i] <= from_orbits; ++i) {
+    at_from = r.effort_m2_s3[i];
+  }
+  return r.run.control_effort_m2_s3 - at_from;
+}
+
+void write_control_effort(std::ostream& md, const std::vector<Ch3Case>& cases,
+                          const std::vector<Baseline>& baselines) {
+  struct Column {
+    const char* name;
+    FormationSessionResult Ch3Case::*underactuated;
+    FormationSessionResult Baseline::*none, Baseline::*j2;
+  };
+  const Column columns[] = {
+      {"PCF 1 km", &Ch3Case::km1, &Baseline::km1, &Baseline::j2_km1},
+      {"PCF 0.5 km", &Ch3Case::km05, &Baseline::km05, &Baseline::j2_km05},
+      {"0.5 km + feed-forward", &Ch3Case::km05_ff, &Baseline::km05, &Baseline::j2_km05}};
+  const auto J = [](const FormationSessionResult& r) { return r.run.control_effort_m2_s3; };
+  md << "| figure | disturbance | scale | J Case I | J Case II";
+  for (const Baseline& b : baselines) md << " | J " << b.law_name << " | its max \\|e\\|, m";
+  md << " |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const bool j2 : {false, true}) {
+    for (const Column& c : columns) {
+      md << "| " << (j2 ? "3.13" : "3.12") << " | " << (j2 ? "differential J2" : "none") << " | "
+         << c.name << " | " << sci(J(cases[j2 ? 2 : 0].*c.underactuated)) << " | "
+         << sci(J(cases[j2 ? 3 : 1].*c.underactuated));
+      for (const Baseline& b : baselines) {
+        const FormationSessionResult& f = b.*(j2 ? c.j2 : c.none);
+        md << " | " << sci(J(f)) << " | " << sci(f.run.max_steady_error_m.maxCoeff());
+      }
+      md << " |\n";
+    }
+  }
+  md << "\n| ordering the thesis reports | baseline";
+  for (const Column& c : columns) md << " | " << c.name;
+  md << " |\n|---|---|---|---|---|\n";
+  const auto row = [&](const char* claim, const Baseline* b, auto holds) {
+    md << "| " << claim << " | " << (b != nullptr ? b->law_name : "-");
+    for (const Column& c : columns) md << " | " << holds(c, b);
+    md << " |\n";
+  };
+  const auto pair = [&](const Column& c, bool j2, int which) -> const FormationSessionResult& {
+    return cases[static_cast<std::size_t>((j2 ? 2 : 0) + which)].*c.underactuated;
+  };
+  row("Fig. 3.12: J(Case I) < J(Case II)", nullptr, [&](const Column& c, const Baseline*) {
+    return std::string(yes_no(J(pair(c, false, 0)) < J(pair(c, false, 1))));
+  });
+  row("Fig. 3.12: the same, J counted from orbit 1 (after the start)", nullptr,
+      [&](const Column& c, const Baseline*) {
+        return std::string(yes_no(effort_after(pair(c, false, 0), 1.0) <
+                                  effort_after(pair(c, false, 1), 1.0)));
+      });
+  for (const Baseline& b : baselines) {
+    row("Fig. 3.12: J(Case I) and J(Case II) below the fully actuated J", &b,
+        [&](const Column& c, const Baseline* base) {
+          const double f = J(base->*c.none);
+          return std::string(yes_no(J(pair(c, false, 0)) < f && J(pair(c, false, 1)) < f));
+        });
+    row("Fig. 3.13: J(Case I) \"slightly\" below the fully actuated J (ratio)", &b,
+        [&](const Column& c, const Baseline* base) {
+          const double r = J(pair(c, true, 0)) / J(base->*c.j2);
+          return std::string(yes_no(r < 1.0)) + " (" + ratio(r, 1.0) + ")";
+        });
+    row("Fig. 3.13: J(Case II) not below the fully actuated J (ratio)", &b,
+        [&](const Column& c, const Baseline* base) {
+          const double r = J(pair(c, true, 1)) / J(base->*c.j2);
+          return std::string(yes_no(r >= 1.0)) + " (" + ratio(r, 1.0) + ")";
+        });
+  }
+  // How much of J the start costs, for the laws as printed (the curves below show it).
+  double lo = 1.0, hi = 0.0;
+  for (const Ch3Case& c : cases) {
+    for (const FormationSessionResult* r : {&c.km1, &c.km05}) {
+      const double share = 1.0 - effort_after(*r, 1.0) / J(*r);
+      lo = std::min(lo, share);
+      hi = std::max(hi, share);
+    }
+  }
+  md << "\nWith the laws as printed, " << percent(lo) << " to " << percent(hi)
+     << " of J is spent in the first orbit: at the start the switching term alone has to absorb "
+        "the reference rate Lambda dX_d that the printed law leaves out, and J weighs those "
+        "saturated samples quadratically where Delta V weighs them linearly, so the J orderings "
+        "can differ from the Delta V ones of Table 3.4. The feed-forward column removes that "
+        "start.\n\n";
+}
+
+// Figs. 3.12 and 3.13 as the thesis draws them, J(t) curves, on a log scale (the laws differ by
+// orders of magnitude): one PNG per figure beside the results file, linked from it.
+void write_effort_figures(std::ostream& md, const std::filesystem::path& out_md,
+                          const std::vector<Ch3Case>& cases, const std::vector<Baseline>& baselines) {
+  const auto log_curve = [](std::string label, const FormationSessionResult& r) {
+    Series s;
+    s.label = std::move(label);
+    for (std::size_t i = 0; i < r.effort_m2_s3.size(); ++i) {
+      if (r.effort_m2_s3[i] <= 0.0) continue;  // before the first thrust
+      s.x.push_back(r.effort_t_orbits[i]);
+      s.y.push_back(std::log10(r.effort_m2_s3[i]));
+    }
+    return s;
+  };
+  for (const bool j2 : {false, true}) {
+    const Ch3Case& one = cases[j2 ? 2 : 0];
+    const Ch3Case& two = cases[j2 ? 3 : 1];
+    Figure figure;
+    figure.title = std::string(j2 ? "Fig. 3.13" : "Fig. 3.12") + ": control effort J(t), Eq. 3.56, " +
+                   (j2 ? "differential J2" : "no disturbance");
+    const std::pair<const char*, FormationSessionResult Ch3Case::*> panels[] = {
+        {"PCF 1 km (as stated)", &Ch3Case::km1},
+        {"PCF 0.5 km", &Ch3Case::km05},
+        {"PCF 0.5 km, Case I/II with the reference feed-forward", &Ch3Case::km05_ff}};
+    for (const auto& [title, which] : panels) {
+      Subplot p;
+      p.title = title;
+      p.y_label = "log10 J [m^2/s^3]";
+      p.x_label = "time [orbits]";
+      p.series = {log_curve("Case I", one.*which), log_curve("Case II", two.*which)};
+      const bool km1 = which == &Ch3Case::km1;
+      for (const Baseline& b : baselines) {
+        // The plot font is ASCII: "ASMC (lab gains)", without the section sign.
+        const std::string law = std::string(b.law_name).substr(0, std::string(b.law_name).find(" ("));
+        p.series.push_back(log_curve("fully actuated " + law + " (lab gains)",
+                                     km1 ? (j2 ? b.j2_km1 : b.km1) : (j2 ? b.j2_km05 : b.km05)));
+      }
+      figure.subplots.push_back(std::move(p));
+    }
+    const std::string name =
+        out_md.stem().string() + (j2 ? "-fig3_13.png" : "-fig3_12.png");
+    std::string error;
+    if (!write_figure_png(out_md.parent_path() / name, figure, &error)) {
+      throw std::runtime_error("cannot write " + (out_md.parent_path() / name).string() + ": " + error);
+    }
+    md << "![" << figure.title << "](" << name << ")\n\n";
+  }
 }
 
 // ---------------------------------------------------------------- every scenario file
@@ -302,6 +453,10 @@ void write_scenarios(std::ostream& md, Runner& runner) {
 }
 
 int write_report(const ReportOptions& o) {
+  const std::filesystem::path out_dir = std::filesystem::path(o.out).parent_path();
+  if (!out_dir.empty() && !std::filesystem::is_directory(out_dir)) {
+    throw std::runtime_error("cannot write " + o.out + ": no directory " + out_dir.string());
+  }
   Runner runner(o.config_dir);
   const auto start = std::chrono::steady_clock::now();
   std::vector<Ch2Case> ch2 = chapter2_cases();
@@ -367,7 +522,19 @@ int write_report(const ReportOptions& o) {
         "integral of |u|/m_f). Scenario: S1 (circular leader, no disturbance, on the reference "
         "from Eq. 3.55, 10 orbits) for both. Underactuated: Case I, Table 3.2 corrected. "
         "Baselines: the chapter 2 laws with all three thrusters, lab gains, 0.1 s loop.\n\n";
-  write_fuel_claim(md, runner, ch3);
+  const std::vector<Baseline> baselines = run_baselines(runner, ch3);
+  write_fuel_claim(md, ch3, baselines);
+  md << "## Figs. 3.12 and 3.13: control effort J of Eq. 3.56\n\n"
+        "J = integral over the 10 orbits of u_fx^2 + u_fy^2 + u_fz^2, with u_f the specific force "
+        "(thrust / m_f, m/s^2), in m^2/s^3. The thesis prints no value of J, only the orderings "
+        "below, and its fully actuated controller (gains picked for steady-state errors similar "
+        "to Cases I and II) is not specified (spec ch3 §9.3); the baselines here are the "
+        "chapter 2 laws above, which hold far smaller errors than Cases I and II (the max |e| "
+        "columns), so they are not the thesis' comparison. Same runs as Tables 3.3-3.4; the "
+        "fully actuated laws have no feed-forward variant (they track the reference rate "
+        "already), so the last column compares against their 0.5 km runs.\n\n";
+  write_control_effort(md, ch3, baselines);
+  write_effort_figures(md, o.out, ch3, baselines);
 
   md << "## Every scenario file\n\nEach file as `hilstation simulate` runs it (steady-state "
         "window and band from its [metrics]; speed: docs/performance.md). The 1 km offsets (N1, "

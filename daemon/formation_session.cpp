@@ -89,7 +89,8 @@ class StepRecorder {
     csv_.open(dir / "telemetry.csv");
     if (!csv_) throw std::runtime_error("cannot write " + (dir / "telemetry.csv").string());
     csv_ << "t_s,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,xd_m,yd_m,zd_m,ex_m,ey_m,ez_m,"
-            "ux_cmd_N,uy_cmd_N,uz_cmd_N,ux_N,uy_N,uz_N,m_hat_kg,gx_hat_N,gy_hat_N,gz_hat_N\n";
+            "ux_cmd_N,uy_cmd_N,uz_cmd_N,ux_N,uy_N,uz_N,m_hat_kg,gx_hat_N,gy_hat_N,gz_hat_N,"
+            "effort_m2_s3\n";
     csv_.precision(10);
   }
 
@@ -117,6 +118,10 @@ class StepRecorder {
     return progress_t_s_.load(std::memory_order_relaxed);
   }
   void write_plots() const;
+  [[nodiscard]] const std::vector<double>& plot_t_orbits() const noexcept { return t_orbits_; }
+  [[nodiscard]] const std::vector<double>& plot_effort_m2_s3() const noexcept {
+    return effort_m2_s3_;
+  }
 
  private:
   void event(double t_s, EventLevel level, const std::string& category, const std::string& what) {
@@ -168,7 +173,7 @@ class StepRecorder {
     put(r.applied_thrust_N);
     csv_ << ',' << r.estimates.mass_kg;
     put(r.estimates.bound_N);
-    csv_ << '\n';
+    csv_ << ',' << r.control_effort_m2_s3 << '\n';
   }
 
   void keep_for_plots(const FormationStepRecord& r, const Eigen::Vector3d& e) {
@@ -180,6 +185,7 @@ class StepRecorder {
       position_km_[a].push_back(r.state[i] / 1e3);
       reference_km_[a].push_back(r.reference.position_m[i] / 1e3);
     }
+    effort_m2_s3_.push_back(r.control_effort_m2_s3);
   }
 
   const FormationConfig& config_;
@@ -199,6 +205,7 @@ class StepRecorder {
   std::atomic<double> progress_t_s_{0.0};
   std::vector<double> t_orbits_;
   std::array<std::vector<double>, 3> error_m_, thrust_mN_, position_km_, reference_km_;
+  std::vector<double> effort_m2_s3_;
 };
 
 Series series(std::string label, const std::vector<double>& x, const std::vector<double>& y) {
@@ -249,16 +256,24 @@ void StepRecorder::write_plots() const {
     u.hlines_label = "limit";
     thrust.subplots.push_back(std::move(u));
   }
-  Subplot xy;
-  xy.title = "x-y plane (LVLH)";
-  xy.y_label = "y (along-track) [km]";
-  xy.x_label = "x (radial) [km]";
-  xy.series = {series("follower", position_km_[0], position_km_[1]),
-               series("reference", reference_km_[0], reference_km_[1])};
-  xy.equal_aspect = true;
+  thrust.subplots.push_back(time_subplot("control effort J (Eq. 3.56)", "J [m^2/s^3]",
+                                         series("J", t_orbits_, effort_m2_s3_), fault_orbits));
+  // The follower against the reference in the LVLH plane of axes a (across) and b (up).
+  const auto plane = [&](std::size_t a, std::size_t b) {
+    static constexpr const char* kAxisName[3] = {"x (radial)", "y (along-track)", "z (cross-track)"};
+    Subplot p;
+    p.title = std::string(kAxis[a]) + "-" + kAxis[b] + " plane (LVLH)";
+    p.x_label = std::string(kAxisName[a]) + " [km]";
+    p.y_label = std::string(kAxisName[b]) + " [km]";
+    p.series = {series("follower", position_km_[a], position_km_[b]),
+                series("reference", reference_km_[a], reference_km_[b])};
+    p.equal_aspect = true;
+    return p;
+  };
   trajectory.title = config_.title + ": trajectory";
-  trajectory.subplots = {xy};
-  trajectory.height_px = 900;
+  // The projected circular formation is a circle in the y-z plane (Eq. 2.9).
+  trajectory.subplots = {plane(0, 1), plane(1, 2)};
+  trajectory.height_px = 1500;
   write_png(dir_ / "errors.png", errors);
   write_png(dir_ / "thrust.png", thrust);
   write_png(dir_ / "trajectory.png", trajectory);
@@ -293,6 +308,7 @@ ordered_json summary_json(const FormationConfig& c, const FormationSessionResult
       {"steady_state_error_m", axes_json(r.run.max_steady_error_m)},
       {"final_error_m", axes_json(r.run.final_error_m)},
       {"delta_v_per_orbit_m_s", dv},
+      {"control_effort_m2_s3", r.run.control_effort_m2_s3},
       {"saturation_time_s", axes_json(r.saturation_time_s)},
       {"converged_band_m", c.converged_band_m},
       {"convergence_time_s", optional_json(r.convergence_time_s)},
@@ -335,6 +351,8 @@ FormationSessionResult run_formation(const FormationConfig& config,
   result.orbits = sc.duration_orbits;
   result.saturation_time_s = recorder.saturation_time_s();
   result.convergence_time_s = recorder.convergence_time_s();
+  result.effort_t_orbits = recorder.plot_t_orbits();
+  result.effort_m2_s3 = recorder.plot_effort_m2_s3();
   result.real_time_factor = sc.duration_orbits * orbit_s / std::max(result.wall_s, 1e-9);
   if (options.write_outputs) {
     recorder.write_plots();
@@ -351,10 +369,12 @@ int run_formation_session(const FormationConfig& config, bool progress) {
                "%s: %s, %.1f orbits in %.2f s (%.0fx real time)\n"
                "  steady-state |e| x/y/z: %.3g / %.3g / %.3g m\n"
                "  Delta V per orbit x/y/z: %.3g / %.3g / %.3g m/s (total %.3g)\n"
+               "  control effort J (Eq. 3.56): %.3g m^2/s^3\n"
                "  run directory: %s\n",
                config.name.c_str(), r.run.finite ? "completed" : "DIVERGED (non-finite state)",
                r.orbits, r.wall_s, r.real_time_factor, e.x(), e.y(), e.z(), dv.x(), dv.y(),
-               dv.z(), r.total_delta_v_per_orbit_m_s(), r.dir.string().c_str());
+               dv.z(), r.total_delta_v_per_orbit_m_s(), r.run.control_effort_m2_s3,
+               r.dir.string().c_str());
   return session_exit_code(r.run.finite ? "completed" : "diverged", 0);
 }
 

@@ -36,6 +36,8 @@ struct FormationSessionResult {
   std::optional<double> convergence_time_s;  // |e| <= converged_band_m from here to the end
   double wall_s = 0.0;
   double real_time_factor = 0.0;  // simulated seconds per wall-clock second
+  // J(t) of Eq. 3.56 at the plot points (at most kMaxPlotPoints), time in orbits.
+  std::vector<double> effort_t_orbits, effort_m2_s3;
   [[nodiscard]] double total_delta_v_per_orbit_m_s() const noexcept {
     return run.delta_v_per_orbit_m_s.sum();
   }

@@ -39,6 +39,28 @@ TEST(FormationScenario, LossOfEffectivenessAndFloatActOnTheSaturatedCommand) {
       });
 }
 
+// Eq. 3.56 on a case with a closed form: every thruster locked in place from t = 0 at the first,
+// saturated command, so |u_f| = 1e-3 m/s^2 per axis all run long: J = 3 (1e-3)^2 tau, and the
+// Cauchy-Schwarz bound J >= sum_i (integral |u_i| dt)^2 / tau is met with equality.
+TEST(FormationScenario, ControlEffortOfEq3_56IsTheIntegralOfTheSquaredSpecificForce) {
+  FormationScenario sc;
+  sc.initial_offset.head<3>().setConstant(100.0);
+  sc.duration_orbits = 0.1;
+  sc.faults = faults_on_all_axes(ThrusterFaultKind::LockInPlace, 0.0, 1e9);
+  Eigen::Vector3d first_command_N = Eigen::Vector3d::Zero();
+  const FormationRunResult r = run_formation_scenario(
+      sc, lab_controller(FormationLaw::Asmc, sc.orbit), [&](const FormationStepRecord& rec) {
+        if (rec.t_s == 0.0) first_command_N = rec.control.thrust_N;
+      });
+  ASSERT_TRUE(r.finite);
+  ASSERT_EQ(first_command_N.cwiseAbs(), Eigen::Vector3d::Constant(0.01));  // saturated, 10 mN
+  const double tau_s = std::round(sc.duration_orbits * r.orbit_period_s / sc.step_s) * sc.step_s;
+  EXPECT_NEAR(r.control_effort_m2_s3, 3.0 * 1e-6 * tau_s, 1e-9 * r.control_effort_m2_s3);
+  const Eigen::Vector3d impulse_m_s = r.delta_v_per_orbit_m_s * sc.duration_orbits;
+  EXPECT_NEAR(r.control_effort_m2_s3, impulse_m_s.squaredNorm() / tau_s,
+              1e-9 * r.control_effort_m2_s3);
+}
+
 // Check 12 orderings on the Table 2.2 case (100 m offset, Eq. 2.87), shortened to 4 orbits with
 // the steady-state window from orbit 2: ANTSMC < ASMC on every axis, elliptic > circular.
 TEST(FormationScenario, Table2_2OrderingAntsmcBelowAsmcAndEllipticAboveCircular) {
@@ -77,11 +99,22 @@ FormationScenario underactuated_scenario(double orbits) {
   return sc;
 }
 
-FormationRunResult run_case(const FormationScenario& sc, UnderactuatedCase c) {
+FormationRunResult run_case(const FormationScenario& sc, UnderactuatedCase c,
+                            const FormationObserver& observer = {}) {
   const double n = sc.orbit.perigee_rate_rad_s();
   const auto law = UnderactuatedFormationController::make(
       table_3_2_config(c, Table3_2Reading::Corrected, n, sc.step_s), n);
-  return run_formation_scenario(sc, law.value());
+  return run_formation_scenario(sc, law.value(), observer);
+}
+
+// J of Eq. 3.56 from `from_orbits` to the end of the run.
+double effort_after(const FormationScenario& sc, UnderactuatedCase c, double from_orbits) {
+  double at_from = 0.0;
+  const FormationRunResult r = run_case(sc, c, [&](const FormationStepRecord& rec) {
+    if (rec.t_s <= from_orbits * sc.orbit.period_s()) at_from = rec.control_effort_m2_s3;
+  });
+  EXPECT_TRUE(r.finite);
+  return r.control_effort_m2_s3 - at_from;
 }
 
 // Table 3.4 ordering (no disturbance): dropping the radial thruster (Case I) costs less Delta V
@@ -96,6 +129,16 @@ TEST(FormationScenario, Table3_4OrderingCaseICheaperThanCaseII) {
   EXPECT_LT(one.delta_v_per_orbit_m_s.sum(), two.delta_v_per_orbit_m_s.sum());
   EXPECT_LT(one.max_steady_error_m.maxCoeff(), 10.0);
   EXPECT_LT(two.max_steady_error_m.maxCoeff(), 10.0);
+}
+
+// Fig. 3.12 ordering (no disturbance): Case I spends less control effort J than Case II once the
+// start is over (in the first samples the printed law saturates; docs/results-formation.md).
+TEST(FormationScenario, Fig3_12OrderingCaseIBelowCaseIIAfterTheStart) {
+  const FormationScenario sc = underactuated_scenario(3.0);
+  const double one = effort_after(sc, UnderactuatedCase::NoRadialThrust, 1.0);
+  const double two = effort_after(sc, UnderactuatedCase::NoAlongTrackThrust, 1.0);
+  EXPECT_GT(one, 0.0);
+  EXPECT_LT(one, two);
 }
 
 // AC-11 through the runner: with no control the along-track error drifts 3.08 m per orbit.

@@ -62,6 +62,8 @@ TEST(FormationSession, WritesTelemetryEventsSummaryAndPlots) {
   EXPECT_TRUE(summary["finite"].get<bool>());
   EXPECT_DOUBLE_EQ(summary["delta_v_per_orbit_m_s"]["total"].get<double>(),
                    r.total_delta_v_per_orbit_m_s());
+  EXPECT_GT(summary["control_effort_m2_s3"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(summary["control_effort_m2_s3"].get<double>(), r.run.control_effort_m2_s3);
   for (const char* axis : {"x", "y", "z"}) {
     EXPECT_TRUE(std::isfinite(summary["steady_state_error_m"][axis].get<double>()));
     EXPECT_GT(summary["delta_v_per_orbit_m_s"][axis].get<double>(), 0.0);

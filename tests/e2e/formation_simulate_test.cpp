@@ -1,5 +1,6 @@
 // End to end: the real `hilstation simulate` process on a short formation study (thesis §3.2,
-// Case I and Case II from Eq. 3.55 for two orbits), and `hilstation run` refusing it.
+// Case I and Case II from Eq. 3.55 for two orbits), `hilstation run` refusing it, and
+// `hilstation report formation` regenerating the committed results file.
 
 #include <sys/wait.h>
 
@@ -29,7 +30,7 @@ std::string read_all(const fs::path& file) {
 // Runs the binary with the arguments, stderr into `log`; returns the exit code.
 int hilstation(const std::string& args, const fs::path& log) {
   const std::string command =
-      std::string(HILSTATION_BINARY) + " " + args + " --quiet 2> '" + log.string() + "'";
+      std::string(HILSTATION_BINARY) + " " + args + " 2> '" + log.string() + "'";
   const int status = std::system(command.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -38,7 +39,7 @@ nlohmann::json simulate_two_orbits(const hilstation::test::ScratchDir& dir, cons
   const fs::path config = fs::path(HILSTATION_SOURCE_DIR) / "config" / file;
   const fs::path out = dir / file;
   const int code = hilstation("simulate " + config.string() + " --duration 11353.62 --out '" +
-                                  out.string() + "'",
+                                  out.string() + "' --quiet",
                               dir / (file + ".log"));
   EXPECT_EQ(code, 0) << read_all(dir / (file + ".log"));
   for (const char* f : {"summary.json", "telemetry.csv", "events.log", "errors.png", "thrust.png",
@@ -71,8 +72,38 @@ TEST(FormationSimulate, CaseIAndCaseIIRunOfflineAndCaseIIsCheaper) {
 TEST(FormationSimulate, RunRefusesAnOfflineStudy) {
   hilstation::test::ScratchDir dir("hilstation-e2e-formation");
   const fs::path config = fs::path(HILSTATION_SOURCE_DIR) / "config" / "formation_nominal.toml";
-  EXPECT_NE(hilstation("run " + config.string(), dir / "run.log"), 0);
+  EXPECT_NE(hilstation("run " + config.string() + " --quiet", dir / "run.log"), 0);
   EXPECT_NE(read_all(dir / "run.log").find("run it with `hilstation simulate`"), std::string::npos);
+}
+
+// The results file in docs/ is what the code computes today: 46 runs, compared byte for byte.
+// Numerics are judged in the plain suite (under ASan the floating-point code is built -O1).
+TEST(FormationReport, RegeneratesTheCommittedResultsFileAndItsFigures) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the results' numbers are judged in the plain suite";
+#endif
+  hilstation::test::ScratchDir dir("hilstation-e2e-report");
+  const fs::path source(HILSTATION_SOURCE_DIR);
+  const fs::path out = dir / "results-formation.md";
+  ASSERT_EQ(hilstation("report formation --out '" + out.string() + "' --config-dir '" +
+                           (source / "config").string() + "'",
+                       dir / "report.log"),
+            0)
+      << read_all(dir / "report.log");
+  EXPECT_EQ(read_all(out), read_all(source / "docs" / "results-formation.md"))
+      << "docs/results-formation.md is stale: regenerate it with `hilstation report formation`";
+  for (const char* figure : {"results-formation-fig3_12.png", "results-formation-fig3_13.png"}) {
+    EXPECT_GT(fs::file_size(dir / figure), 10'000u) << figure;
+  }
+}
+
+TEST(FormationReport, AMissingOutputDirectoryIsRefusedBeforeAnyRun) {
+  hilstation::test::ScratchDir dir("hilstation-e2e-report");
+  const fs::path out = dir / "no-such-dir" / "results.md";
+  EXPECT_EQ(hilstation("report formation --out '" + out.string() + "'", dir / "report.log"), 1);
+  const std::string log = read_all(dir / "report.log");
+  EXPECT_NE(log.find("no directory " + (dir / "no-such-dir").string()), std::string::npos) << log;
+  EXPECT_EQ(log.find("[ 1]"), std::string::npos) << log;  // refused before the first run
 }
 
 }  // namespace
