@@ -16,16 +16,11 @@
 #include <thread>
 #include <vector>
 
-#include <boost/asio/executor_work_guard.hpp>
-#include <boost/asio/io_context.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/logger.h>
-#include <spdlog/sinks/null_sink.h>
 
 #include "daemon/emulator_process.hpp"
-#include "drivers/framed_link.hpp"
-#include "drivers/tty_transport.hpp"
 #include "drivers/valve_board_client.hpp"
+#include "support/pty_host.hpp"
 #include "support/safe_truth.hpp"
 #include "support/scratch_dir.hpp"
 #include "vision/frame_capture.hpp"
@@ -41,41 +36,22 @@ using test::TruthRow;
 constexpr double kThrust_N = 0.05;
 constexpr double kDryMass_kg = 12.0;  // sim::SafePlatformParams
 
-// The daemon side of the valve board: TtyTransport, FramedLink and ValveBoardClient on an I/O
-// thread, exactly as a session holds them.
+// The daemon side of the valve board: ValveBoardClient on the pty link, as a session holds it.
 class ValveHost {
  public:
   explicit ValveHost(const std::string& pty_path)
-      : logger_("e2e", std::make_shared<spdlog::sinks::null_sink_mt>()),
-        transport_(io_, logger_),
-        link_(transport_, logger_),
-        client_(link_, 2, logger_) {
-    transport_.open(drivers::PtyLink{.path = pty_path});
-    link_.set_error_handler([](const drivers::TransportError&) {});
-    link_.start();
-    thread_ = std::thread([this] { io_.run(); });
+      : pty_(pty_path), client_(pty_.link(), 2, pty_.logger()) {
+    pty_.start();
   }
   ValveHost(const ValveHost&) = delete;
   ValveHost& operator=(const ValveHost&) = delete;
-  ~ValveHost() { close(); }
+  ~ValveHost() { close(); }  // the I/O thread calls into client_: it stops first
 
   drivers::ValveBoardClient& client() { return client_; }
-
-  void close() {
-    transport_.close();
-    guard_.reset();
-    io_.stop();
-    if (thread_.joinable()) thread_.join();
-  }
+  void close() { pty_.close(); }
 
  private:
-  boost::asio::io_context io_;
-  boost::asio::executor_work_guard<boost::asio::io_context::executor_type> guard_ =
-      boost::asio::make_work_guard(io_);
-  spdlog::logger logger_;
-  drivers::TtyTransport transport_;
-  drivers::FramedLink link_;
-  std::thread thread_;
+  test::PtyLink pty_;
   drivers::ValveBoardClient client_;
 };
 
