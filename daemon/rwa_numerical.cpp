@@ -12,6 +12,7 @@
 #include "controllers/gain_profiles.hpp"
 #include "daemon/clock.hpp"
 #include "daemon/plot.hpp"
+#include "daemon/rwa_model.hpp"
 #include "daemon/session_support.hpp"
 #include "daemon/telemetry_recorder.hpp"
 #include "sim/spacecraft.hpp"
@@ -21,8 +22,6 @@ namespace {
 
 using controllers::GainProfile;
 using nlohmann::ordered_json;
-using Law =
-    std::variant<controllers::SlidingModeAttitudeController, controllers::PdAttitudeController>;
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 constexpr double kTorqueRating_Nm = 8.68e-3;                           // Table 4.3
@@ -54,14 +53,7 @@ std::string describe_params_status(sim::SpacecraftParamsStatus status) {
 
 NumericalSetup resolve_setup(const RwaConfig& cfg) {
   const auto A = controllers::WheelDistribution::of(cfg.configuration);
-  const auto model_profile =
-      cfg.profile == GainProfile::lab ? sim::ModelProfile::Lab : sim::ModelProfile::Thesis;
-  sim::SpacecraftParams params = sim::spacecraft_params(model_profile, A.matrix());
-  params.inertia_B_kg_m2 =
-      Eigen::Vector3d(cfg.inertia_kg_m2[0], cfg.inertia_kg_m2[1], cfg.inertia_kg_m2[2])
-          .asDiagonal();  // Table 4.2
-  if (cfg.disturbance_scale) params.disturbance.sinusoid_scale = *cfg.disturbance_scale;
-  params.disturbance.gravity_gradient = cfg.gravity_gradient;
+  sim::SpacecraftParams params = spacecraft_params_of(cfg, A);
   auto profile = controllers::control_profile(cfg.profile);
   for (auto& wheel : params.wheels) {
     if (cfg.numerical.wheel_inertia_kg_m2) {
@@ -76,25 +68,6 @@ NumericalSetup resolve_setup(const RwaConfig& cfg) {
     throw std::invalid_argument(cfg.source.string() + ": " + describe_params_status(status));
   }
   return NumericalSetup{cfg, A, params, profile};
-}
-
-[[noreturn]] void refuse_law(const char* law, controllers::ConfigError error) {
-  throw std::invalid_argument(std::string(law) +
-                              " cannot be built: " + std::string(controllers::to_string(error)));
-}
-
-Law make_law(const NumericalSetup& s, const sim::SpacecraftModel& model) {
-  const std::vector<sim::WheelMotorParams> motors(s.params.wheels.begin(),
-                                                  s.params.wheels.begin() + s.A.wheel_count());
-  if (s.cfg.law == AttitudeLaw::Pd) {
-    auto pd = controllers::make_pd_controller(s.profile, s.A, motors, model.hub_inertia_B_kg_m2(),
-                                              model.total_inertia_B_kg_m2());
-    if (!pd) refuse_law("PD controller (Eqs. 4.60-4.62)", pd.error());
-    return std::move(pd).value();
-  }
-  auto smc = controllers::make_sliding_mode_controller(s.profile, s.A, motors);
-  if (!smc) refuse_law("sliding-mode controller (Eqs. 4.29-4.40)", smc.error());
-  return std::move(smc).value();
 }
 
 void check_faults(const std::vector<FaultSpec>& faults, int wheel_count) {
@@ -231,7 +204,7 @@ class NumericalLoop {
                 RwaTelemetryRecorder& recorder)
       : setup_(setup),
         model_(setup.params),
-        law_(make_law(setup, model_)),
+        law_(make_attitude_law(setup.cfg.law, setup.profile, setup.A, setup.params, model_)),
         faults_(faults),
         recorder_(recorder),
         n_(model_.wheel_count()),
@@ -256,7 +229,7 @@ class NumericalLoop {
  private:
   const NumericalSetup& setup_;
   sim::SpacecraftModel model_;
-  Law law_;
+  AttitudeLawVariant law_;
   const std::vector<FaultSpec>& faults_;
   RwaTelemetryRecorder& recorder_;
   int n_;

@@ -28,6 +28,7 @@
 #include "daemon/events_log.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/rwa_metrics.hpp"
+#include "daemon/rwa_model.hpp"
 #include "daemon/rwa_plots.hpp"
 #include "daemon/rwa_telemetry.hpp"
 #include "daemon/scheduler.hpp"
@@ -51,10 +52,6 @@ using drivers::WheelReport;
 using nlohmann::ordered_json;
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
-sim::ModelProfile model_profile(GainProfile profile) {
-  return profile == GainProfile::thesis ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab;
-}
 
 std::int64_t to_ns(TimePoint t) { return t.time_since_epoch().count(); }
 
@@ -189,9 +186,6 @@ class InProcessBoardPort final : public WheelPort {
   std::uint16_t last_cmd_seq_ = 0;
   TimePoint last_now_{};
 };
-
-using AttitudeLawVariant =
-    std::variant<controllers::SlidingModeAttitudeController, controllers::PdAttitudeController>;
 
 // Wire bytes of one command and one report for n wheels, from the encoder itself.
 std::size_t cycle_wire_bytes(int wheels) {
@@ -365,12 +359,7 @@ int run_rwa_session(const RwaRunRequest& request) {
 
   // ---- Models and control law ----------------------------------------------------------
   const auto A = controllers::WheelDistribution::of(cfg.configuration);
-  sim::SpacecraftParams params = sim::spacecraft_params(model_profile(cfg.profile), A.matrix());
-  params.inertia_B_kg_m2 =
-      Eigen::Vector3d(cfg.inertia_kg_m2[0], cfg.inertia_kg_m2[1], cfg.inertia_kg_m2[2])
-          .asDiagonal();
-  if (cfg.disturbance_scale) params.disturbance.sinusoid_scale = *cfg.disturbance_scale;
-  params.disturbance.gravity_gradient = cfg.gravity_gradient;
+  const sim::SpacecraftParams params = spacecraft_params_of(cfg, A);
   if (const auto status = sim::check_params(params); status != sim::SpacecraftParamsStatus::Ok) {
     throw std::runtime_error("spacecraft model for " + std::string(configuration_name(cfg.configuration)) +
                              " with the " + std::string(controllers::to_string(cfg.profile)) +
@@ -385,16 +374,7 @@ int run_rwa_session(const RwaRunRequest& request) {
   const controllers::WheelVector bias_rad_s = wheel_bias(cfg, A, motors);
   auto profile = controllers::control_profile(cfg.profile);
   profile.null_space_target_rad_s = bias_rad_s;
-  AttitudeLawVariant law = [&]() -> AttitudeLawVariant {
-    if (cfg.law == AttitudeLaw::Pd) {
-      return value_or_throw(controllers::make_pd_controller(profile, A, motors,
-                                                            model.hub_inertia_B_kg_m2(),
-                                                            model.total_inertia_B_kg_m2()),
-                            "PD controller");
-    }
-    return value_or_throw(controllers::make_sliding_mode_controller(profile, A, motors),
-                          "sliding-mode controller");
-  }();
+  AttitudeLawVariant law = make_attitude_law(cfg.law, profile, A, params, model);
   const double voltage_limit_V = motors[0].voltage_limit_V;
   // Lab: each wheel's voltage offset is estimated from its tachometer and taken off its
   // commands (controllers/wheel_offset_observer.hpp); thesis: off, the law alone copes.
