@@ -344,7 +344,7 @@ void write_control_effort(std::ostream& md, const std::vector<Ch3Case>& cases,
           const double f = J(base->*c.none);
           return std::string(yes_no(J(pair(c, false, 0)) < f && J(pair(c, false, 1)) < f));
         });
-    row("Fig. 3.13: J(Case I) \"slightly\" below the fully actuated J (ratio)", &b,
+    row("Fig. 3.13: J(Case I) below the fully actuated J (\"slightly\", the thesis says; ratio)", &b,
         [&](const Column& c, const Baseline* base) {
           const double r = J(pair(c, true, 0)) / J(base->*c.j2);
           return std::string(yes_no(r < 1.0)) + " (" + ratio(r, 1.0) + ")";
@@ -356,20 +356,23 @@ void write_control_effort(std::ostream& md, const std::vector<Ch3Case>& cases,
         });
   }
   // How much of J the start costs, for the laws as printed (the curves below show it).
-  double lo = 1.0, hi = 0.0;
-  for (const Ch3Case& c : cases) {
-    for (const FormationSessionResult* r : {&c.km1, &c.km05}) {
-      const double share = 1.0 - effort_after(*r, 1.0) / J(*r);
+  const auto first_orbit_share = [&](FormationSessionResult Ch3Case::*which) {
+    double lo = 1.0, hi = 0.0;
+    for (const Ch3Case& c : cases) {
+      const double share = 1.0 - effort_after(c.*which, 1.0) / J(c.*which);
       lo = std::min(lo, share);
       hi = std::max(hi, share);
     }
-  }
-  md << "\nWith the laws as printed, " << percent(lo) << " to " << percent(hi)
-     << " of J is spent in the first orbit: at the start the switching term alone has to absorb "
-        "the reference rate Lambda dX_d that the printed law leaves out, and J weighs those "
-        "saturated samples quadratically where Delta V weighs them linearly, so the J orderings "
-        "can differ from the Delta V ones of Table 3.4. The feed-forward column removes that "
-        "start.\n\n";
+    return percent(lo) + " to " + percent(hi);
+  };
+  md << "\nWith the laws as printed, " << first_orbit_share(&Ch3Case::km1) << " (1 km) and "
+     << first_orbit_share(&Ch3Case::km05)
+     << " (0.5 km) of J is spent in the first orbit: at the start the switching term alone has "
+        "to absorb the reference rate Lambda dX_d that the printed law leaves out, and J weighs "
+        "those saturated samples quadratically where Delta V weighs them linearly, so the J "
+        "orderings can differ from the Delta V ones of Table 3.4. With the feed-forward the "
+        "first orbit takes "
+     << first_orbit_share(&Ch3Case::km05_ff) << " of J.\n\n";
 }
 
 // Figs. 3.12 and 3.13 as the thesis draws them, J(t) curves, on a log scale (the laws differ by

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include "controllers/formation_scenario.hpp"
 #include "daemon/formation_config.hpp"

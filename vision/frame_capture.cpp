@@ -28,7 +28,9 @@ FrameCapture::FrameCapture(const std::string& source, std::chrono::milliseconds 
                              (is_file_ ? ": OpenCV has no decoder for this file"
                                        : ": no such device, file or stream"));
   }
-  last_frame_ns_ = std::chrono::steady_clock::now().time_since_epoch().count();
+  last_frame_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                       std::chrono::steady_clock::now().time_since_epoch())
+                       .count();
   thread_ = std::thread([this] { run(); });
 }
 
@@ -56,7 +58,9 @@ void FrameCapture::run() {
     back.captured_at = std::chrono::steady_clock::now();
     const std::lock_guard lock(mutex_);
     back.index = ++stats_.frames;
-    last_frame_ns_ = back.captured_at.time_since_epoch().count();
+    last_frame_ns_ =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(back.captured_at.time_since_epoch())
+            .count();
     if (!newest_taken_) ++stats_.dropped;
     std::swap(back, newest_);
     newest_taken_ = false;
