@@ -6,7 +6,7 @@
 
 namespace hilstation::daemon {
 
-void read_radio_options(TomlChecker& t, EmulatorOptions& e, double rate_Hz,
+void read_radio_options(TomlChecker& t, RadioOptions& e, double rate_Hz,
                         std::string_view watchdog_effect) {
   t.number("emulator", "latency_ms", e.latency_ms, 0.0, 5000.0, "ms");
   t.number("emulator", "jitter_ms", e.jitter_ms, 0.0, 5000.0, "ms");

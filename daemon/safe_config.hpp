@@ -71,7 +71,7 @@ struct SafeConfig {
   std::optional<double> deadband_m_s;           // absent: the profile's
   std::optional<double> estimator_bandwidth_Hz; // absent: the profile's
 
-  EmulatorOptions emulator;          // radio, watchdog, seed (tachometer fields unused)
+  RadioOptions emulator;             // radio, watchdog, seed
   SafeEmulatorOptions bench;
   std::vector<std::string> host_faults;
   std::vector<std::string> board_faults;

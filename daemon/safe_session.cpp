@@ -94,7 +94,7 @@ std::vector<std::string> emulator_arguments(const SafeRunRequest& r,
                                             const controllers::SafeControlProfile& profile,
                                             const std::filesystem::path& truth_csv) {
   const SafeConfig& c = r.config;
-  const EmulatorOptions& e = c.emulator;
+  const RadioOptions& e = c.emulator;
   const SafeEmulatorOptions& b = c.bench;
   std::vector<std::string> args = {
       "emulate", "safe",

@@ -130,7 +130,7 @@ void ValveBoardEmulator::on_valve_command(const protocol::Frame& frame,
   send_report(now, out);
 }
 
-ValveBoardConfig valve_board_config(const EmulatorOptions& options, sim::ValveTiming timing,
+ValveBoardConfig valve_board_config(const RadioOptions& options, sim::ValveTiming timing,
                                     std::vector<FaultSpec> faults) {
   ValveBoardConfig c;
   c.timing = timing;

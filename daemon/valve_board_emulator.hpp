@@ -115,7 +115,7 @@ class ValveBoardEmulator final : public BoardCore {
 
 // The valve board with the watchdog of `options`, the given valve timing and the board-side
 // faults. Physics, report and status rates keep ValveBoardConfig's defaults.
-ValveBoardConfig valve_board_config(const EmulatorOptions& options, sim::ValveTiming timing,
+ValveBoardConfig valve_board_config(const RadioOptions& options, sim::ValveTiming timing,
                                     std::vector<FaultSpec> faults);
 
 }  // namespace hilstation::daemon

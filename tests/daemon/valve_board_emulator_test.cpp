@@ -275,8 +275,8 @@ TEST(ValveBoardEmulator, SendsStatusAndReportsAtTheirRatesOnceTheHostHasSpoken) 
   EXPECT_EQ(messages_of<protocol::ValveReport>(d.out).size(), 100u);
 }
 
-TEST(ValveBoardEmulator, ConfigFromEmulatorOptionsTakesTheWatchdogTimingAndFaults) {
-  EmulatorOptions options;
+TEST(ValveBoardEmulator, ConfigFromRadioOptionsTakesTheWatchdogTimingAndFaults) {
+  RadioOptions options;
   options.watchdog_ms = 120.5;
   const sim::ValveTiming timing{.open_delay_s = 0.004, .close_delay_s = 0.006, .min_on_time_s = 0.0};
   const ValveBoardConfig c =
