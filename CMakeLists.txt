@@ -24,7 +24,13 @@ endif()
 if(HILSTATION_SANITIZE)
   # GCC 12 reports false -Wmaybe-uninitialized inside libstdc++ (std::regex, std::function)
   # once ASan instruments it; the plain build keeps the warning.
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+  # UBSan's null, alignment, object-size and vptr checks are left to ASan, which reports a null
+  # dereference (SEGV at address 0), out-of-bounds access and use-after-free with a stack, and
+  # x86 does not fault on alignment. They were ~40 % of the instrumented build's compile time
+  # (daemon/emulate_command.cpp: 33 s -> 19 s at -O1); the other UBSan checks (signed overflow,
+  # shifts, bounds, bool/enum loads, division, pointer overflow, return, unreachable) stay.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment,object-size,vptr
+                      -fno-omit-frame-pointer -fno-sanitize-recover=all
                       $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -28,4 +28,8 @@ hilstation_tests(drivers link hilstation_drivers)
 hilstation_tests(daemon unit hilstation_daemon)
 hilstation_tests(e2e e2e hilstation_daemon)
 
-add_subdirectory(fuzz)
+# The fuzz target carries its own ASan and UBSan (clang -fsanitize=fuzzer,address,undefined),
+# so the sanitizer tree would only build and run the same binary a second time.
+if(NOT HILSTATION_SANITIZE)
+  add_subdirectory(fuzz)
+endif()
