@@ -72,8 +72,12 @@ bool FormationRun::step(const FormationObserver& observer) {
   if (done()) return false;
   const double dt_s = scenario_.step_s;
   const double t_s = static_cast<double>(k_) * dt_s;
-  FormationStepRecord rec{t_s,          sim::relative_state_of(state_), schedule_.at(t_s), {}, {}, {},
-                          estimates(), effort_m2_s3_};
+  FormationStepRecord rec;
+  rec.t_s = t_s;
+  rec.state = sim::relative_state_of(state_);
+  rec.reference = schedule_.at(t_s);
+  rec.estimates = estimates();
+  rec.control_effort_m2_s3 = result_.control_effort_m2_s3;
   const Eigen::Vector3d error_m = rec.state.head<3>() - rec.reference.position_m;
   if (t_s >= steady_from_s_) {
     result_.max_steady_error_m = result_.max_steady_error_m.cwiseMax(error_m.cwiseAbs());
@@ -88,7 +92,7 @@ bool FormationRun::step(const FormationObserver& observer) {
   if (observer) observer(rec);
   const Eigen::Vector3d specific_force_m_s2 = rec.applied_thrust_N / scenario_.follower_mass_kg;
   impulse_m_s_ += specific_force_m_s2.cwiseAbs() * dt_s;
-  effort_m2_s3_ += specific_force_m_s2.squaredNorm() * dt_s;  // Eq. 3.56, zero-order hold
+  result_.control_effort_m2_s3 += specific_force_m_s2.squaredNorm() * dt_s;  // Eq. 3.56, ZOH
   const auto f = [&](double t, const sim::TrueOrbitState& x) {
     const Eigen::Vector3d force_N = rec.applied_thrust_N + disturbance_N(scenario_, n_ref_, t, x);
     return sim::true_model_derivative(scenario_.orbit.grav_param_m3_s2, x, force_N,
@@ -104,7 +108,6 @@ FormationRunResult FormationRun::result() const {
   const double end_s = static_cast<double>(k_) * scenario_.step_s;
   r.final_error_m = sim::relative_state_of(state_).head<3>() - schedule_.at(end_s).position_m;
   r.delta_v_per_orbit_m_s = impulse_m_s_ / scenario_.duration_orbits;
-  r.control_effort_m2_s3 = effort_m2_s3_;
   r.final_estimates = estimates();
   return r;
 }

@@ -141,7 +141,6 @@ class FormationRun {
   double steady_from_s_ = 0.0;
   sim::TrueOrbitState state_;
   Eigen::Vector3d impulse_m_s_ = Eigen::Vector3d::Zero();
-  double effort_m2_s3_ = 0.0;
 };
 
 }  // namespace hilstation::controllers

@@ -230,6 +230,7 @@ std::string ratio_range(const std::vector<Ch3Case>& cases,
 // the underactuated cases: S1 (no disturbance) and S2 (differential J2), at 1 km and 0.5 km.
 struct Baseline {
   const char* law_name;
+  const char* plot_name;  // the plot font is ASCII: no section sign
   FormationLawChoice law;
   FormationSessionResult km1, km05;        // S1
   FormationSessionResult j2_km1, j2_km05;  // S2
@@ -237,8 +238,9 @@ struct Baseline {
 
 std::vector<Baseline> run_baselines(Runner& runner, const std::vector<Ch3Case>& cases) {
   std::vector<Baseline> baselines = {
-      {"ASMC (§2.2.3, lab gains)", FormationLawChoice::Asmc, {}, {}, {}, {}},
-      {"ANTSMC (§2.2.4, lab gains)", FormationLawChoice::Antsmc, {}, {}, {}, {}}};
+      {"ASMC (§2.2.3, lab gains)", "ASMC (lab gains)", FormationLawChoice::Asmc, {}, {}, {}, {}},
+      {"ANTSMC (§2.2.4, lab gains)", "ANTSMC (lab gains)", FormationLawChoice::Antsmc, {}, {}, {},
+       {}}};
   for (Baseline& b : baselines) {
     for (const bool j2 : {false, true}) {
       FormationConfig config = runner.load(cases[j2 ? 2 : 0].file);
@@ -281,8 +283,32 @@ void write_fuel_claim(std::ostream& md, const std::vector<Ch3Case>& cases,
         "one is Case I 59.5 % below Case II (Table 3.4).\n\n";
 }
 
-// Figs. 3.12 and 3.13: J of Eq. 3.56 for Case I, Case II and the fully actuated baselines, and
-// the orderings the thesis draws from them (it prints no values).
+// The runs Figs. 3.12-3.13 compare at one scale: the underactuated cases' and the baselines'.
+struct EffortColumn {
+  const char* name;         // table column
+  const char* panel_title;  // figure panel
+  FormationSessionResult Ch3Case::*underactuated;
+  FormationSessionResult Baseline::*none, Baseline::*j2;
+};
+const EffortColumn kEffortColumns[] = {
+    {"PCF 1 km", "PCF 1 km (as stated)", &Ch3Case::km1, &Baseline::km1, &Baseline::j2_km1},
+    {"PCF 0.5 km", "PCF 0.5 km", &Ch3Case::km05, &Baseline::km05, &Baseline::j2_km05},
+    // The fully actuated laws track the reference rate already: no feed-forward variant.
+    {"0.5 km + feed-forward", "PCF 0.5 km, Case I/II with the reference feed-forward",
+     &Ch3Case::km05_ff, &Baseline::km05, &Baseline::j2_km05}};
+
+// Case I (case_two false) or Case II, without disturbance or with J2 (chapter3_cases order).
+const FormationSessionResult& underactuated_run(const std::vector<Ch3Case>& cases,
+                                                const EffortColumn& c, bool j2, bool case_two) {
+  return cases[(j2 ? 2U : 0U) + (case_two ? 1U : 0U)].*c.underactuated;
+}
+
+const FormationSessionResult& baseline_run(const Baseline& b, const EffortColumn& c, bool j2) {
+  return b.*(j2 ? c.j2 : c.none);
+}
+
+double effort(const FormationSessionResult& r) { return r.run.control_effort_m2_s3; }
+
 // J from `from_orbits` to the end of the run (J(t) read at the last plot point at or before it).
 double effort_after(const FormationSessionResult& r, double from_orbits) {
   double at_from = 0.0;
@@ -292,66 +318,61 @@ double effort_after(const FormationSessionResult& r, double from_orbits) {
   return r.run.control_effort_m2_s3 - at_from;
 }
 
+// Figs. 3.12 and 3.13: J of Eq. 3.56 for Case I, Case II and the fully actuated baselines, and
+// the orderings the thesis draws from them (it prints no values).
 void write_control_effort(std::ostream& md, const std::vector<Ch3Case>& cases,
                           const std::vector<Baseline>& baselines) {
-  struct Column {
-    const char* name;
-    FormationSessionResult Ch3Case::*underactuated;
-    FormationSessionResult Baseline::*none, Baseline::*j2;
-  };
-  const Column columns[] = {
-      {"PCF 1 km", &Ch3Case::km1, &Baseline::km1, &Baseline::j2_km1},
-      {"PCF 0.5 km", &Ch3Case::km05, &Baseline::km05, &Baseline::j2_km05},
-      {"0.5 km + feed-forward", &Ch3Case::km05_ff, &Baseline::km05, &Baseline::j2_km05}};
-  const auto J = [](const FormationSessionResult& r) { return r.run.control_effort_m2_s3; };
   md << "| figure | disturbance | scale | J Case I | J Case II";
   for (const Baseline& b : baselines) md << " | J " << b.law_name << " | its max \\|e\\|, m";
   md << " |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const bool j2 : {false, true}) {
-    for (const Column& c : columns) {
+    for (const EffortColumn& c : kEffortColumns) {
       md << "| " << (j2 ? "3.13" : "3.12") << " | " << (j2 ? "differential J2" : "none") << " | "
-         << c.name << " | " << sci(J(cases[j2 ? 2 : 0].*c.underactuated)) << " | "
-         << sci(J(cases[j2 ? 3 : 1].*c.underactuated));
+         << c.name << " | " << sci(effort(underactuated_run(cases, c, j2, false))) << " | "
+         << sci(effort(underactuated_run(cases, c, j2, true)));
       for (const Baseline& b : baselines) {
-        const FormationSessionResult& f = b.*(j2 ? c.j2 : c.none);
-        md << " | " << sci(J(f)) << " | " << sci(f.run.max_steady_error_m.maxCoeff());
+        const FormationSessionResult& f = baseline_run(b, c, j2);
+        md << " | " << sci(effort(f)) << " | " << sci(f.run.max_steady_error_m.maxCoeff());
       }
       md << " |\n";
     }
   }
   md << "\n| ordering the thesis reports | baseline";
-  for (const Column& c : columns) md << " | " << c.name;
+  for (const EffortColumn& c : kEffortColumns) md << " | " << c.name;
   md << " |\n|---|---|---|---|---|\n";
   const auto row = [&](const char* claim, const Baseline* b, auto holds) {
     md << "| " << claim << " | " << (b != nullptr ? b->law_name : "-");
-    for (const Column& c : columns) md << " | " << holds(c, b);
+    for (const EffortColumn& c : kEffortColumns) md << " | " << holds(c);
     md << " |\n";
   };
-  const auto pair = [&](const Column& c, bool j2, int which) -> const FormationSessionResult& {
-    return cases[static_cast<std::size_t>((j2 ? 2 : 0) + which)].*c.underactuated;
+  const auto one = [&](const EffortColumn& c, bool j2) -> const FormationSessionResult& {
+    return underactuated_run(cases, c, j2, false);
   };
-  row("Fig. 3.12: J(Case I) < J(Case II)", nullptr, [&](const Column& c, const Baseline*) {
-    return std::string(yes_no(J(pair(c, false, 0)) < J(pair(c, false, 1))));
+  const auto two = [&](const EffortColumn& c, bool j2) -> const FormationSessionResult& {
+    return underactuated_run(cases, c, j2, true);
+  };
+  row("Fig. 3.12: J(Case I) < J(Case II)", nullptr, [&](const EffortColumn& c) {
+    return std::string(yes_no(effort(one(c, false)) < effort(two(c, false))));
   });
   row("Fig. 3.12: the same, J counted from orbit 1 (after the start)", nullptr,
-      [&](const Column& c, const Baseline*) {
-        return std::string(yes_no(effort_after(pair(c, false, 0), 1.0) <
-                                  effort_after(pair(c, false, 1), 1.0)));
+      [&](const EffortColumn& c) {
+        return std::string(
+            yes_no(effort_after(one(c, false), 1.0) < effort_after(two(c, false), 1.0)));
       });
   for (const Baseline& b : baselines) {
     row("Fig. 3.12: J(Case I) and J(Case II) below the fully actuated J", &b,
-        [&](const Column& c, const Baseline* base) {
-          const double f = J(base->*c.none);
-          return std::string(yes_no(J(pair(c, false, 0)) < f && J(pair(c, false, 1)) < f));
+        [&](const EffortColumn& c) {
+          const double f = effort(baseline_run(b, c, false));
+          return std::string(yes_no(effort(one(c, false)) < f && effort(two(c, false)) < f));
         });
     row("Fig. 3.13: J(Case I) below the fully actuated J (\"slightly\", the thesis says; ratio)", &b,
-        [&](const Column& c, const Baseline* base) {
-          const double r = J(pair(c, true, 0)) / J(base->*c.j2);
+        [&](const EffortColumn& c) {
+          const double r = effort(one(c, true)) / effort(baseline_run(b, c, true));
           return std::string(yes_no(r < 1.0)) + " (" + ratio(r, 1.0) + ")";
         });
     row("Fig. 3.13: J(Case II) not below the fully actuated J (ratio)", &b,
-        [&](const Column& c, const Baseline* base) {
-          const double r = J(pair(c, true, 1)) / J(base->*c.j2);
+        [&](const EffortColumn& c) {
+          const double r = effort(two(c, true)) / effort(baseline_run(b, c, true));
           return std::string(yes_no(r >= 1.0)) + " (" + ratio(r, 1.0) + ")";
         });
   }
@@ -359,7 +380,7 @@ void write_control_effort(std::ostream& md, const std::vector<Ch3Case>& cases,
   const auto first_orbit_share = [&](FormationSessionResult Ch3Case::*which) {
     double lo = 1.0, hi = 0.0;
     for (const Ch3Case& c : cases) {
-      const double share = 1.0 - effort_after(c.*which, 1.0) / J(c.*which);
+      const double share = 1.0 - effort_after(c.*which, 1.0) / effort(c.*which);
       lo = std::min(lo, share);
       hi = std::max(hi, share);
     }
@@ -390,35 +411,26 @@ void write_effort_figures(std::ostream& md, const std::filesystem::path& out_md,
     return s;
   };
   for (const bool j2 : {false, true}) {
-    const Ch3Case& one = cases[j2 ? 2 : 0];
-    const Ch3Case& two = cases[j2 ? 3 : 1];
     Figure figure;
     figure.title = std::string(j2 ? "Fig. 3.13" : "Fig. 3.12") + ": control effort J(t), Eq. 3.56, " +
                    (j2 ? "differential J2" : "no disturbance");
-    const std::pair<const char*, FormationSessionResult Ch3Case::*> panels[] = {
-        {"PCF 1 km (as stated)", &Ch3Case::km1},
-        {"PCF 0.5 km", &Ch3Case::km05},
-        {"PCF 0.5 km, Case I/II with the reference feed-forward", &Ch3Case::km05_ff}};
-    for (const auto& [title, which] : panels) {
+    for (const EffortColumn& c : kEffortColumns) {
       Subplot p;
-      p.title = title;
+      p.title = c.panel_title;
       p.y_label = "log10 J [m^2/s^3]";
       p.x_label = "time [orbits]";
-      p.series = {log_curve("Case I", one.*which), log_curve("Case II", two.*which)};
-      const bool km1 = which == &Ch3Case::km1;
+      p.series = {log_curve("Case I", underactuated_run(cases, c, j2, false)),
+                  log_curve("Case II", underactuated_run(cases, c, j2, true))};
       for (const Baseline& b : baselines) {
-        // The plot font is ASCII: "ASMC (lab gains)", without the section sign.
-        const std::string law = std::string(b.law_name).substr(0, std::string(b.law_name).find(" ("));
-        p.series.push_back(log_curve("fully actuated " + law + " (lab gains)",
-                                     km1 ? (j2 ? b.j2_km1 : b.km1) : (j2 ? b.j2_km05 : b.km05)));
+        p.series.push_back(log_curve(std::string("fully actuated ") + b.plot_name,
+                                     baseline_run(b, c, j2)));
       }
       figure.subplots.push_back(std::move(p));
     }
-    const std::string name =
-        out_md.stem().string() + (j2 ? "-fig3_13.png" : "-fig3_12.png");
+    const std::string name = out_md.stem().string() + (j2 ? "-fig3_13.png" : "-fig3_12.png");
     std::string error;
     if (!write_figure_png(out_md.parent_path() / name, figure, &error)) {
-      throw std::runtime_error("cannot write " + (out_md.parent_path() / name).string() + ": " + error);
+      throw std::runtime_error(error);  // "cannot write 'FILE': why"
     }
     md << "![" << figure.title << "](" << name << ")\n\n";
   }

@@ -13,7 +13,7 @@
 
 #include "daemon/clock.hpp"
 #include "daemon/events_log.hpp"
-#include "daemon/plot.hpp"
+#include "daemon/plot_support.hpp"
 #include "daemon/scheduler.hpp"
 #include "daemon/session_support.hpp"
 
@@ -117,7 +117,8 @@ class StepRecorder {
   [[nodiscard]] double progress_t_s() const noexcept {
     return progress_t_s_.load(std::memory_order_relaxed);
   }
-  void write_plots() const;
+  // A figure that cannot be written is a warning in events.log: the run's data is on disk.
+  void write_plots();
   [[nodiscard]] const std::vector<double>& plot_t_orbits() const noexcept { return t_orbits_; }
   [[nodiscard]] const std::vector<double>& plot_effort_m2_s3() const noexcept {
     return effort_m2_s3_;
@@ -208,14 +209,6 @@ class StepRecorder {
   std::vector<double> effort_m2_s3_;
 };
 
-Series series(std::string label, const std::vector<double>& x, const std::vector<double>& y) {
-  Series s;
-  s.label = std::move(label);
-  s.x = x;
-  s.y = y;
-  return s;
-}
-
 Subplot time_subplot(const std::string& title, const std::string& y_label, Series s,
                      const std::vector<double>& fault_orbits) {
   Subplot p;
@@ -228,14 +221,7 @@ Subplot time_subplot(const std::string& title, const std::string& y_label, Serie
   return p;
 }
 
-void write_png(const std::filesystem::path& file, const Figure& figure) {
-  std::string error;
-  if (!write_figure_png(file, figure, &error)) {
-    throw std::runtime_error("cannot write " + file.string() + ": " + error);
-  }
-}
-
-void StepRecorder::write_plots() const {
+void StepRecorder::write_plots() {
   std::vector<double> fault_orbits;
   for (const FaultSpec& f : config_.faults) {
     fault_orbits.push_back(f.start_s / orbit_s_);
@@ -248,16 +234,16 @@ void StepRecorder::write_plots() const {
   for (std::size_t a = 0; a < 3; ++a) {
     const std::string axis = kAxis[a];
     errors.subplots.push_back(time_subplot(axis + " - " + axis + "_d", "error [m]",
-                                           series("e_" + axis, t_orbits_, error_m_[a]),
+                                           make_series("e_" + axis, t_orbits_, error_m_[a]),
                                            fault_orbits));
     Subplot u = time_subplot("u_" + axis + " (applied)", "thrust [mN]",
-                             series("u_" + axis, t_orbits_, thrust_mN_[a]), fault_orbits);
+                             make_series("u_" + axis, t_orbits_, thrust_mN_[a]), fault_orbits);
     u.hlines = {-limit_mN, limit_mN};
     u.hlines_label = "limit";
     thrust.subplots.push_back(std::move(u));
   }
   thrust.subplots.push_back(time_subplot("control effort J (Eq. 3.56)", "J [m^2/s^3]",
-                                         series("J", t_orbits_, effort_m2_s3_), fault_orbits));
+                                         make_series("J", t_orbits_, effort_m2_s3_), fault_orbits));
   // The follower against the reference in the LVLH plane of axes a (across) and b (up).
   const auto plane = [&](std::size_t a, std::size_t b) {
     static constexpr const char* kAxisName[3] = {"x (radial)", "y (along-track)", "z (cross-track)"};
@@ -265,8 +251,8 @@ void StepRecorder::write_plots() const {
     p.title = std::string(kAxis[a]) + "-" + kAxis[b] + " plane (LVLH)";
     p.x_label = std::string(kAxisName[a]) + " [km]";
     p.y_label = std::string(kAxisName[b]) + " [km]";
-    p.series = {series("follower", position_km_[a], position_km_[b]),
-                series("reference", reference_km_[a], reference_km_[b])};
+    p.series = {make_series("follower", position_km_[a], position_km_[b]),
+                make_series("reference", reference_km_[a], reference_km_[b])};
     p.equal_aspect = true;
     return p;
   };
@@ -274,9 +260,11 @@ void StepRecorder::write_plots() const {
   // The projected circular formation is a circle in the y-z plane (Eq. 2.9).
   trajectory.subplots = {plane(0, 1), plane(1, 2)};
   trajectory.height_px = 1500;
-  write_png(dir_ / "errors.png", errors);
-  write_png(dir_ / "thrust.png", thrust);
-  write_png(dir_ / "trajectory.png", trajectory);
+  PlotsResult plots;
+  write_one(plots, dir_ / "errors.png", errors);
+  write_one(plots, dir_ / "thrust.png", thrust);
+  write_one(plots, dir_ / "trajectory.png", trajectory);
+  for (const auto& error : plots.errors) event(last_t_s_, EventLevel::Warn, "plots", error);
 }
 
 ordered_json axes_json(const Eigen::Vector3d& v) {
