@@ -8,6 +8,10 @@ namespace hilstation::vision {
 
 namespace {
 
+std::int64_t steady_ns(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
 bool is_device_index(const std::string& source) {
   return !source.empty() && source.size() <= 3 &&
          std::all_of(source.begin(), source.end(), [](char c) { return c >= '0' && c <= '9'; });
@@ -28,9 +32,7 @@ FrameCapture::FrameCapture(const std::string& source, std::chrono::milliseconds 
                              (is_file_ ? ": OpenCV has no decoder for this file"
                                        : ": no such device, file or stream"));
   }
-  last_frame_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                       std::chrono::steady_clock::now().time_since_epoch())
-                       .count();
+  last_frame_ns_ = steady_ns(std::chrono::steady_clock::now());
   thread_ = std::thread([this] { run(); });
 }
 
@@ -58,9 +60,7 @@ void FrameCapture::run() {
     back.captured_at = std::chrono::steady_clock::now();
     const std::lock_guard lock(mutex_);
     back.index = ++stats_.frames;
-    last_frame_ns_ =
-        std::chrono::duration_cast<std::chrono::nanoseconds>(back.captured_at.time_since_epoch())
-            .count();
+    last_frame_ns_ = steady_ns(back.captured_at);
     if (!newest_taken_) ++stats_.dropped;
     std::swap(back, newest_);
     newest_taken_ = false;
@@ -76,8 +76,8 @@ bool FrameCapture::latest(CapturedFrame& out) {
 }
 
 std::chrono::nanoseconds FrameCapture::quiet_for() const noexcept {
-  return std::chrono::steady_clock::now().time_since_epoch() -
-         std::chrono::nanoseconds(last_frame_ns_.load());
+  return std::chrono::nanoseconds(steady_ns(std::chrono::steady_clock::now()) -
+                                  last_frame_ns_.load());
 }
 
 CaptureState FrameCapture::state() const noexcept {

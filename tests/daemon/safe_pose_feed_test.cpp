@@ -73,12 +73,6 @@ TEST(SafePoseFeed, LostFramesAreCountedAndPredictedThroughIgnoredOnesAreNotTrack
   EXPECT_EQ(e->value.pose_time_ns, at_s(0.25).time_since_epoch().count());
 }
 
-}  // namespace
-}  // namespace hilstation::daemon
-
-namespace hilstation::daemon {
-namespace {
-
 TEST(SafePoseFeed, APoseAfterAGapRestartsTheEstimatorInsteadOfReadingTheJumpAsVelocity) {
   Feed f;
   for (int k = 0; k <= 20; ++k) f.show({0.0, 0.0, 0.0}, at_s(0.05 * k));
