@@ -47,29 +47,55 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(libserialport REQUIRED IMPORTED_TARGET libserialport)
 
 # hilstation_library(<folder> [PUBLIC deps...]): one static library per source folder, named
-# hilstation_<folder>, built from every .cpp in it. Includes are rooted at the source tree.
+# hilstation_<folder with / as _> (daemon/core -> hilstation_daemon_core), built from every .cpp
+# directly in it (a subfolder is a library of its own). Includes are rooted at the source tree.
+# The PUBLIC dependencies are the layering (docs/architecture.md): a folder links only the
+# libraries below it, and tests/layering checks that its includes keep to them.
 function(hilstation_library folder)
+  string(REPLACE "/" "_" name "hilstation_${folder}")
+  set_property(GLOBAL APPEND PROPERTY HILSTATION_LIBRARIES ${name})
+  set_property(GLOBAL PROPERTY HILSTATION_FOLDER_${name} ${folder})
+  set_property(GLOBAL PROPERTY HILSTATION_LINKS_${name} ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/${folder}/*.cpp)
   list(FILTER sources EXCLUDE REGEX ".*/main\\.cpp$")
   if(sources)
-    add_library(hilstation_${folder} STATIC ${sources})
-    target_include_directories(hilstation_${folder} PUBLIC ${PROJECT_SOURCE_DIR})
-    target_link_libraries(hilstation_${folder} PUBLIC ${ARGN} PRIVATE hilstation_warnings)
-  else()  # a folder whose code has not arrived yet still takes its place in the layering
-    add_library(hilstation_${folder} INTERFACE)
-    target_include_directories(hilstation_${folder} INTERFACE ${PROJECT_SOURCE_DIR})
-    target_link_libraries(hilstation_${folder} INTERFACE ${ARGN})
+    add_library(${name} STATIC ${sources})
+    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} PUBLIC ${ARGN} PRIVATE hilstation_warnings)
+  else()  # a header-only folder still takes its place in the layering
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(${name} INTERFACE ${ARGN})
   endif()
 endfunction()
 
-# Each folder is one library; dependencies flow one way:
-# protocol, sim -> controllers -> vision -> drivers -> daemon (README, "What is here").
+# Dependencies flow one way (docs/architecture.md):
+# protocol, timing, sim -> controllers -> vision -> drivers -> daemon.
 add_subdirectory(protocol)
+add_subdirectory(timing)
 add_subdirectory(sim)
 add_subdirectory(controllers)
 add_subdirectory(vision)
 add_subdirectory(drivers)
 add_subdirectory(daemon)
+
+# The link graph between the project's libraries, "folder: linked folders" a line, for the
+# layering test (tests/layering): it holds every include to these links.
+get_property(libraries GLOBAL PROPERTY HILSTATION_LIBRARIES)
+set(layers "")
+foreach(library ${libraries})
+  get_property(folder GLOBAL PROPERTY HILSTATION_FOLDER_${library})
+  get_property(links GLOBAL PROPERTY HILSTATION_LINKS_${library})
+  set(linked "")
+  foreach(link ${links})
+    if(link MATCHES "^hilstation_")
+      get_property(linked_folder GLOBAL PROPERTY HILSTATION_FOLDER_${link})
+      string(APPEND linked " ${linked_folder}")
+    endif()
+  endforeach()
+  string(APPEND layers "${folder}:${linked}\n")
+endforeach()
+file(WRITE ${PROJECT_BINARY_DIR}/layers.txt "${layers}")
 
 include(CTest)
 if(BUILD_TESTING)

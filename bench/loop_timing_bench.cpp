@@ -23,11 +23,11 @@
 #include <string>
 #include <thread>
 
-#include "daemon/clock.hpp"
+#include "daemon/core/realtime.hpp"
+#include "daemon/core/scheduler.hpp"
+#include "daemon/core/spsc_queue.hpp"
 #include "drivers/latest_value.hpp"
-#include "daemon/realtime.hpp"
-#include "daemon/scheduler.hpp"
-#include "daemon/spsc_queue.hpp"
+#include "timing/clock.hpp"
 
 namespace {
 
@@ -37,10 +37,10 @@ using hilstation::drivers::LatestValue;
 using hilstation::daemon::LoopTiming;
 using hilstation::daemon::Scheduler;
 using hilstation::daemon::SpscQueue;
-using hilstation::daemon::SteadyClock;
-using hilstation::daemon::TimePoint;
+using hilstation::timing::SteadyClock;
+using hilstation::timing::TimePoint;
 using hilstation::daemon::TimingSnapshot;
-using hilstation::daemon::TimingSummary;
+using hilstation::timing::TimingSummary;
 
 struct Options {
   int seconds = 60;
@@ -131,7 +131,7 @@ void run_relative_baseline(std::chrono::nanoseconds period, int seconds) {
       "\nrelative-sleep baseline (42 REAL style) %.0f Hz, %llu cycles: elapsed %.3f s, "
       "drift %.1f ms (%+.2f %%)%s\n",
       1e9 / static_cast<double>(period.count()), static_cast<unsigned long long>(cycles),
-      hilstation::daemon::to_s(elapsed), hilstation::daemon::to_ms(elapsed - nominal),
+      hilstation::timing::to_s(elapsed), hilstation::timing::to_ms(elapsed - nominal),
       100.0 * static_cast<double>((elapsed - nominal).count()) /
           static_cast<double>(nominal.count()),
       state == 12345.0 ? " " : "");

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "daemon/rwa_config.hpp"
-#include "daemon/rwa_session.hpp"
+#include "daemon/config/rwa_config.hpp"
+#include "daemon/session/rwa/rwa_session.hpp"
 
 int main(int argc, char** argv) {
   using namespace hilstation::daemon;

@@ -1,7 +1,21 @@
-# Session config, scheduler, sessions, telemetry, the emulator and the CLI.
-hilstation_library(daemon hilstation_drivers hilstation_vision hilstation_controllers
-                   tomlplusplus::tomlplusplus CLI11::CLI11 nlohmann_json::nlohmann_json
+# The daemon by job, each folder a library (docs/architecture.md):
+#   core -> telemetry, results, emulator -> config -> session -> session/<testbed> -> cli.
+hilstation_library(daemon/core hilstation_drivers hilstation_timing)
+hilstation_library(daemon/telemetry hilstation_daemon_core)
+hilstation_library(daemon/results hilstation_daemon_core nlohmann_json::nlohmann_json
                    ${OpenCV_LIBS})
-add_executable(hilstation main.cpp)
-target_link_libraries(hilstation PRIVATE hilstation_daemon hilstation_warnings)
-target_compile_definitions(hilstation_daemon PRIVATE HILSTATION_VERSION="${PROJECT_VERSION}")
+hilstation_library(daemon/emulator hilstation_daemon_core hilstation_sim_attitude
+                   hilstation_sim_safe hilstation_controllers_safe hilstation_vision)
+hilstation_library(daemon/config hilstation_daemon_emulator hilstation_controllers_rwa
+                   hilstation_controllers_formation hilstation_vision tomlplusplus::tomlplusplus)
+hilstation_library(daemon/session hilstation_daemon_config hilstation_daemon_telemetry
+                   hilstation_daemon_results hilstation_daemon_emulator)
+hilstation_library(daemon/session/rwa hilstation_daemon_session)
+hilstation_library(daemon/session/safe hilstation_daemon_session)
+hilstation_library(daemon/session/formation hilstation_daemon_session)
+hilstation_library(daemon/cli hilstation_daemon_session_rwa hilstation_daemon_session_safe
+                   hilstation_daemon_session_formation CLI11::CLI11)
+target_compile_definitions(hilstation_daemon_cli PRIVATE HILSTATION_VERSION="${PROJECT_VERSION}")
+
+add_executable(hilstation cli/main.cpp)
+target_link_libraries(hilstation PRIVATE hilstation_daemon_cli hilstation_warnings)

@@ -1,6 +1,7 @@
 #pragma once
 // Link statistics (PX4 style LinkStats, returned by value): frames and bytes each way, what the
-// decoder threw away, sequence gaps (lost frames) and the command round-trip time.
+// decoder threw away, sequence gaps (lost frames) and the command round-trip time (the project's
+// one duration histogram, timing/duration_histogram.hpp).
 //
 // Who calls what: LinkStatsRecorder is filled by one link's owner (FramedLink or a board
 // client). record_tx_* may be called from any thread; record_rx_*, record_decoder and
@@ -14,44 +15,11 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
-#include <limits>
 
 #include "protocol/frame_decoder.hpp"
+#include "timing/duration_histogram.hpp"
 
 namespace hilstation::drivers {
-
-struct RttSummary {
-  std::uint64_t count = 0;
-  double p50_ms = 0.0;  // within 4.5 % (log-spaced bins, 8 per octave), 0 when count == 0
-  double p99_ms = 0.0;
-  double min_ms = 0.0;  // exact
-  double max_ms = 0.0;  // exact
-  bool operator==(const RttSummary&) const = default;
-};
-
-// Fixed log-spaced histogram of durations from 1 µs to ~268 s (8 bins per octave, relative
-// resolution 2^(1/8)); smaller values land in the first bin, larger in the last. Any number of
-// threads may record() and read concurrently.
-class RttHistogram {
- public:
-  static constexpr int kBinsPerOctave = 8;
-  static constexpr int kOctaves = 28;
-  static constexpr std::int64_t kFirstBinUpper_ns = 1000;  // bin 0: below 1 µs
-  static constexpr std::size_t kBinCount = kOctaves * kBinsPerOctave + 2;
-
-  void record(std::chrono::nanoseconds rtt) noexcept;
-  [[nodiscard]] RttSummary summary() const noexcept;
-  // Percentile q in [0, 1] in milliseconds (0 when empty).
-  [[nodiscard]] double percentile_ms(double q) const noexcept;
-
-  [[nodiscard]] static std::size_t bin_index(std::int64_t rtt_ns) noexcept;
-
- private:
-  std::array<std::atomic<std::uint64_t>, kBinCount> bins_{};
-  std::atomic<std::uint64_t> count_{0};
-  std::atomic<std::int64_t> min_ns_{std::numeric_limits<std::int64_t>::max()};
-  std::atomic<std::int64_t> max_ns_{0};
-};
 
 // What one received sequence number says about the frames before it.
 struct SequenceObservation {
@@ -90,7 +58,7 @@ struct LinkStats {
   std::uint64_t lost_frames = 0;
   std::uint64_t duplicate_frames = 0;
   std::uint64_t sequence_resets = 0;
-  RttSummary rtt;
+  timing::TimingSummary rtt;  // command round trip (timing/duration_histogram.hpp)
   bool operator==(const LinkStats&) const = default;
 };
 
@@ -115,7 +83,7 @@ class LinkStatsRecorder {
       version_mismatches_{0}, bytes_discarded_{0};
   Counter lost_frames_{0}, duplicate_frames_{0}, sequence_resets_{0};
   std::array<SequenceTracker, 256> sequences_{};  // by board id; I/O thread only
-  RttHistogram rtt_;
+  timing::DurationHistogram rtt_;  // written by the I/O thread only
 };
 
 }  // namespace hilstation::drivers

@@ -1,9 +1,10 @@
 include(GoogleTest)
 
-# hilstation_tests(<folder> <label> <libraries...>): one GoogleTest executable per tested folder,
-# built from tests/<folder>/*_test.cpp, every test carrying the tier label (unit, link or e2e).
+# hilstation_tests(<folder> <label> <libraries...>): one GoogleTest executable per top-level source
+# folder, built from tests/<folder>/**/*_test.cpp (the subfolders mirror the source tree), every
+# test carrying the tier label (unit, link or e2e).
 function(hilstation_tests folder label)
-  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(NOT sources)
     return()
   endif()
@@ -21,12 +22,20 @@ function(hilstation_tests folder label)
 endfunction()
 
 hilstation_tests(protocol unit hilstation_protocol)
-hilstation_tests(sim unit hilstation_sim)
-hilstation_tests(controllers unit hilstation_controllers)
+hilstation_tests(timing unit hilstation_timing)
+hilstation_tests(sim unit hilstation_sim_attitude hilstation_sim_safe hilstation_sim_orbit)
+hilstation_tests(controllers unit hilstation_controllers_rwa hilstation_controllers_safe
+                 hilstation_controllers_formation)
 hilstation_tests(vision unit hilstation_vision)
 hilstation_tests(drivers link hilstation_drivers)
-hilstation_tests(daemon unit hilstation_daemon)
-hilstation_tests(e2e e2e hilstation_daemon)
+hilstation_tests(daemon unit hilstation_daemon_cli)
+hilstation_tests(e2e e2e hilstation_daemon_cli)
+
+# Includes keep to the link graph: no lower library includes a higher one, no cycle.
+add_test(NAME Layering.IncludesFollowTheLinkGraphWithoutCycles
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layering.sh ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/layers.txt)
+set_tests_properties(Layering.IncludesFollowTheLinkGraphWithoutCycles PROPERTIES LABELS unit)
 
 # The fuzz target carries its own ASan and UBSan (clang -fsanitize=fuzzer,address,undefined),
 # so the sanitizer tree would only build and run the same binary a second time.

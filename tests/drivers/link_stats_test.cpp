@@ -97,54 +97,5 @@ TEST(LinkStatsRecorder, CountsBytesFramesAndDecoderCounters) {
   EXPECT_EQ(stats.bytes_discarded, 77u);
 }
 
-TEST(RttHistogram, EmptyHistogramReportsZeros) {
-  RttHistogram histogram;
-  EXPECT_EQ(histogram.summary(), RttSummary{});
-}
-
-TEST(RttHistogram, PercentilesOfAUniformSpreadAreWithinBinResolution) {
-  RttHistogram histogram;
-  for (int ms = 1; ms <= 1000; ++ms) histogram.record(std::chrono::milliseconds(ms));
-  const RttSummary summary = histogram.summary();
-  EXPECT_EQ(summary.count, 1000u);
-  EXPECT_NEAR(summary.p50_ms, 500.0, 500.0 * 0.045);
-  EXPECT_NEAR(summary.p99_ms, 990.0, 990.0 * 0.045);
-  EXPECT_DOUBLE_EQ(summary.max_ms, 1000.0);
-  EXPECT_DOUBLE_EQ(summary.min_ms, 1.0);
-}
-
-TEST(RttHistogram, OneSlowOutlierShowsInMaxAndNotInP50) {
-  RttHistogram histogram;
-  for (int i = 0; i < 999; ++i) histogram.record(4ms);
-  histogram.record(250ms);
-  const RttSummary summary = histogram.summary();
-  EXPECT_NEAR(summary.p50_ms, 4.0, 4.0 * 0.045);
-  EXPECT_NEAR(summary.p99_ms, 4.0, 4.0 * 0.045);
-  EXPECT_DOUBLE_EQ(summary.max_ms, 250.0);
-  EXPECT_DOUBLE_EQ(histogram.percentile_ms(1.0), 250.0);
-}
-
-TEST(RttHistogram, ValuesOutsideTheRangeLandInTheEndBinsAndKeepExactExtremes) {
-  RttHistogram histogram;
-  histogram.record(200ns);
-  histogram.record(std::chrono::hours(2));
-  histogram.record(-5ns);  // a clock glitch counts as zero, never as a negative bin
-  const RttSummary summary = histogram.summary();
-  EXPECT_EQ(summary.count, 3u);
-  EXPECT_DOUBLE_EQ(summary.min_ms, 0.0);
-  EXPECT_DOUBLE_EQ(summary.max_ms, 2.0 * 3600.0 * 1000.0);
-  EXPECT_EQ(RttHistogram::bin_index(0), 0u);
-  EXPECT_EQ(RttHistogram::bin_index(std::int64_t{1} << 62), RttHistogram::kBinCount - 1);
-}
-
-TEST(RttHistogram, BinIndexIsMonotonic) {
-  std::size_t previous = 0;
-  for (std::int64_t ns = 1; ns < 1'000'000'000'000; ns = ns * 11 / 10 + 1) {
-    const std::size_t index = RttHistogram::bin_index(ns);
-    EXPECT_GE(index, previous);
-    previous = index;
-  }
-}
-
 }  // namespace
 }  // namespace hilstation::drivers

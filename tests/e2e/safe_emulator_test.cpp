@@ -18,7 +18,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "daemon/emulator_process.hpp"
+#include "daemon/session/emulator_process.hpp"
 #include "drivers/valve_board_client.hpp"
 #include "support/pty_host.hpp"
 #include "support/safe_truth.hpp"

@@ -1,0 +1,47 @@
+#include "controllers/common/alpha_beta_estimator.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace hilstation::controllers {
+namespace {
+
+double wrap_to_pi(double angle_rad) noexcept {
+  return angle_rad - 2.0 * std::numbers::pi *
+                         std::floor((angle_rad + std::numbers::pi) / (2.0 * std::numbers::pi));
+}
+
+}  // namespace
+
+Result<AlphaBetaEstimator> AlphaBetaEstimator::make(double bandwidth_Hz, double dt_s,
+                                                    SignalKind kind) {
+  if (!std::isfinite(bandwidth_Hz) || !std::isfinite(dt_s)) {
+    return unexpected(ConfigError::not_finite);
+  }
+  if (bandwidth_Hz <= 0.0 || dt_s <= 0.0) return unexpected(ConfigError::gain_not_positive);
+  const double theta = std::exp(-2.0 * std::numbers::pi * bandwidth_Hz * dt_s);
+  return AlphaBetaEstimator(1.0 - theta * theta, (1.0 - theta) * (1.0 - theta), dt_s, kind);
+}
+
+bool AlphaBetaEstimator::update(double measurement) noexcept {
+  const bool valid = std::isfinite(measurement);
+  if (!initialised_) {
+    if (!valid) return false;
+    value_ = measurement;
+    rate_ = 0.0;
+    initialised_ = true;
+    return true;
+  }
+  const double predicted = value_ + dt_s_ * rate_;
+  if (!valid) {
+    value_ = predicted;
+    return false;
+  }
+  double residual = measurement - predicted;
+  if (kind_ == SignalKind::angle) residual = wrap_to_pi(residual);
+  value_ = predicted + alpha_ * residual;
+  rate_ += beta_ / dt_s_ * residual;
+  return true;
+}
+
+}  // namespace hilstation::controllers

@@ -1,0 +1,23 @@
+#include "daemon/config/emulator_keys.hpp"
+
+#include <string>
+
+namespace hilstation::daemon {
+
+void read_radio_options(TomlChecker& t, RadioOptions& e, double rate_Hz,
+                        std::string_view watchdog_effect) {
+  t.number("emulator", "latency_ms", e.latency_ms, 0.0, 5000.0, "ms");
+  t.number("emulator", "jitter_ms", e.jitter_ms, 0.0, 5000.0, "ms");
+  t.number("emulator", "loss", e.loss, 0.0, 1.0);
+  t.number("emulator", "corrupt", e.corrupt, 0.0, 1.0);
+  t.number("emulator", "watchdog_ms", e.watchdog_ms, 10.0, 60000.0, "ms");
+  t.number("emulator", "seed", e.seed, 0, 4294967295.0);
+  const double period_ms = 1000.0 / rate_Hz;
+  t.check(e.watchdog_ms >= 2.0 * period_ms, "emulator", "watchdog_ms",
+          "emulator.watchdog_ms = " + std::to_string(e.watchdog_ms) +
+              " is shorter than two control periods (" + std::to_string(2.0 * period_ms) +
+              " ms at loop.rate_hz): the board would " + std::string(watchdog_effect) +
+              " between commands");
+}
+
+}  // namespace hilstation::daemon

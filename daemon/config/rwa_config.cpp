@@ -1,0 +1,137 @@
+#include "daemon/config/rwa_config.hpp"
+
+#include <cmath>
+
+#include "daemon/config/emulator_keys.hpp"
+#include "daemon/config/toml_checker.hpp"
+
+namespace hilstation::daemon {
+
+using controllers::GainProfile;
+using controllers::WheelConfiguration;
+
+int RwaConfig::wheel_count() const noexcept {
+  return configuration == WheelConfiguration::orthogonal3 ? 3 : 4;
+}
+
+std::string_view configuration_name(WheelConfiguration c) noexcept {
+  switch (c) {
+    case WheelConfiguration::orthogonal3: return "orthogonal3";
+    case WheelConfiguration::skew3p1: return "standard4";
+    case WheelConfiguration::pyramid4: return "pyramid4";
+  }
+  return "unknown";
+}
+
+RwaConfig load_rwa_config(const std::filesystem::path& path) {
+  const toml::table root = parse_toml_file(path);
+  RwaConfig c;
+  c.source = path;
+  c.name = path.stem().string();
+  TomlChecker t(path, root);
+
+  t.session_kind_is("rwa", "an RWA session");
+  t.choice<WheelConfiguration>("session", "configuration", c.configuration,
+                               {{"orthogonal3", WheelConfiguration::orthogonal3},
+                                {"standard4", WheelConfiguration::skew3p1},
+                                {"pyramid4", WheelConfiguration::pyramid4}});
+  t.choice<GainProfile>("session", "profile", c.profile,
+                        {{"lab", GainProfile::lab}, {"thesis", GainProfile::thesis}});
+  t.choice<AttitudeLaw>("session", "law", c.law,
+                        {{"smc", AttitudeLaw::SlidingMode}, {"pd", AttitudeLaw::Pd}});
+  t.choice<SessionPlant>("session", "plant", c.plant,
+                         {{"hil", SessionPlant::Hil}, {"numerical", SessionPlant::Numerical}});
+  t.number("session", "duration_s", c.duration_s, 0.1, 86400.0, "s");
+  t.number("session", "settle_band_deg", c.settle_band_deg, 0.001, 90.0, "deg");
+
+  t.number("loop", "rate_hz", c.rate_Hz, 1.0, 10000.0, "Hz");
+  t.choice<OverrunPolicy>("loop", "overrun", c.overrun,
+                          {{"skip_missed", OverrunPolicy::SkipMissed}, {"catch_up", OverrunPolicy::CatchUp}});
+  t.number("loop", "realtime_priority", c.realtime_priority, 0, 99);
+
+  t.string("link", "device", c.link);
+  t.number("link", "baud", c.baud_Bd, 1200, 4000000, "Bd");
+  t.number("link", "board_id", c.board_id, 1, 254);
+  t.number("link", "max_utilisation", c.max_link_utilisation, 0.05, 1.0);
+  t.number("link", "report_timeout_s", c.report_timeout_s, 0.01, 60.0, "s");
+  t.number("link", "handshake_timeout_s", c.handshake_timeout_s, 0.1, 60.0, "s");
+
+  t.vector("initial", "q_vector", c.q0_vector, -1.0, 1.0);
+  const double q_norm2 = c.q0_vector[0] * c.q0_vector[0] + c.q0_vector[1] * c.q0_vector[1] +
+                         c.q0_vector[2] * c.q0_vector[2];
+  t.check(q_norm2 <= 1.0, "initial", "q_vector",
+          "initial.q_vector must have norm <= 1 (it is the vector part of a unit quaternion)");
+
+  t.vector("spacecraft", "inertia_kg_m2", c.inertia_kg_m2, 1e-6, 1e6);
+  t.optional_number("spacecraft", "disturbance_scale", c.disturbance_scale, 0.0, 10.0);
+  t.boolean("spacecraft", "gravity_gradient", c.gravity_gradient);
+
+  t.number("wheels", "speed_filter_hz", c.speed_filter_Hz, 0.1, 1000.0, "Hz");
+  t.number("wheels", "overspeed_rad_s", c.overspeed_rad_s, 1.0, 5000.0, "rad/s");
+  t.optional_number("wheels", "bias_rad_s", c.wheel_bias_rad_s, 0.0, 400.0);
+  t.optional_number("wheels", "offset_observer_hz", c.offset_observer_Hz, 0.0, 1000.0);
+  if (c.offset_observer_Hz) {
+    t.check(*c.offset_observer_Hz * 2.0 < c.rate_Hz, "wheels", "offset_observer_hz",
+            "wheels.offset_observer_hz = " + std::to_string(*c.offset_observer_Hz) +
+                " must be below half of loop.rate_hz (" + std::to_string(c.rate_Hz / 2.0) + " Hz)");
+  }
+
+  EmulatorOptions& e = c.emulator;
+  read_radio_options(t, e, c.rate_Hz, "zero the wheels");
+  t.number("emulator", "tach_quantum_rad_s", e.tach_quantum_rad_s, 0.0, 100.0, "rad/s");
+  t.number("emulator", "tach_noise_rad_s", e.tach_noise_rad_s, 0.0, 100.0, "rad/s");
+  t.number("emulator", "tach_delay_ms", e.tach_delay_ms, 0.0, 5000.0, "ms");
+
+  NumericalOptions& nu = c.numerical;
+  t.number("numerical", "step_s", nu.step_s, 1e-7, 0.1, "s");
+  t.number("numerical", "substeps", nu.substeps, 1, 1000);
+  t.number("numerical", "record_interval_s", nu.record_interval_s, 1e-6, 10.0, "s");
+  t.optional_number("numerical", "wheel_inertia_kg_m2", nu.wheel_inertia_kg_m2, 1e-9, 1.0);
+  t.optional_number("numerical", "voltage_limit_V", nu.voltage_limit_V, 0.1, 1e6);
+  t.number("numerical", "diverged_rate_rad_s", nu.diverged_rate_rad_s, 0.01, 1e6, "rad/s");
+  t.check(nu.record_interval_s >= nu.step_s, "numerical", "record_interval_s",
+          "numerical.record_interval_s must be at least numerical.step_s (one row per step)");
+
+  t.strings("faults", "host", c.host_faults);
+  t.strings("faults", "board", c.board_faults);
+
+  const double period_ms = 1000.0 / c.rate_Hz;
+  t.check(c.report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",
+          "link.report_timeout_s must cover at least three control periods (" +
+              std::to_string(3.0 * period_ms / 1000.0) + " s), or one lost report stops the session");
+  t.reject_unknown();
+  t.throw_if_errors();
+  return c;
+}
+
+std::optional<FaultScenario> thesis_fault_scenario(std::string_view name) {
+  // Eq. 4.68 (HIL Case I), 4.69 (Case II), 4.70 (Case III); "Omega_i = 0.5 Omega_i" is the
+  // effectiveness fault scale=0.5 and "v_i = 0" a failed wheel (FLAG-8, FLAG-9).
+  if (name == "4.68") {
+    return FaultScenario{"4.68", WheelConfiguration::orthogonal3,
+                         {"wheel1:bias=0.1@10-30", "wheel2:scale=0.5@10"}};
+  }
+  if (name == "4.69") {
+    return FaultScenario{"4.69", WheelConfiguration::skew3p1,
+                         {"wheel1:bias=0.1@10-30", "wheel3:fail@10", "wheel2:scale=0.5@10"}};
+  }
+  // Numerical §4.4: Eq. 4.63 (Case I) and 4.65 (Case II) are the faults of 4.68 and 4.69;
+  // 4.67 (Case III) is 4.70 without its Omega_4 = 0.5 Omega_4.
+  if (name == "4.63" || name == "4.65") {
+    auto same = thesis_fault_scenario(name == "4.63" ? "4.68" : "4.69");
+    same->name = name == "4.63" ? "4.63" : "4.65";
+    return same;
+  }
+  if (name == "4.67") {
+    return FaultScenario{"4.67", WheelConfiguration::pyramid4,
+                         {"wheel2:bias=0.1@10-20", "wheel1:fail@5", "wheel3:fail@5"}};
+  }
+  if (name == "4.70") {
+    return FaultScenario{"4.70", WheelConfiguration::pyramid4,
+                         {"wheel2:bias=0.1@10-20", "wheel1:fail@5", "wheel3:fail@5",
+                          "wheel4:scale=0.5@10"}};
+  }
+  return std::nullopt;
+}
+
+}  // namespace hilstation::daemon

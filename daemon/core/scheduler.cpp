@@ -1,0 +1,193 @@
+#include "daemon/core/scheduler.hpp"
+
+#include <cassert>
+
+namespace hilstation::daemon {
+
+std::string_view to_string(OverrunPolicy policy) noexcept {
+  switch (policy) {
+    case OverrunPolicy::SkipMissed:
+      return "skip_missed";
+    case OverrunPolicy::CatchUp:
+      return "catch_up";
+  }
+  return "unknown";
+}
+
+std::optional<OverrunPolicy> overrun_policy_from_string(std::string_view name) noexcept {
+  for (const auto policy : {OverrunPolicy::SkipMissed, OverrunPolicy::CatchUp}) {
+    if (name == to_string(policy)) {
+      return policy;
+    }
+  }
+  return std::nullopt;
+}
+
+std::string_view to_string(StopReason reason) noexcept {
+  switch (reason) {
+    case StopReason::NotStarted:
+      return "not_started";
+    case StopReason::Running:
+      return "running";
+    case StopReason::MaxCycles:
+      return "max_cycles";
+    case StopReason::MaxDuration:
+      return "max_duration";
+    case StopReason::StopRequested:
+      return "stop_requested";
+    case StopReason::CycleStop:
+      return "cycle_stop";
+    case StopReason::CycleError:
+      return "cycle_error";
+    case StopReason::TooManyOverruns:
+      return "too_many_overruns";
+  }
+  return "unknown";
+}
+
+Scheduler::Scheduler(timing::Clock& clock, LoopTiming timing,
+                     const std::atomic<bool>* external_stop) noexcept
+    : clock_(clock), timing_(timing), external_stop_(external_stop) {
+  assert(timing_.period.count() > 0 && "LoopTiming::period must be positive");
+}
+
+bool Scheduler::stop_requested() const noexcept {
+  return stop_.load(std::memory_order_relaxed) ||
+         (external_stop_ != nullptr && external_stop_->load(std::memory_order_relaxed));
+}
+
+TimingSnapshot Scheduler::make_snapshot() const noexcept {
+  const auto elapsed = last_wake_ - start_;
+  const auto nominal = timing_.period * static_cast<std::int64_t>(last_index_);
+  return TimingSnapshot{
+      .period = timing_.period,
+      .overrun_policy = timing_.overrun,
+      .stop_reason = stop_reason_,
+      .cycles = cycles_,
+      .overruns = overruns_,
+      .slips = slips_,
+      .max_consecutive_overruns = max_consecutive_overruns_,
+      .last_index = last_index_,
+      .wake_latency = wake_latency_.summary(),
+      .execution = execution_.summary(),
+      .read = read_.summary(),
+      .update = update_.summary(),
+      .write = write_.summary(),
+      .elapsed_s = cycles_ == 0 ? 0.0 : timing::to_s(elapsed),
+      .drift_ms = cycles_ == 0 ? 0.0 : timing::to_ms(elapsed - nominal),
+  };
+}
+
+TimingSnapshot Scheduler::run(CyclePhases& phases) noexcept {
+  using std::chrono::nanoseconds;
+  const nanoseconds period = timing_.period;
+
+  cycles_ = overruns_ = slips_ = 0;
+  consecutive_overruns_ = max_consecutive_overruns_ = last_index_ = 0;
+  wake_latency_.reset();
+  execution_.reset();
+  read_.reset();
+  update_.reset();
+  write_.reset();
+  stop_reason_ = StopReason::Running;
+
+  start_ = clock_.now();
+  last_wake_ = start_;
+  timing::TimePoint deadline = start_;
+  timing::TimePoint previous_deadline = start_ - period;  // first cycle accounts for one nominal period
+  std::uint64_t index = 0;
+
+  for (;;) {
+    if (timing_.max_duration.count() > 0 && deadline - start_ >= timing_.max_duration) {
+      stop_reason_ = StopReason::MaxDuration;
+      break;
+    }
+    if (stop_requested()) {
+      stop_reason_ = StopReason::StopRequested;
+      break;
+    }
+    clock_.sleep_until(deadline);
+    if (stop_requested()) {  // requested while we slept: do not start another cycle
+      stop_reason_ = StopReason::StopRequested;
+      break;
+    }
+
+    const timing::TimePoint woke = clock_.now();
+    const CycleTick tick{
+        .now = woke, .deadline = deadline, .period = deadline - previous_deadline, .index = index};
+
+    // read -> update -> write; a phase that does not return Ok ends the cycle and the run.
+    CycleResult result = phases.read(tick);
+    const timing::TimePoint after_read = clock_.now();
+    read_.record(after_read - woke);
+    timing::TimePoint end = after_read;
+    if (result == CycleResult::Ok) {
+      result = phases.update(tick);
+      const timing::TimePoint after_update = clock_.now();
+      update_.record(after_update - after_read);
+      end = after_update;
+      if (result == CycleResult::Ok) {
+        result = phases.write(tick);
+        const timing::TimePoint after_write = clock_.now();
+        write_.record(after_write - after_update);
+        end = after_write;
+      }
+    }
+    wake_latency_.record(woke - deadline);
+    execution_.record(end - woke);
+    ++cycles_;
+    last_index_ = index;
+    last_wake_ = woke;
+    previous_deadline = deadline;
+
+    // Schedule the next deadline from the previous one (never from `end`: no drift).
+    timing::TimePoint next = deadline + period;
+    std::uint64_t advance = 1;
+    if (end > next) {
+      ++overruns_;
+      ++consecutive_overruns_;
+      if (consecutive_overruns_ > max_consecutive_overruns_) {
+        max_consecutive_overruns_ = consecutive_overruns_;
+      }
+      if (timing_.overrun == OverrunPolicy::SkipMissed) {
+        // First slot whose deadline is not already behind `end`: ceil((end - deadline) / period).
+        const nanoseconds late = end - deadline;
+        advance = static_cast<std::uint64_t>((late + period - nanoseconds{1}) / period);
+        slips_ += advance - 1;
+        next = deadline + period * static_cast<std::int64_t>(advance);
+      }
+    } else {
+      consecutive_overruns_ = 0;
+    }
+    index += advance;
+    deadline = next;
+
+    if (timing_.publish_every_cycles != 0 && cycles_ % timing_.publish_every_cycles == 0) {
+      live_.set(make_snapshot());
+    }
+
+    if (result == CycleResult::Stop) {
+      stop_reason_ = StopReason::CycleStop;
+      break;
+    }
+    if (result == CycleResult::Error) {
+      stop_reason_ = StopReason::CycleError;
+      break;
+    }
+    if (timing_.max_cycles != 0 && cycles_ >= timing_.max_cycles) {
+      stop_reason_ = StopReason::MaxCycles;
+      break;
+    }
+    if (timing_.max_consecutive_overruns != 0 &&
+        consecutive_overruns_ >= timing_.max_consecutive_overruns) {
+      stop_reason_ = StopReason::TooManyOverruns;
+      break;
+    }
+  }
+
+  const TimingSnapshot final_snapshot = make_snapshot();
+  live_.set(final_snapshot);
+  return final_snapshot;
+}
+
+}  // namespace hilstation::daemon

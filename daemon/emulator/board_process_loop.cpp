@@ -1,0 +1,222 @@
+#include "daemon/emulator/board_process_loop.hpp"
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include <spdlog/fmt/fmt.h>
+
+#include "protocol/frame_encoder.hpp"
+
+namespace hilstation::daemon {
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;  // the only way a signal handler may talk
+
+void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
+
+std::chrono::nanoseconds from_ms(double ms) {
+  return std::chrono::nanoseconds{static_cast<std::int64_t>(std::llround(ms * 1e6))};
+}
+
+LinkImpairmentConfig link_config(const ProcessOptions& o, const std::vector<FaultSpec>& faults) {
+  return LinkImpairmentConfig{.baud_rate_Bd = o.baud_Bd,
+                              .latency = from_ms(o.board.latency_ms),
+                              .jitter = from_ms(o.board.jitter_ms),
+                              .loss_probability = o.board.loss,
+                              .corrupt_probability = o.board.corrupt,
+                              .faults = faults};
+}
+
+}  // namespace
+
+std::mt19937_64 emulator_engine(std::uint64_t seed, std::uint64_t stream) {
+  std::seed_seq sequence{seed & 0xFFFFFFFFu, seed >> 32, stream};
+  return std::mt19937_64(sequence);
+}
+
+FaultClock fault_clock(const ProcessOptions& o) {
+  return o.fault_clock == "start" ? FaultClock::Start : FaultClock::Session;
+}
+
+std::unique_ptr<timing::Clock> make_emulator_clock(double time_scale) {
+  if (time_scale == 1.0) return std::make_unique<timing::SteadyClock>();
+  return std::make_unique<timing::ScaledClock>(time_scale);
+}
+
+BoardProcessLoop::BoardProcessLoop(const ProcessOptions& o, const std::vector<FaultSpec>& faults,
+                                   timing::Clock& clock, spdlog::logger& log)
+    : o_(o),
+      clock_(clock),
+      log_(log),
+      h2b_rng_(emulator_engine(o.board.seed, 2)),
+      b2h_rng_(emulator_engine(o.board.seed, 3)),
+      h2b_(link_config(o, faults), h2b_rng_),
+      b2h_(link_config(o, faults), b2h_rng_) {
+  if (o.duration_s > 0.0) {
+    end_ = clock_.now() +
+           std::chrono::nanoseconds{static_cast<std::int64_t>(std::llround(o.duration_s * 1e9))};
+  }
+  install_signals();
+}
+
+void BoardProcessLoop::install_signals() {
+  struct sigaction action {};
+  action.sa_handler = on_stop_signal;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(SIGINT, &action, nullptr);
+  ::sigaction(SIGTERM, &action, nullptr);
+  // Blocked except inside ppoll, so a signal can never slip in between check and sleep.
+  sigset_t block;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigaddset(&block, SIGTERM);
+  ::sigprocmask(SIG_BLOCK, &block, &poll_mask_);
+  sigdelset(&poll_mask_, SIGINT);
+  sigdelset(&poll_mask_, SIGTERM);
+}
+
+std::string BoardProcessLoop::radio_summary() const {
+  const LinkImpairmentStats &h = h2b_.stats(), &b = b2h_.stats();
+  return fmt::format(
+      "host->board lost {} frames {} outage bytes {} corrupted, board->host lost {} frames {} "
+      "outage bytes {} corrupted, radio overflow {}/{} bytes, tx dropped {} bytes",
+      h.frames_lost, h.bytes_outage, h.bytes_corrupted, b.frames_lost, b.bytes_outage,
+      b.bytes_corrupted, h.bytes_overflow, b.bytes_overflow, tx_dropped_);
+}
+
+// Encodes the board's frames and hands them to the board->host radio at time t.
+void BoardProcessLoop::transmit(timing::TimePoint t) {
+  for (const protocol::Frame& frame : out_) {
+    const auto encoded = protocol::encode(frame);
+    if (encoded) b2h_.push(encoded->view(), t);
+  }
+  out_.clear();
+}
+
+void BoardProcessLoop::write_to_host() {
+  if (due_.empty()) return;
+  tx_buffer_.clear();
+  for (const TimedByte& b : due_) tx_buffer_.push_back(b.value);
+  const ssize_t n = ::write(pty_.master_fd(), tx_buffer_.data(), tx_buffer_.size());
+  if (n < 0) {
+    // EAGAIN: the host does not read and the pty buffer is full; a radio has no flow control,
+    // so the bytes are lost. EIO: no slave open (handled by the hang-up path).
+    tx_dropped_ += tx_buffer_.size();
+  } else if (static_cast<std::size_t>(n) < tx_buffer_.size()) {
+    tx_dropped_ += tx_buffer_.size() - static_cast<std::size_t>(n);
+  }
+}
+
+// Reads everything the host wrote. Returns false when the host has closed the pty.
+bool BoardProcessLoop::read_from_host() {
+  std::array<std::byte, 4096> buffer{};
+  for (;;) {
+    const ssize_t n = ::read(pty_.master_fd(), buffer.data(), buffer.size());
+    if (n > 0) {
+      h2b_.push(std::span<const std::byte>(buffer.data(), static_cast<std::size_t>(n)),
+                clock_.now());
+      if (pty_.holding_slave()) {
+        pty_.release_slave();  // the host has the slave open: its close must reach us
+        log_.info("host connected on {}", pty_.slave_path());
+      }
+      continue;
+    }
+    if (n == 0) return pty_.holding_slave();
+    if (errno == EINTR) continue;
+    if (errno == EAGAIN || errno == EWOULDBLOCK) return true;
+    if (errno == EIO && !pty_.holding_slave()) return false;
+    log_.error("read {}: {}", pty_.slave_path(), std::strerror(errno));
+    return pty_.holding_slave();
+  }
+}
+
+// Byte deliveries wake the loop at most once per --chunk-ms (the board still sees every byte at
+// its own due time; the host gets board bytes in chunks at most chunk late, as through a
+// USB-serial adapter's latency timer). Board deadlines and the end are exact.
+std::optional<timing::TimePoint> BoardProcessLoop::next_wake(const EmulatedBoard& board,
+                                                     timing::TimePoint woke) const {
+  std::optional<timing::TimePoint> next;
+  const auto consider = [&next](std::optional<timing::TimePoint> t) {
+    if (t && (!next || *t < *next)) next = t;
+  };
+  const auto chunk = from_ms(o_.chunk_ms);
+  for (const auto& t : {h2b_.next_delivery(), b2h_.next_delivery()}) {
+    if (t) consider(std::max(*t, woke + chunk));
+  }
+  consider(board.next_deadline());
+  consider(end_);
+  return next;
+}
+
+timespec BoardProcessLoop::poll_timeout(timing::TimePoint wake) const {
+  const auto sim_wait = std::max(std::chrono::nanoseconds{0}, wake - clock_.now());
+  const auto real_ns = static_cast<std::int64_t>(
+      std::ceil(static_cast<double>(sim_wait.count()) / o_.time_scale));
+  return timespec{.tv_sec = static_cast<time_t>(real_ns / 1'000'000'000),
+                  .tv_nsec = static_cast<long>(real_ns % 1'000'000'000)};
+}
+
+// Delivers the due bytes both ways and lets the board catch up to `now`.
+void BoardProcessLoop::serve(EmulatedBoard& board, timing::TimePoint now) {
+  const auto origin = board.fault_origin();
+  h2b_.set_fault_origin(origin);
+  b2h_.set_fault_origin(origin);
+  due_.clear();
+  h2b_.pop_due(now, due_);
+  for (const TimedByte& b : due_) {
+    board.receive(std::span<const std::byte>(&b.value, 1), b.at, out_);
+    transmit(b.at);
+  }
+  board.tick(now, out_);
+  transmit(now);
+  due_.clear();
+  b2h_.pop_due(now, due_);
+  write_to_host();
+  board.log_events();
+}
+
+std::string BoardProcessLoop::run(EmulatedBoard& board) {
+  for (;;) {
+    if (g_stop_signal != 0) return g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
+    const timing::TimePoint now = clock_.now();
+    if (end_ && now >= *end_) return "duration reached";
+    serve(board, now);
+
+    pollfd pfd{.fd = pty_.master_fd(), .events = POLLIN, .revents = 0};
+    timespec timeout{};
+    timespec* timeout_ptr = nullptr;
+    if (const auto wake = next_wake(board, now)) {
+      timeout = poll_timeout(*wake);
+      timeout_ptr = &timeout;
+    }
+    const int ready = ::ppoll(&pfd, 1, timeout_ptr, &poll_mask_);
+    if (ready < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error(std::string("ppoll: ") + std::strerror(errno));
+    }
+    if (ready == 0) continue;
+    bool connected = true;
+    if ((pfd.revents & POLLIN) != 0) connected = read_from_host();
+    if ((pfd.revents & (POLLHUP | POLLERR)) != 0 && !pty_.holding_slave()) connected = false;
+    if (connected) continue;
+    const std::string done = board.host_lost(clock_.now());
+    board.log_events();
+    log_.info("host closed {}: {}", pty_.slave_path(), done);
+    if (!o_.stay) return "host closed the pty";
+    h2b_.clear();
+    b2h_.clear();
+    pty_.hold_slave();  // wait for the next host without a hang-up storm
+    log_.info("--stay: waiting for the next host on {}", pty_.slave_path());
+  }
+}
+
+}  // namespace hilstation::daemon

@@ -1,0 +1,125 @@
+#include "daemon/emulator/link_impairment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace hilstation::daemon {
+
+LinkImpairment::LinkImpairment(LinkImpairmentConfig config, std::mt19937_64& rng)
+    : config_(std::move(config)), rng_(rng) {
+  byte_time_ = config_.baud_rate_Bd > 0.0
+                   ? std::chrono::nanoseconds{static_cast<std::int64_t>(
+                         std::llround(1e9 * config_.bits_per_byte / config_.baud_rate_Bd))}
+                   : std::chrono::nanoseconds{0};
+}
+
+LinkImpairment::Effective LinkImpairment::effective_at(timing::TimePoint t) const noexcept {
+  Effective e{.loss = config_.loss_probability,
+              .corrupt = config_.corrupt_probability,
+              .latency = config_.latency};
+  if (!fault_origin_) return e;
+  const double t_s = timing::to_s(t - *fault_origin_);
+  for (const FaultSpec& f : config_.faults) {
+    if (f.target != FaultTarget::Link || !f.active_at(t_s)) continue;
+    switch (f.kind) {
+      case FaultKind::Loss:  // independent of the base loss: P = 1 - (1 - a)(1 - b)
+        e.loss = 1.0 - (1.0 - e.loss) * (1.0 - f.value);
+        break;
+      case FaultKind::Corrupt:
+        e.corrupt = 1.0 - (1.0 - e.corrupt) * (1.0 - f.value);
+        break;
+      case FaultKind::Latency:
+        e.latency +=
+            std::chrono::nanoseconds{static_cast<std::int64_t>(std::llround(f.value * 1e6))};
+        break;
+      case FaultKind::Drop:
+        e.outage = true;
+        break;
+      default:
+        break;
+    }
+  }
+  return e;
+}
+
+bool LinkImpairment::draw(double probability) {
+  if (probability <= 0.0) return false;
+  if (probability >= 1.0) return true;
+  return std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < probability;
+}
+
+void LinkImpairment::push(std::span<const std::byte> bytes, timing::TimePoint now) {
+  for (const std::byte b : bytes) {
+    ++stats_.bytes_in;
+    const timing::TimePoint start = line_free_ ? std::max(now, *line_free_) : now;
+    const timing::TimePoint done = start + byte_time_;
+    line_free_ = done;
+    const Effective e = effective_at(start);
+    const bool delimiter = b == std::byte{0};
+    if (!in_frame_ && !delimiter) {  // first byte of a frame: its fate and its jitter
+      in_frame_ = true;
+      ++stats_.frames_in;
+      frame_lost_ = draw(e.loss);
+      if (frame_lost_) ++stats_.frames_lost;
+      std::chrono::nanoseconds jitter{0};
+      if (config_.jitter.count() > 0) {
+        jitter = std::chrono::nanoseconds{
+            std::uniform_int_distribution<std::int64_t>(0, config_.jitter.count())(rng_)};
+      }
+      frame_delay_ = e.latency + jitter;
+    } else if (!in_frame_) {
+      frame_delay_ = e.latency;  // a delimiter between frames
+    }
+    const bool lost = in_frame_ && frame_lost_;
+    if (delimiter) in_frame_ = false;
+    if (lost) {
+      ++stats_.bytes_lost;
+      continue;
+    }
+    if (e.outage) {
+      ++stats_.bytes_outage;
+      continue;
+    }
+    if (queue_.size() >= config_.capacity_bytes) {
+      ++stats_.bytes_overflow;
+      continue;
+    }
+    std::byte value = b;
+    if (draw(e.corrupt)) {
+      const int bit = std::uniform_int_distribution<int>(0, 7)(rng_);
+      value ^= static_cast<std::byte>(1u << bit);
+      ++stats_.bytes_corrupted;
+    }
+    timing::TimePoint at = done + frame_delay_;
+    if (last_delivery_ && at < *last_delivery_) at = *last_delivery_;  // a radio keeps order
+    last_delivery_ = at;
+    queue_.push_back(TimedByte{.at = at, .value = value});
+  }
+}
+
+std::optional<timing::TimePoint> LinkImpairment::next_delivery() const noexcept {
+  if (queue_.empty()) return std::nullopt;
+  return queue_.front().at;
+}
+
+std::size_t LinkImpairment::pop_due(timing::TimePoint now, std::vector<TimedByte>& out) {
+  std::size_t n = 0;
+  while (!queue_.empty() && queue_.front().at <= now) {
+    out.push_back(queue_.front());
+    queue_.pop_front();
+    ++n;
+  }
+  stats_.bytes_out += n;
+  return n;
+}
+
+void LinkImpairment::clear() noexcept {
+  queue_.clear();
+  line_free_.reset();
+  last_delivery_.reset();
+  in_frame_ = false;
+  frame_lost_ = false;
+}
+
+}  // namespace hilstation::daemon

@@ -1,0 +1,114 @@
+#pragma once
+// One direction of the emulated serial radio (design.md §6-7): bytes in, the same bytes out
+// later, paced at the baud rate, delayed by the radio latency (plus jitter), with frame loss,
+// byte corruption and outages. A time-ordered queue of bytes; no I/O, no clock of its own (every
+// call takes `now`), randomness from an injected, seeded engine. Used by `hilstation emulate`
+// for each direction of each board link.
+//
+// Model, per byte pushed at time `now`:
+//   * pacing: the byte is transmitted when the line is free, taking bits_per_byte / baud_rate s
+//     (8N1: 10 bits); bytes pushed faster than the line queue up behind each other;
+//   * frames: the stream is cut at the 0x00 delimiters of the framing (docs/protocol.md): a frame
+//     is a run of non-zero bytes plus the 0x00 that ends it. Loss and jitter are drawn once per
+//     frame, when its first byte goes on the line; a lost frame still occupies the line;
+//   * delivery time = end of the byte's transmission + latency + the frame's jitter (uniform in
+//     [0, jitter]); delivery is never earlier than the byte before it (a radio keeps order);
+//   * corruption: each byte independently gets one random bit flipped with the corrupt
+//     probability;
+//   * outage (link:drop): bytes whose transmission starts inside the window are lost;
+//   * link faults (link:loss / corrupt / latency / drop) act during their window, counted from
+//     the fault origin (set_fault_origin; none before it is set): loss and corruption combine
+//     with the base values as independent events, latencies add;
+//   * a bounded queue: bytes beyond capacity_bytes are dropped and counted (radio buffer full).
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "daemon/core/fault_spec.hpp"
+#include "timing/clock.hpp"
+
+namespace hilstation::daemon {
+
+struct LinkImpairmentConfig {
+  double baud_rate_Bd = 57600.0;  // 0: no pacing
+  double bits_per_byte = 10.0;    // 8N1
+  std::chrono::nanoseconds latency = std::chrono::milliseconds(5);
+  std::chrono::nanoseconds jitter{0};  // uniform extra latency in [0, jitter], per frame
+  double loss_probability = 0.0;       // per frame
+  double corrupt_probability = 0.0;    // per byte: one bit flipped
+  std::vector<FaultSpec> faults;       // link faults are used, the others ignored
+  std::size_t capacity_bytes = 65536;
+};
+
+struct LinkImpairmentStats {
+  std::uint64_t bytes_in = 0;
+  std::uint64_t bytes_out = 0;
+  std::uint64_t frames_in = 0;    // frames started (first non-zero byte after a 0x00)
+  std::uint64_t frames_lost = 0;  // frames lost by link loss
+  std::uint64_t bytes_lost = 0;   // bytes of lost frames
+  std::uint64_t bytes_corrupted = 0;
+  std::uint64_t bytes_outage = 0;    // bytes lost in an outage window
+  std::uint64_t bytes_overflow = 0;  // bytes dropped because the queue was full
+  bool operator==(const LinkImpairmentStats&) const = default;
+};
+
+struct TimedByte {
+  timing::TimePoint at;  // delivery time
+  std::byte value{};
+  bool operator==(const TimedByte&) const = default;
+};
+
+class LinkImpairment {
+ public:
+  // `rng` must outlive the link; give each direction its own engine for reproducible runs.
+  LinkImpairment(LinkImpairmentConfig config, std::mt19937_64& rng);
+
+  // Time zero for the link faults' windows (nullopt: no link fault is active).
+  void set_fault_origin(std::optional<timing::TimePoint> origin) noexcept { fault_origin_ = origin; }
+
+  // Bytes handed to the radio at `now`.
+  void push(std::span<const std::byte> bytes, timing::TimePoint now);
+
+  // Delivery time of the next queued byte, if any.
+  [[nodiscard]] std::optional<timing::TimePoint> next_delivery() const noexcept;
+
+  // Moves every byte due at or before `now` to `out` (appended, in order); returns how many.
+  std::size_t pop_due(timing::TimePoint now, std::vector<TimedByte>& out);
+
+  // Drops everything queued and frees the line (the peer went away).
+  void clear() noexcept;
+
+  [[nodiscard]] std::chrono::nanoseconds byte_time() const noexcept { return byte_time_; }
+  [[nodiscard]] std::size_t queued_bytes() const noexcept { return queue_.size(); }
+  [[nodiscard]] const LinkImpairmentStats& stats() const noexcept { return stats_; }
+
+ private:
+  struct Effective {
+    double loss = 0.0;
+    double corrupt = 0.0;
+    std::chrono::nanoseconds latency{0};
+    bool outage = false;
+  };
+  [[nodiscard]] Effective effective_at(timing::TimePoint t) const noexcept;
+  [[nodiscard]] bool draw(double probability);
+
+  LinkImpairmentConfig config_;
+  std::mt19937_64& rng_;
+  std::chrono::nanoseconds byte_time_;
+  std::optional<timing::TimePoint> fault_origin_;
+  std::optional<timing::TimePoint> line_free_;  // when the transmitter finishes its last byte
+  std::optional<timing::TimePoint> last_delivery_;
+  bool in_frame_ = false;
+  bool frame_lost_ = false;
+  std::chrono::nanoseconds frame_delay_{0};  // latency + jitter of the current frame
+  std::deque<TimedByte> queue_;
+  LinkImpairmentStats stats_;
+};
+
+}  // namespace hilstation::daemon

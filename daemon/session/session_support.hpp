@@ -1,0 +1,97 @@
+#pragma once
+// What every session runner (RWA today, SAFE next) does the same way around its control cycle:
+// the run directory, the daemon log, SIGINT/SIGTERM as a stop request, the progress line, the
+// loop and link blocks of summary.json and the exit code.
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include <spdlog/logger.h>
+
+#include "controllers/common/controller_types.hpp"
+#include "daemon/core/realtime.hpp"
+#include "daemon/core/scheduler.hpp"
+#include "drivers/link_stats.hpp"
+
+namespace hilstation::daemon {
+
+enum class SessionMode {
+  Hil,       // a real board, or the emulator process behind a pty (--emulate)
+  Simulate,  // the board(s) emulated in process, manual clock, faster than real time
+};
+
+// out_dir, or runs/<name>-<UTC time> when it is empty; created, with the session file copied
+// in as config.toml.
+std::filesystem::path prepare_run_directory(const std::filesystem::path& out_dir,
+                                            const std::string& name,
+                                            const std::filesystem::path& source);
+
+// Warnings and errors on stderr, everything from info up in DIR/daemon.log.
+std::shared_ptr<spdlog::logger> make_session_logger(const std::filesystem::path& dir);
+
+// SIGINT and SIGTERM become a stop request for as long as the object lives (the previous
+// handlers come back afterwards). One at a time: the flag is process-wide, as signals are.
+class StopSignals {
+ public:
+  StopSignals();
+  ~StopSignals();
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+  // The flag the scheduler and every wait loop poll; request() sets it from inside the session.
+  [[nodiscard]] static std::atomic<bool>& flag() noexcept;
+  static void request() noexcept { flag().store(true); }
+  [[nodiscard]] static int signal_number() noexcept;  // 0 if no signal arrived
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+// A progress line on stderr while a session runs: updated in place every 0.5 s on a terminal,
+// one line per 5 s of session time in a log. poll() writes the text and the session time of
+// the newest record and returns false when there is nothing new yet.
+class ProgressLine {
+ public:
+  using Poll = std::function<bool(std::string& text, double& t_s)>;
+  explicit ProgressLine(Poll poll);
+  ~ProgressLine();  // stops the thread and ends the line
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+
+ private:
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+nlohmann::ordered_json timing_json(const timing::TimingSummary& s);
+nlohmann::ordered_json optional_json(const std::optional<double>& v);
+
+// summary.json "loop": rate, cycles, overruns, slips, wake latency, execution, drift, real time.
+nlohmann::ordered_json loop_summary_json(const TimingSnapshot& loop, double rate_Hz,
+                                         OverrunPolicy policy, const RealtimeSetup& rt,
+                                         bool manual_clock, std::uint64_t stale_report_cycles);
+// summary.json "link": device, frames, errors, RTT.
+nlohmann::ordered_json link_summary_json(const drivers::LinkStats& link, const std::string& device);
+
+// The value of a controller factory's result, or std::runtime_error "WHAT: reason".
+template <class T>
+T value_or_throw(controllers::Result<T> result, const char* what) {
+  if (!result) {
+    throw std::runtime_error(std::string(what) + ": " + std::string(controllers::to_string(result.error())));
+  }
+  return std::move(result).value();
+}
+
+// 0 completed, 128 + signal for "signal", 2 for every other stop reason (a fault).
+int session_exit_code(const std::string& stop_reason, int signal_number) noexcept;
+
+}  // namespace hilstation::daemon
