@@ -1,8 +1,6 @@
 #include "drivers/board_client.hpp"
 
-#include <ctime>
 #include <stdexcept>
-#include <thread>
 #include <utility>
 
 namespace hilstation::drivers {
@@ -12,15 +10,11 @@ constexpr std::array<std::uint8_t, 3> kHostVersion{0, 1, 0};
 
 }  // namespace
 
-std::int64_t monotonic_ns() noexcept {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-BoardClient::BoardClient(FramedLink& link, std::uint8_t board_id, protocol::BoardKind kind,
-                         int channel_count, const char* channel_noun, spdlog::logger& logger)
+BoardClient::BoardClient(FramedLink& link, timing::Clock& clock, std::uint8_t board_id,
+                         protocol::BoardKind kind, int channel_count, const char* channel_noun,
+                         spdlog::logger& logger)
     : link_(link),
+      clock_(clock),
       board_id_(board_id),
       kind_(kind),
       channel_count_(channel_count),
@@ -33,6 +27,14 @@ BoardClient::BoardClient(FramedLink& link, std::uint8_t board_id, protocol::Boar
     link_failed_.store(true);
     state_.store(BoardState::Failed);
   });
+}
+
+std::int64_t BoardClient::now_ns() const noexcept {
+  return clock_.now().time_since_epoch().count();
+}
+
+void BoardClient::pause(std::chrono::milliseconds step) const noexcept {
+  clock_.sleep_until(clock_.now() + step);
 }
 
 std::string BoardClient::link_error() const {
@@ -53,7 +55,7 @@ SendStatus BoardClient::send_command(protocol::Message command) noexcept {
   const std::uint16_t seq = next_seq_.fetch_add(1);
   const std::size_t slot = seq % kRttSlots;
   sent_seq_[slot].store(seq, std::memory_order_relaxed);
-  sent_ns_[slot].store(monotonic_ns(), std::memory_order_release);
+  sent_ns_[slot].store(now_ns(), std::memory_order_release);
   last_cmd_seq_.store(seq, std::memory_order_relaxed);
   return link_.send(protocol::Frame{.board_id = board_id_, .seq = seq, .message = std::move(command)});
 }
@@ -80,12 +82,12 @@ void BoardClient::check_hello(const protocol::Hello& h) const {
 
 BoardInfo BoardClient::configure(std::chrono::milliseconds timeout) {
   link_.start();
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  const auto deadline = clock_.now() + timeout;
   const protocol::Hello host_hello{.board_kind = protocol::BoardKind::Host,
                                    .channel_count = 0,
                                    .firmware_version = kHostVersion};
-  auto next_hello = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() < deadline) {
+  auto next_hello = clock_.now();
+  while (clock_.now() < deadline) {
     if (link_failed_.load()) {
       throw std::runtime_error(kind_name() + " link failed during the hello exchange: " +
                                link_error());
@@ -106,11 +108,11 @@ BoardInfo BoardClient::configure(std::chrono::milliseconds timeout) {
                    h.firmware_version[2]);
       return BoardInfo{.channel_count = h.channel_count, .firmware_version = h.firmware_version};
     }
-    if (std::chrono::steady_clock::now() >= next_hello) {
+    if (clock_.now() >= next_hello) {
       (void)send(host_hello);
       next_hello += std::chrono::milliseconds(250);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    pause(std::chrono::milliseconds(5));
   }
   state_.store(BoardState::Failed);
   const auto stats = link_.stats();
@@ -122,11 +124,11 @@ BoardInfo BoardClient::configure(std::chrono::milliseconds timeout) {
 
 void BoardClient::activate(std::chrono::milliseconds timeout) {
   if (state_.load() != BoardState::Inactive) return;
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = clock_.now();
   const std::uint64_t status_before = board_status_.generation();
   auto next_arm = start;
-  while (std::chrono::steady_clock::now() - start < timeout && !link_failed_.load()) {
-    if (std::chrono::steady_clock::now() >= next_arm) {
+  while (clock_.now() - start < timeout && !link_failed_.load()) {
+    if (clock_.now() >= next_arm) {
       (void)send(protocol::Arm{.armed = true});
       next_arm += std::chrono::milliseconds(100);
     }
@@ -137,7 +139,7 @@ void BoardClient::activate(std::chrono::milliseconds timeout) {
       state_.compare_exchange_strong(expected, BoardState::Active);
       return;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    pause(std::chrono::milliseconds(2));
   }
   throw std::runtime_error(kind_name() + " " + std::to_string(board_id_) +
                            " did not confirm arming within " + std::to_string(timeout.count()) +
@@ -148,11 +150,11 @@ void BoardClient::activate(std::chrono::milliseconds timeout) {
 DeactivateResult BoardClient::deactivate(std::chrono::milliseconds timeout) {
   DeactivateResult result;
   if (state_.load() != BoardState::Active) return result;
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = clock_.now();
   std::optional<std::uint16_t> first_safe_seq;
   auto next_send = start;
-  while (std::chrono::steady_clock::now() - start < timeout && !link_failed_.load()) {
-    if (std::chrono::steady_clock::now() >= next_send) {
+  while (clock_.now() - start < timeout && !link_failed_.load()) {
+    if (clock_.now() >= next_send) {
       (void)send_safe_command();
       if (!first_safe_seq) first_safe_seq = last_cmd_seq_.load();
       next_send += std::chrono::milliseconds(20);
@@ -163,11 +165,11 @@ DeactivateResult BoardClient::deactivate(std::chrono::milliseconds timeout) {
       result.acknowledged = true;
       break;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    pause(std::chrono::milliseconds(2));
   }
   (void)send(protocol::Arm{.armed = false});
   result.waited = std::chrono::duration_cast<std::chrono::milliseconds>(
-      std::chrono::steady_clock::now() - start);
+      clock_.now() - start);
   BoardState expected = BoardState::Active;
   state_.compare_exchange_strong(expected, BoardState::Inactive);
   return result;
@@ -186,7 +188,7 @@ void BoardClient::on_frame(const protocol::Frame& frame) {
   } else if (const auto* hello = std::get_if<protocol::Hello>(&frame.message)) {
     hello_.set(*hello);
   } else {
-    on_board_frame(frame, monotonic_ns());
+    on_board_frame(frame, now_ns());
   }
 }
 

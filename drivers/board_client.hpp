@@ -13,7 +13,9 @@
 // deactivate() sends the safe command until the board acknowledges it (or the timeout passes,
 // and the board's own watchdog takes over), then disarms. Threads: lifecycle calls from the
 // owning (session) thread; commands and reports from the control thread, lock-free and
-// allocation-free; frame handling on the I/O thread.
+// allocation-free; frame handling on the I/O thread. Time (report stamps, round trips, the
+// lifecycle's timeouts and retries) comes from the injected timing::Clock, so a link test can run
+// the lifecycle on a ManualClock.
 
 #include <array>
 #include <atomic>
@@ -28,6 +30,7 @@
 #include "drivers/framed_link.hpp"
 #include "drivers/latest_value.hpp"
 #include "protocol/messages.hpp"
+#include "timing/clock.hpp"
 
 namespace hilstation::drivers {
 
@@ -42,9 +45,6 @@ struct DeactivateResult {
   bool acknowledged = false;  // the board reported that it applied the safe command
   std::chrono::milliseconds waited{0};
 };
-
-// CLOCK_MONOTONIC in nanoseconds (report receive stamps).
-[[nodiscard]] std::int64_t monotonic_ns() noexcept;
 
 // The client installs its handlers on a FramedLink it does not own: the link's I/O must be
 // stopped before the client is destroyed, or a frame in flight reaches a dead client.
@@ -74,8 +74,10 @@ class BoardClient {
  protected:
   // `kind` and `channel_count` are what the board's hello must say; `channel_noun` names the
   // channels in messages ("wheels", "valves").
-  BoardClient(FramedLink& link, std::uint8_t board_id, protocol::BoardKind kind,
-              int channel_count, const char* channel_noun, spdlog::logger& logger);
+  // `clock` must outlive the client.
+  BoardClient(FramedLink& link, timing::Clock& clock, std::uint8_t board_id,
+              protocol::BoardKind kind, int channel_count, const char* channel_noun,
+              spdlog::logger& logger);
 
   [[nodiscard]] bool active() const noexcept {
     return state_.load(std::memory_order_relaxed) == BoardState::Active;
@@ -99,8 +101,12 @@ class BoardClient {
   SendStatus send(protocol::Message message) noexcept;
   [[nodiscard]] std::string kind_name() const;
   void check_hello(const protocol::Hello& hello) const;
+  [[nodiscard]] std::int64_t now_ns() const noexcept;
+  // Sleeps `step` on the client's clock (a ManualClock jumps: the wait loops then run at once).
+  void pause(std::chrono::milliseconds step) const noexcept;
 
   FramedLink& link_;
+  timing::Clock& clock_;
   std::uint8_t board_id_;
   protocol::BoardKind kind_;
   int channel_count_;

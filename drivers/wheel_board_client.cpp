@@ -1,32 +1,33 @@
 #include "drivers/wheel_board_client.hpp"
 
-#include <cmath>
-
 namespace hilstation::drivers {
 
-WheelBoardClient::WheelBoardClient(FramedLink& link, std::uint8_t board_id, int wheel_count,
-                                   spdlog::logger& logger)
-    : BoardClient(link, board_id, protocol::BoardKind::WheelBoard, wheel_count, "wheels",
+WheelBoardClient::WheelBoardClient(FramedLink& link, timing::Clock& clock, std::uint8_t board_id,
+                                   int wheel_count, spdlog::logger& logger)
+    : BoardClient(link, clock, board_id, protocol::BoardKind::WheelBoard, wheel_count, "wheels",
                   logger) {}
 
-SendStatus WheelBoardClient::command_voltages(std::span<const double> voltage_V) noexcept {
+WheelReport report_of(const protocol::WheelSpeed& speed, std::int64_t t_rx_ns) noexcept {
+  return WheelReport{.wheel_count = speed.wheel_count,
+                     .speed_rad_s = speed.speed_rad_s,
+                     .status = speed.status,
+                     .ack_seq = speed.ack_seq,
+                     .t_rx_ns = t_rx_ns};
+}
+
+SendStatus WheelBoardClient::command(const WheelCommand& command) noexcept {
   if (!active()) return SendStatus::Error;
-  protocol::WheelVoltage command;
-  command.wheel_count = static_cast<std::uint8_t>(channel_count());
-  for (int i = 0; i < channel_count(); ++i) {
-    const double v = i < static_cast<int>(voltage_V.size()) ? voltage_V[i] : 0.0;
-    if (std::isfinite(v)) {
-      command.voltage_V[i] = static_cast<float>(v);
-    } else {
-      non_finite_.fetch_add(1, std::memory_order_relaxed);
-    }
+  if (command.non_finite() > 0) {
+    non_finite_.fetch_add(static_cast<std::uint64_t>(command.non_finite()),
+                          std::memory_order_relaxed);
   }
-  return send_command(command);
+  protocol::WheelVoltage message = command.message();
+  message.wheel_count = static_cast<std::uint8_t>(channel_count());
+  return send_command(message);
 }
 
 SendStatus WheelBoardClient::send_safe_command() noexcept {
-  const std::array<double, protocol::kMaxWheels> zero{};
-  return command_voltages(zero);
+  return command(WheelCommand::zero(channel_count()));
 }
 
 bool WheelBoardClient::safe_acknowledged(std::uint16_t first_safe_seq) const noexcept {
@@ -39,11 +40,7 @@ void WheelBoardClient::on_board_frame(const protocol::Frame& frame, std::int64_t
   if (speed == nullptr) return;
   note_ack(speed->ack_seq, t_rx_ns);
   if (speed->wheel_count != channel_count()) return;
-  reports_.set(WheelReport{.wheel_count = speed->wheel_count,
-                           .speed_rad_s = speed->speed_rad_s,
-                           .status = speed->status,
-                           .ack_seq = speed->ack_seq,
-                           .t_rx_ns = t_rx_ns});
+  reports_.set(report_of(*speed, t_rx_ns));
 }
 
 }  // namespace hilstation::drivers

@@ -1,21 +1,21 @@
 #pragma once
 // Host side of the reaction-wheel board protocol (docs/protocol.md), with the lifecycle of
-// drivers/board_client.hpp: in Active, command_voltages() sends voltage frames; deactivate()
+// drivers/board_client.hpp: in Active, command() sends voltage frames; deactivate()
 // commands 0 V until a speed report acknowledges it, then disarms. Threads: lifecycle calls
-// from the owning (session) thread; command_voltages() and latest_report() from the control
+// from the owning (session) thread; command() and latest_report() from the control
 // thread, lock-free and allocation-free; frame handling on the I/O thread.
 
 #include <array>
 #include <atomic>
 #include <cstdint>
 #include <optional>
-#include <span>
 
 #include <spdlog/logger.h>
 
 #include "drivers/board_client.hpp"
 #include "drivers/framed_link.hpp"
 #include "drivers/latest_value.hpp"
+#include "drivers/wheel_command.hpp"
 #include "protocol/messages.hpp"
 
 namespace hilstation::drivers {
@@ -25,16 +25,23 @@ struct WheelReport {
   std::array<float, protocol::kMaxWheels> speed_rad_s{};
   std::array<std::uint8_t, protocol::kMaxWheels> status{};
   std::uint16_t ack_seq = 0;
-  std::int64_t t_rx_ns = 0;  // CLOCK_MONOTONIC when the frame was decoded
+  std::int64_t t_rx_ns = 0;  // the client's clock when the frame was decoded
 };
+
+// A decoded wheel_speed as the session reads it, stamped with its receive time.
+[[nodiscard]] WheelReport report_of(const protocol::WheelSpeed& speed, std::int64_t t_rx_ns) noexcept;
 
 class WheelBoardClient final : public BoardClient {
  public:
-  WheelBoardClient(FramedLink& link, std::uint8_t board_id, int wheel_count,
+  using Command = WheelCommand;
+  using Report = WheelReport;
+
+  WheelBoardClient(FramedLink& link, timing::Clock& clock, std::uint8_t board_id, int wheel_count,
                    spdlog::logger& logger);
 
-  // Control thread. NaN or Inf entries are sent as 0 V and counted. Only in Active.
-  SendStatus command_voltages(std::span<const double> voltage_V) noexcept;
+  // Control thread. Only in Active. The command was made safe by WheelCommand::make; its
+  // replaced non-finite entries are counted here.
+  SendStatus command(const WheelCommand& command) noexcept;
   // Control thread: the newest speed report with its generation (fresh vs stale).
   [[nodiscard]] std::optional<Versioned<WheelReport>> latest_report() const noexcept {
     return reports_.try_get();

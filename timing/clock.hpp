@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 
 namespace hilstation::timing {
@@ -91,7 +92,14 @@ class ScaledClock final : public Clock {
   rep sim_origin_ns_;   // simulated time at construction
 };
 
-// Duration helpers for reporting (not for the hot path math, which stays in std::chrono).
+// Duration helpers at the edges (config values in seconds, reports); the hot path math stays in
+// std::chrono. from_s / from_ms round to the nearest nanosecond.
+[[nodiscard]] inline std::chrono::nanoseconds from_s(double s) noexcept {
+  return std::chrono::nanoseconds(std::llround(s * 1e9));
+}
+[[nodiscard]] inline std::chrono::nanoseconds from_ms(double ms) noexcept {
+  return std::chrono::nanoseconds(std::llround(ms * 1e6));
+}
 [[nodiscard]] constexpr double to_us(std::chrono::nanoseconds d) noexcept {
   return static_cast<double>(d.count()) / 1e3;
 }

@@ -69,36 +69,50 @@ FormationEstimates FormationRun::estimates() const {
 }
 
 bool FormationRun::step(const FormationObserver& observer) {
+  return sense() && control() && actuate(observer);
+}
+
+bool FormationRun::sense() {
   if (done()) return false;
-  const double dt_s = scenario_.step_s;
-  const double t_s = static_cast<double>(k_) * dt_s;
-  FormationStepRecord rec;
-  rec.t_s = t_s;
-  rec.state = sim::relative_state_of(state_);
-  rec.reference = schedule_.at(t_s);
-  rec.estimates = estimates();
-  rec.control_effort_m2_s3 = result_.control_effort_m2_s3;
-  const Eigen::Vector3d error_m = rec.state.head<3>() - rec.reference.position_m;
+  const double t_s = static_cast<double>(k_) * scenario_.step_s;
+  rec_.t_s = t_s;
+  rec_.state = sim::relative_state_of(state_);
+  rec_.reference = schedule_.at(t_s);
+  rec_.estimates = estimates();
+  rec_.control_effort_m2_s3 = result_.control_effort_m2_s3;
+  const Eigen::Vector3d error_m = rec_.state.head<3>() - rec_.reference.position_m;
   if (t_s >= steady_from_s_) {
     result_.max_steady_error_m = result_.max_steady_error_m.cwiseMax(error_m.cwiseAbs());
   }
-  rec.control = std::visit([&](auto& law) { return law.step(rec.state, rec.reference, dt_s); }, law_);
-  rec.applied_thrust_N = faults_.apply(t_s, rec.control.thrust_N);
-  rec.disturbance_N = disturbance_N(scenario_, n_ref_, t_s, state_);
-  if (!rec.state.allFinite() || !rec.control.thrust_N.allFinite()) {
+  return true;
+}
+
+bool FormationRun::control() {
+  const double dt_s = scenario_.step_s;
+  rec_.control =
+      std::visit([&](auto& law) { return law.step(rec_.state, rec_.reference, dt_s); }, law_);
+  rec_.applied_thrust_N = faults_.apply(rec_.t_s, rec_.control.thrust_N);
+  rec_.disturbance_N = disturbance_N(scenario_, n_ref_, rec_.t_s, state_);
+  if (!rec_.state.allFinite() || !rec_.control.thrust_N.allFinite()) {
     result_.finite = false;
     return false;
   }
-  if (observer) observer(rec);
-  const Eigen::Vector3d specific_force_m_s2 = rec.applied_thrust_N / scenario_.follower_mass_kg;
+  return true;
+}
+
+bool FormationRun::actuate(const FormationObserver& observer) {
+  const double dt_s = scenario_.step_s;
+  if (observer) observer(rec_);
+  const Eigen::Vector3d specific_force_m_s2 = rec_.applied_thrust_N / scenario_.follower_mass_kg;
   impulse_m_s_ += specific_force_m_s2.cwiseAbs() * dt_s;
   result_.control_effort_m2_s3 += specific_force_m_s2.squaredNorm() * dt_s;  // Eq. 3.56, ZOH
+  const Eigen::Vector3d applied_N = rec_.applied_thrust_N;
   const auto f = [&](double t, const sim::TrueOrbitState& x) {
-    const Eigen::Vector3d force_N = rec.applied_thrust_N + disturbance_N(scenario_, n_ref_, t, x);
+    const Eigen::Vector3d force_N = applied_N + disturbance_N(scenario_, n_ref_, t, x);
     return sim::true_model_derivative(scenario_.orbit.grav_param_m3_s2, x, force_N,
                                       scenario_.follower_mass_kg);
   };
-  state_ = sim::Rk4Integrator::step(f, t_s, state_, dt_s);
+  state_ = sim::Rk4Integrator::step(f, rec_.t_s, state_, dt_s);
   ++k_;
   return !done();
 }

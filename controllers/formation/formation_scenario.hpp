@@ -96,8 +96,17 @@ class FormationRun {
   FormationRun(const FormationScenario& scenario, NoFormationControl);
 
   // One sample: law, faults, RK4 over step_s. False once the run is over (its duration
-  // reached, or a non-finite state or command, which is not integrated).
+  // reached, or a non-finite state or command, which is not integrated). The same sample in the
+  // three phases of a control cycle, as the daemon's Scheduler calls them (read, update, write):
+  //   sense()    the state, the reference and the estimates at t (the steady-state error);
+  //   control()  the law, the thruster faults and the disturbance; false for a non-finite state
+  //              or command, which ends the run;
+  //   actuate()  the record to `observer`, the Delta V and J sums, RK4 over step_s.
+  // Each returns false once the run is over; step() is the three in order.
   bool step(const FormationObserver& observer = {});
+  bool sense();
+  bool control();
+  bool actuate(const FormationObserver& observer = {});
   [[nodiscard]] bool done() const noexcept { return k_ >= step_count_ || !result_.finite; }
   [[nodiscard]] long step_count() const noexcept { return step_count_; }
   // The metrics so far (final error and Delta V per orbit of the whole scenario duration).
@@ -141,6 +150,7 @@ class FormationRun {
   double steady_from_s_ = 0.0;
   sim::TrueOrbitState state_;
   Eigen::Vector3d impulse_m_s_ = Eigen::Vector3d::Zero();
+  FormationStepRecord rec_;  // the sample in progress, from sense() to actuate()
 };
 
 }  // namespace hilstation::controllers

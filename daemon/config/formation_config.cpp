@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "daemon/config/toml_checker.hpp"
+#include "sim/common/units.hpp"
 
 namespace hilstation::daemon {
 
@@ -13,7 +14,6 @@ using controllers::FormationDisturbance;
 using controllers::GainProfile;
 using controllers::Table3_2Reading;
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 void read_session(TomlChecker& t, FormationConfig& c) {
   t.session_kind_is("formation", "a formation study");
@@ -45,7 +45,7 @@ void read_orbit(TomlChecker& t, FormationConfig& c) {
   t.number("orbit", "eccentricity", orbit.eccentricity, 0.0, 0.9);
   t.number("orbit", "inclination_deg", inclination_deg, 0.0, 180.0, "deg");
   orbit.perigee_radius_m = radius_km * 1000.0;
-  orbit.inclination_rad = inclination_deg * kDegToRad;
+  orbit.inclination_rad = inclination_deg * sim::kDegToRad;
 }
 
 void read_formation(TomlChecker& t, FormationConfig& c) {
@@ -77,7 +77,7 @@ void read_formation(TomlChecker& t, FormationConfig& c) {
             "formation.shapes entry \"" + shape + "\" is not allowed (allowed: pcf, cf)");
     c.scenario.geometries.push_back(
         {pcf ? sim::FormationShape::ProjectedCircular : sim::FormationShape::Circular, 0.0,
-         phase_deg * kDegToRad});
+         phase_deg * sim::kDegToRad});
   }
   for (std::size_t k = 0; k < c.scenario.geometries.size() && k < radii_m.size(); ++k) {
     c.scenario.geometries[k].radius_m = radii_m[k];

@@ -46,8 +46,11 @@ std::string_view to_string(StopReason reason) noexcept {
 }
 
 Scheduler::Scheduler(timing::Clock& clock, LoopTiming timing,
-                     const std::atomic<bool>* external_stop) noexcept
-    : clock_(clock), timing_(timing), external_stop_(external_stop) {
+                     const std::atomic<bool>* external_stop, const timing::Clock* stopwatch) noexcept
+    : clock_(clock),
+      stopwatch_(stopwatch != nullptr ? *stopwatch : clock),
+      timing_(timing),
+      external_stop_(external_stop) {
   assert(timing_.period.count() > 0 && "LoopTiming::period must be positive");
 }
 
@@ -117,24 +120,26 @@ TimingSnapshot Scheduler::run(CyclePhases& phases) noexcept {
         .now = woke, .deadline = deadline, .period = deadline - previous_deadline, .index = index};
 
     // read -> update -> write; a phase that does not return Ok ends the cycle and the run.
+    const timing::TimePoint began = &stopwatch_ == &clock_ ? woke : stopwatch_.now();
     CycleResult result = phases.read(tick);
-    const timing::TimePoint after_read = clock_.now();
-    read_.record(after_read - woke);
-    timing::TimePoint end = after_read;
+    const timing::TimePoint after_read = stopwatch_.now();
+    read_.record(after_read - began);
+    timing::TimePoint finished = after_read;
     if (result == CycleResult::Ok) {
       result = phases.update(tick);
-      const timing::TimePoint after_update = clock_.now();
+      const timing::TimePoint after_update = stopwatch_.now();
       update_.record(after_update - after_read);
-      end = after_update;
+      finished = after_update;
       if (result == CycleResult::Ok) {
         result = phases.write(tick);
-        const timing::TimePoint after_write = clock_.now();
+        const timing::TimePoint after_write = stopwatch_.now();
         write_.record(after_write - after_update);
-        end = after_write;
+        finished = after_write;
       }
     }
+    const timing::TimePoint end = &stopwatch_ == &clock_ ? finished : clock_.now();
     wake_latency_.record(woke - deadline);
-    execution_.record(end - woke);
+    execution_.record(finished - began);
     ++cycles_;
     last_index_ = index;
     last_wake_ = woke;

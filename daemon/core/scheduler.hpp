@@ -7,7 +7,7 @@
 // runs read -> update -> write, and measures:
 //   * wake latency   = time the cycle started - its deadline (>= 0 on a real clock; 0 on a
 //                      ManualClock, where sleep_until jumps to the deadline);
-//   * execution time = time spent in read + update + write, and per phase;
+//   * execution time = time spent in read + update + write, and per phase (on the stopwatch);
 //   * overruns       = cycles that ended after the next cycle's deadline (the loop fell behind);
 //   * slips          = deadline slots dropped without running (OverrunPolicy::SkipMissed only);
 //   * drift          = (last wake - start) - last index * period: how far the loop's time base
@@ -128,9 +128,13 @@ struct TimingSnapshot {
 class Scheduler {
  public:
   // `clock` must outlive the scheduler. `external_stop`, if given, is polled like request_stop()
-  // (e.g. a flag a SIGINT handler sets); it must outlive run(). Precondition: timing.period > 0.
+  // (e.g. a flag a SIGINT handler sets); it must outlive run(). `stopwatch`, if given, times the
+  // phases and the execution instead of `clock` (a manual-clock run passes a SteadyClock, so that
+  // its summary says what each phase costs the CPU; deadlines, wake latency and overruns stay on
+  // `clock`). Precondition: timing.period > 0.
   Scheduler(timing::Clock& clock, LoopTiming timing,
-            const std::atomic<bool>* external_stop = nullptr) noexcept;
+            const std::atomic<bool>* external_stop = nullptr,
+            const timing::Clock* stopwatch = nullptr) noexcept;
   Scheduler(const Scheduler&) = delete;
   Scheduler& operator=(const Scheduler&) = delete;
 
@@ -174,6 +178,7 @@ class Scheduler {
   [[nodiscard]] TimingSnapshot make_snapshot() const noexcept;
 
   timing::Clock& clock_;
+  const timing::Clock& stopwatch_;
   const LoopTiming timing_;
   const std::atomic<bool>* external_stop_;
   std::atomic<bool> stop_{false};

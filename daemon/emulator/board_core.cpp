@@ -23,9 +23,6 @@ std::chrono::nanoseconds period_of(double rate_Hz) noexcept {
   return std::chrono::nanoseconds{std::max<std::int64_t>(ns, 1)};
 }
 
-std::chrono::nanoseconds duration_from_ms(double ms) noexcept {
-  return std::chrono::nanoseconds{static_cast<std::int64_t>(std::llround(ms * 1e6))};
-}
 
 BoardCore::BoardCore(const BoardCoreConfig& config, timing::TimePoint power_on)
     : config_(config),

@@ -71,8 +71,6 @@ template <class BoardConfig>
 
 // 1/rate_Hz rounded to whole nanoseconds (at least 1 ns); 0 for a rate <= 0.
 [[nodiscard]] std::chrono::nanoseconds period_of(double rate_Hz) noexcept;
-// A duration given in (fractional) milliseconds, rounded to whole nanoseconds.
-[[nodiscard]] std::chrono::nanoseconds duration_from_ms(double ms) noexcept;
 
 class BoardCore {
  public:

@@ -23,14 +23,10 @@ volatile std::sig_atomic_t g_stop_signal = 0;  // the only way a signal handler 
 
 void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
 
-std::chrono::nanoseconds from_ms(double ms) {
-  return std::chrono::nanoseconds{static_cast<std::int64_t>(std::llround(ms * 1e6))};
-}
-
 LinkImpairmentConfig link_config(const ProcessOptions& o, const std::vector<FaultSpec>& faults) {
   return LinkImpairmentConfig{.baud_rate_Bd = o.baud_Bd,
-                              .latency = from_ms(o.board.latency_ms),
-                              .jitter = from_ms(o.board.jitter_ms),
+                              .latency = timing::from_ms(o.board.latency_ms),
+                              .jitter = timing::from_ms(o.board.jitter_ms),
                               .loss_probability = o.board.loss,
                               .corrupt_probability = o.board.corrupt,
                               .faults = faults};
@@ -63,7 +59,7 @@ BoardProcessLoop::BoardProcessLoop(const ProcessOptions& o, const std::vector<Fa
       b2h_(link_config(o, faults), b2h_rng_) {
   if (o.duration_s > 0.0) {
     end_ = clock_.now() +
-           std::chrono::nanoseconds{static_cast<std::int64_t>(std::llround(o.duration_s * 1e9))};
+           timing::from_s(o.duration_s);
   }
   install_signals();
 }
@@ -148,7 +144,7 @@ std::optional<timing::TimePoint> BoardProcessLoop::next_wake(const EmulatedBoard
   const auto consider = [&next](std::optional<timing::TimePoint> t) {
     if (t && (!next || *t < *next)) next = t;
   };
-  const auto chunk = from_ms(o_.chunk_ms);
+  const auto chunk = timing::from_ms(o_.chunk_ms);
   for (const auto& t : {h2b_.next_delivery(), b2h_.next_delivery()}) {
     if (t) consider(std::max(*t, woke + chunk));
   }

@@ -31,7 +31,7 @@ LinkImpairment::Effective LinkImpairment::effective_at(timing::TimePoint t) cons
         break;
       case FaultKind::Latency:
         e.latency +=
-            std::chrono::nanoseconds{static_cast<std::int64_t>(std::llround(f.value * 1e6))};
+            timing::from_ms(f.value);
         break;
       case FaultKind::Drop:
         e.outage = true;

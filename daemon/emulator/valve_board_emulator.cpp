@@ -134,7 +134,7 @@ ValveBoardConfig valve_board_config(const RadioOptions& options, sim::ValveTimin
                                     std::vector<FaultSpec> faults) {
   ValveBoardConfig c;
   c.timing = timing;
-  c.watchdog_timeout = duration_from_ms(options.watchdog_ms);
+  c.watchdog_timeout = timing::from_ms(options.watchdog_ms);
   c.faults = std::move(faults);
   return c;
 }

@@ -225,10 +225,10 @@ WheelBoardConfig wheel_board_config(int wheel_count, sim::ModelProfile profile,
   WheelBoardConfig c;
   c.wheels.clear();
   for (int i = 1; i <= wheel_count; ++i) c.wheels.push_back(sim::wheel_motor_params(i, profile));
-  c.watchdog_timeout = duration_from_ms(options.watchdog_ms);
+  c.watchdog_timeout = timing::from_ms(options.watchdog_ms);
   c.tach_quantum_rad_s = options.tach_quantum_rad_s;
   c.tach_noise_rad_s = options.tach_noise_rad_s;
-  c.tach_delay = duration_from_ms(options.tach_delay_ms);
+  c.tach_delay = timing::from_ms(options.tach_delay_ms);
   c.faults = std::move(faults);
   return c;
 }

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
@@ -15,6 +16,33 @@
 extern char** environ;
 
 namespace hilstation::daemon {
+
+EmulatorArguments::EmulatorArguments(std::string_view board, std::uint8_t board_id,
+                                     std::uint32_t baud_Bd, const RadioOptions& radio) {
+  args_ = {"emulate", std::string(board)};
+  add("--board-id", board_id).add("--baud", baud_Bd);
+  add("--latency-ms", radio.latency_ms).add("--jitter-ms", radio.jitter_ms);
+  add("--loss", radio.loss).add("--corrupt", radio.corrupt);
+  add("--watchdog-ms", radio.watchdog_ms).add("--seed", std::to_string(radio.seed));
+}
+
+EmulatorArguments& EmulatorArguments::add(std::string_view flag, double value) {
+  char text[32];
+  const auto [end, ec] = std::to_chars(text, text + sizeof text, value);  // shortest exact form
+  return add(flag, std::string_view(text, ec == std::errc{} ? end : text));
+}
+
+EmulatorArguments& EmulatorArguments::add(std::string_view flag, std::string_view value) {
+  args_.emplace_back(flag);
+  args_.emplace_back(value);
+  return *this;
+}
+
+std::vector<std::string> EmulatorArguments::with_faults(const std::vector<std::string>& faults) const {
+  std::vector<std::string> args = args_;
+  for (const auto& f : faults) args.insert(args.end(), {"--fault", f});
+  return args;
+}
 
 EmulatorProcess::EmulatorProcess(const std::filesystem::path& binary,
                                  const std::vector<std::string>& args,

@@ -2,18 +2,40 @@
 // Starts `hilstation emulate ...` as a child process (--emulate) and learns its pty from the
 // first stdout line ("pty /dev/pts/N") and, from a child with a camera (`emulate safe`), the
 // camera's URL from the second ("camera http://127.0.0.1:PORT/stream.mjpg"). A child prints
-// both lines with one flush, so they arrive together; a child without a camera prints one. The child is a separate process on purpose: the
-// session then exercises the real driver path, and a daemon killed with SIGKILL leaves a board
-// that notices the silence and zeroes its wheels through its own watchdog.
+// both lines with one flush, so they arrive together; a child without a camera prints one. The
+// child is a separate process on purpose: the session then exercises the real driver path, and a
+// daemon killed with SIGKILL leaves a board that notices the silence and zeroes its wheels
+// through its own watchdog. EmulatorArguments builds the child's command line from the
+// session's settings, the way `hilstation emulate` reads it (daemon/cli/emulate_process).
 
 #include <sys/types.h>
 
 #include <chrono>
 #include <filesystem>
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "daemon/emulator/radio_options.hpp"
+
 namespace hilstation::daemon {
+
+// `emulate BOARD --board-id --baud` and the radio options every board takes; then the board's
+// own options, and the board-side faults last.
+class EmulatorArguments {
+ public:
+  EmulatorArguments(std::string_view board, std::uint8_t board_id, std::uint32_t baud_Bd,
+                    const RadioOptions& radio);
+  // "--flag VALUE", a number in its shortest form that reads back exactly.
+  EmulatorArguments& add(std::string_view flag, double value);
+  EmulatorArguments& add(std::string_view flag, std::string_view value);
+  // One --fault per spec, then the finished command line.
+  [[nodiscard]] std::vector<std::string> with_faults(const std::vector<std::string>& faults) const;
+
+ private:
+  std::vector<std::string> args_;
+};
 
 class EmulatorProcess {
  public:

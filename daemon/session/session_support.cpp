@@ -13,7 +13,6 @@ namespace hilstation::daemon {
 
 namespace {
 
-using nlohmann::ordered_json;
 using namespace std::chrono_literals;
 
 // The only state a signal handler may touch.
@@ -94,53 +93,6 @@ ProgressLine::ProgressLine(Poll poll) {
 ProgressLine::~ProgressLine() {
   done_.store(true);
   if (thread_.joinable()) thread_.join();
-}
-
-ordered_json timing_json(const timing::TimingSummary& s) {
-  return {{"p50", s.p50_us}, {"p99", s.p99_us}, {"max", s.max_us}};
-}
-
-ordered_json optional_json(const std::optional<double>& v) {
-  return v ? ordered_json(*v) : ordered_json(nullptr);
-}
-
-ordered_json loop_summary_json(const TimingSnapshot& loop, double rate_Hz, OverrunPolicy policy,
-                               const RealtimeSetup& rt, bool manual_clock,
-                               std::uint64_t stale_report_cycles) {
-  return {
-      {"rate_hz", rate_Hz},
-      {"cycles", loop.cycles},
-      {"overruns", loop.overruns},
-      {"slips", loop.slips},
-      {"overrun_policy", to_string(policy)},
-      {"wake_latency_us", timing_json(loop.wake_latency)},
-      {"execution_us", timing_json(loop.execution)},
-      {"drift_ms", loop.drift_ms},
-      {"sched_fifo", rt.sched_fifo},
-      {"memory_locked", rt.memory_locked},
-      {"realtime", manual_clock ? "manual clock" : rt.summary()},
-      {"stale_report_cycles", stale_report_cycles},
-  };
-}
-
-ordered_json link_summary_json(const drivers::LinkStats& link, const std::string& device) {
-  return {
-      {"device", device},
-      {"tx_frames", link.frames_tx},
-      {"rx_frames", link.frames_rx},
-      {"crc_errors", link.crc_errors},
-      {"framing_errors", link.framing_errors},
-      {"lost_frames", link.lost_frames},
-      {"bytes_discarded", link.bytes_discarded},
-      {"rtt_ms",
-       {{"p50", link.rtt.p50_us / 1e3}, {"p99", link.rtt.p99_us / 1e3}, {"max", link.rtt.max_us / 1e3}}},
-  };
-}
-
-int session_exit_code(const std::string& stop_reason, int signal_number) noexcept {
-  if (stop_reason == "completed") return 0;
-  if (stop_reason == "signal") return 128 + signal_number;
-  return 2;
 }
 
 }  // namespace hilstation::daemon

@@ -1,14 +1,13 @@
 #pragma once
-// What every session runner (RWA today, SAFE next) does the same way around its control cycle:
-// the run directory, the daemon log, SIGINT/SIGTERM as a stop request, the progress line, the
-// loop and link blocks of summary.json and the exit code.
+// What every session does the same way around its control cycle (daemon/session/session_runner
+// runs them in order): the run directory, the daemon log, SIGINT/SIGTERM as a stop request, the
+// progress line, and the value of a controller factory's result.
 
 #include <atomic>
 #include <csignal>
 #include <filesystem>
 #include <functional>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -17,9 +16,6 @@
 #include <spdlog/logger.h>
 
 #include "controllers/common/controller_types.hpp"
-#include "daemon/core/realtime.hpp"
-#include "daemon/core/scheduler.hpp"
-#include "drivers/link_stats.hpp"
 
 namespace hilstation::daemon {
 
@@ -46,9 +42,8 @@ class StopSignals {
   StopSignals(const StopSignals&) = delete;
   StopSignals& operator=(const StopSignals&) = delete;
 
-  // The flag the scheduler and every wait loop poll; request() sets it from inside the session.
+  // The flag the scheduler and every wait loop poll.
   [[nodiscard]] static std::atomic<bool>& flag() noexcept;
-  static void request() noexcept { flag().store(true); }
   [[nodiscard]] static int signal_number() noexcept;  // 0 if no signal arrived
 
  private:
@@ -72,16 +67,6 @@ class ProgressLine {
   std::thread thread_;
 };
 
-nlohmann::ordered_json timing_json(const timing::TimingSummary& s);
-nlohmann::ordered_json optional_json(const std::optional<double>& v);
-
-// summary.json "loop": rate, cycles, overruns, slips, wake latency, execution, drift, real time.
-nlohmann::ordered_json loop_summary_json(const TimingSnapshot& loop, double rate_Hz,
-                                         OverrunPolicy policy, const RealtimeSetup& rt,
-                                         bool manual_clock, std::uint64_t stale_report_cycles);
-// summary.json "link": device, frames, errors, RTT.
-nlohmann::ordered_json link_summary_json(const drivers::LinkStats& link, const std::string& device);
-
 // The value of a controller factory's result, or std::runtime_error "WHAT: reason".
 template <class T>
 T value_or_throw(controllers::Result<T> result, const char* what) {
@@ -90,8 +75,5 @@ T value_or_throw(controllers::Result<T> result, const char* what) {
   }
   return std::move(result).value();
 }
-
-// 0 completed, 128 + signal for "signal", 2 for every other stop reason (a fault).
-int session_exit_code(const std::string& stop_reason, int signal_number) noexcept;
 
 }  // namespace hilstation::daemon

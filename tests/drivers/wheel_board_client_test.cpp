@@ -20,6 +20,8 @@ using namespace std::chrono_literals;
 using protocol::Frame;
 using ::testing::HasSubstr;
 
+constexpr double kNoLimit_V = std::numeric_limits<double>::infinity();
+
 // A board in the spirit of ros2_control's GenericSystem: answers hello, echoes each voltage
 // command as a speed report (speed = 100 x volts) acknowledging its seq, and records commands.
 struct FakeBoard {
@@ -67,13 +69,14 @@ struct ClientFixture : ::testing::Test {
     fake_board->confirm_arm.store(confirm_arm);
     fake_board->link.start();
     io_thread = std::make_unique<test::IoThread>(io);
-    wheel_client = std::make_unique<WheelBoardClient>(host, 1, 3, *logger);
+    wheel_client = std::make_unique<WheelBoardClient>(host, clock, 1, 3, *logger);
     return *wheel_client;
   }
   void TearDown() override {
     if (io_thread) io_thread->stop();  // before the client and the board go away
   }
 
+  timing::SteadyClock clock;
   boost::asio::io_context io;
   std::shared_ptr<spdlog::logger> logger = test::make_null_logger();
   LoopbackTransport::Pair pair = LoopbackTransport::make_pair(io);
@@ -90,7 +93,7 @@ TEST_F(ClientFixture, HandshakeArmsAndCommandsAreAcknowledged) {
   EXPECT_EQ(client.state(), BoardState::Inactive);
   client.activate(5s);
   const std::array<double, 3> volts{1.5, -2.0, 0.25};
-  ASSERT_EQ(client.command_voltages(volts), SendStatus::Ok);
+  ASSERT_EQ(client.command(WheelCommand::make(volts, 3, kNoLimit_V)), SendStatus::Ok);
   const auto deadline = std::chrono::steady_clock::now() + test::kDeadline;
   while (!client.latest_report() && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(1ms);
@@ -114,14 +117,14 @@ TEST_F(ClientFixture, ArmingThatIsNeverConfirmedIsRefused) {
   }
   EXPECT_EQ(client.state(), BoardState::Inactive);
   const std::array<double, 3> volts{1.0, 1.0, 1.0};
-  EXPECT_EQ(client.command_voltages(volts), SendStatus::Error);
+  EXPECT_EQ(client.command(WheelCommand::make(volts, 3, kNoLimit_V)), SendStatus::Error);
 }
 
 TEST_F(ClientFixture, InactiveClientSendsNoVoltageFrames) {
   WheelBoardClient& client = connect(protocol::BoardKind::WheelBoard, 3);
   (void)client.configure(5s);
   const std::array<double, 3> volts{1.0, 1.0, 1.0};
-  EXPECT_EQ(client.command_voltages(volts), SendStatus::Error);
+  EXPECT_EQ(client.command(WheelCommand::make(volts, 3, kNoLimit_V)), SendStatus::Error);
   std::this_thread::sleep_for(50ms);
   EXPECT_EQ(fake_board->commands.load(), 0);
 }
@@ -131,7 +134,7 @@ TEST_F(ClientFixture, NonFiniteCommandGoesOutAsZeroVoltsAndIsCounted) {
   (void)client.configure(5s);
   client.activate(5s);
   const std::array<double, 3> volts{std::numeric_limits<double>::quiet_NaN(), 1.0, 1.0};
-  ASSERT_EQ(client.command_voltages(volts), SendStatus::Ok);
+  ASSERT_EQ(client.command(WheelCommand::make(volts, 3, kNoLimit_V)), SendStatus::Ok);
   const auto deadline = std::chrono::steady_clock::now() + test::kDeadline;
   while (fake_board->commands.load() == 0 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(1ms);
@@ -188,7 +191,7 @@ TEST_F(ClientFixture, RefusesABoardOfAnotherKind) {
 
 TEST_F(ClientFixture, RefusesAnotherProtocolVersionNamingBoth) {
   pair.second->start();
-  WheelBoardClient client(host, 1, 3, *logger);
+  WheelBoardClient client(host, clock, 1, 3, *logger);
   test::IoThread thread(io);  // declared after the client: stopped before it goes away
   // A hello of protocol version 2, built by hand: version byte 2, then a valid CRC.
   std::array<std::byte, 32> packet{};
@@ -220,7 +223,7 @@ TEST_F(ClientFixture, RefusesAnotherProtocolVersionNamingBoth) {
 
 TEST_F(ClientFixture, NoAnswerNamesTheBoardAndTheTimeout) {
   pair.second->start();
-  WheelBoardClient client(host, 7, 3, *logger);
+  WheelBoardClient client(host, clock, 7, 3, *logger);
   test::IoThread thread(io);  // declared after the client: stopped before it goes away
   try {
     (void)client.configure(300ms);
@@ -228,6 +231,24 @@ TEST_F(ClientFixture, NoAnswerNamesTheBoardAndTheTimeout) {
   } catch (const std::runtime_error& e) {
     EXPECT_THAT(e.what(), HasSubstr("no hello from wheel board 7 within 300 ms"));
   }
+  EXPECT_EQ(client.state(), BoardState::Failed);
+}
+
+TEST_F(ClientFixture, HandshakeTimeoutIsCountedOnTheInjectedClock) {
+  // On a ManualClock the client's waits jump: a one-minute handshake gives up at once, after
+  // exactly one minute of the clock's time.
+  pair.second->start();
+  timing::ManualClock manual;
+  WheelBoardClient client(host, manual, 7, 3, *logger);
+  test::IoThread thread(io);  // declared after the client: stopped before it goes away
+  const timing::TimePoint start = manual.now();
+  try {
+    (void)client.configure(60s);
+    ADD_FAILURE() << "configure without a board succeeded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no hello from wheel board 7 within 60000 ms"));
+  }
+  EXPECT_GE(manual.now() - start, 60s);
   EXPECT_EQ(client.state(), BoardState::Failed);
 }
 

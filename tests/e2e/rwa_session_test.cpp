@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "support/daemon_process.hpp"
+#include "support/summary_checks.hpp"
 
 namespace {
 
@@ -146,6 +147,7 @@ TEST(SimulatedPdSession, RunsAndTheSlidingModeLawPointsBetter) {
                                 "duration_s = 40\nlaw = \"" + law + "\"\n");
     EXPECT_EQ(s["law"], law);
     EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+    hilstation::test::expect_phase_timing(s["loop"]);
     tail_deg[std::string(law) == "pd"] = s["attitude"]["max_abs_euler_deg_tail"];
   }
   EXPECT_LT(tail_deg[0], 0.5);
@@ -205,6 +207,7 @@ TEST(SessionSafety, SigintStopsWithZeroVoltsAcknowledged) {
   EXPECT_EQ(s["safe_stop"]["reason"], "signal");
   EXPECT_TRUE(s["safe_stop"]["acknowledged"].get<bool>());
   EXPECT_LT(s["duration_s"].get<double>(), 30.0);
+  hilstation::test::expect_phase_timing(s["loop"]);
 }
 
 TEST(SessionSafety, LinkOutageLongerThanTheTimeoutStopsTheSession) {

@@ -40,7 +40,7 @@ constexpr double kDryMass_kg = 12.0;  // sim::SafePlatformParams
 class ValveHost {
  public:
   explicit ValveHost(const std::string& pty_path)
-      : pty_(pty_path), client_(pty_.link(), 2, pty_.logger()) {
+      : pty_(pty_path), client_(pty_.link(), clock_, 2, pty_.logger()) {
     pty_.start();
   }
   ValveHost(const ValveHost&) = delete;
@@ -52,6 +52,7 @@ class ValveHost {
 
  private:
   test::PtyLink pty_;
+  timing::SteadyClock clock_;
   drivers::ValveBoardClient client_;
 };
 
@@ -105,7 +106,7 @@ TEST(SafeEmulator, CameraShowsTheStartPoseAValvePairGivesFtOverMAndTheWatchdogCl
   auto last_command = first_command;
   for (int i = 0; i <= 10; ++i) {  // Lt + Lb (push +x) for 1 s, refreshed every 100 ms
     last_command = std::chrono::steady_clock::now();
-    EXPECT_EQ(host.client().command_valves(0b11), drivers::SendStatus::Ok);
+    EXPECT_EQ(host.client().command(0b11), drivers::SendStatus::Ok);
     std::this_thread::sleep_for(100ms);
   }
   const auto report = host.client().latest_report();

@@ -20,6 +20,7 @@
 #include "support/daemon_process.hpp"
 #include "support/safe_truth.hpp"
 #include "support/scratch_dir.hpp"
+#include "support/summary_checks.hpp"
 
 namespace hilstation::test {
 namespace {
@@ -230,9 +231,29 @@ TEST(SafeSession, SigintStopsTheSessionWithEveryValveClosedAndAcknowledged) {
   const nlohmann::json s = read_summary(out);
   EXPECT_EQ(s["safe_stop"]["reason"], "signal");
   EXPECT_TRUE(s["safe_stop"]["acknowledged"].get<bool>());
+  hilstation::test::expect_phase_timing(s["loop"]);
   const std::vector<TruthRow> truth = read_truth(out / "truth.csv");
   ASSERT_FALSE(truth.empty());
   EXPECT_EQ(truth.back().mask, 0.0);
+}
+
+// `hilstation simulate`: the same cycle with the valve board, the platform and the camera in
+// process on a manual clock; the fully actuated law reaches the band the HIL run must.
+TEST(SafeSimulate, FullyActuatedAcquiresTheTargetOfflineThroughTheSameCycle) {
+  const ScratchDir dir("hilstation-e2e-safe");
+  const fs::path out = dir / "simulate";
+  ASSERT_EQ(run_session({"simulate", config("safe_full"), "--quiet", "--out", out.string(),
+                         "--duration", "20"},
+                        120s),
+            0);
+  const nlohmann::json s = read_summary(out);
+  EXPECT_EQ(s["mode"], "simulate");
+  EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+  EXPECT_TRUE(s["safe_stop"]["acknowledged"].get<bool>());
+  ASSERT_FALSE(s["position"]["settling_time_s"].is_null()) << s.dump(2);
+  EXPECT_LT(s["position"]["max_error_m_tail"].get<double>(), 0.02);
+  EXPECT_EQ(s["loop"]["cycles"].get<int>(), 200);  // 20 s at 10 Hz
+  hilstation::test::expect_phase_timing(s["loop"]);
 }
 
 TEST(SafeSession, ACameraThatWillNotOpenStopsTheStartBeforeTheBoardIsArmed) {

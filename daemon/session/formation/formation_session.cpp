@@ -11,8 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "daemon/core/scheduler.hpp"
 #include "daemon/results/plot_support.hpp"
+#include "daemon/results/summary_json.hpp"
+#include "daemon/session/session_runner.hpp"
 #include "daemon/session/session_support.hpp"
 #include "daemon/telemetry/events_log.hpp"
 #include "timing/clock.hpp"
@@ -61,21 +62,26 @@ controllers::FormationRun make_run(const FormationConfig& c, const controllers::
   return controllers::FormationRun(sc, *ctl);
 }
 
-// One sample per Scheduler cycle on a manual clock: the same loop as every session
-// (design.md §4), as fast as the CPU allows.
-FormationRunResult run_scheduled(controllers::FormationRun run, double step_s,
-                                 const FormationObserver& observer) {
-  timing::ManualClock clock;
-  const LoopTiming timing{.period = std::chrono::nanoseconds(std::llround(step_s * 1e9)),
-                          .max_cycles = static_cast<std::uint64_t>(run.step_count())};
-  Scheduler scheduler(clock, timing);
-  if (run.step_count() > 0) {
-    (void)scheduler.run([&](timing::TimePoint, std::chrono::nanoseconds, std::uint64_t) noexcept {
-      return run.step(observer) ? CycleResult::Ok : CycleResult::Stop;
-    });
-  }
-  return run.result();
-}
+// One sample per Scheduler cycle on a manual clock, in the session skeleton's three phases (the
+// same loop as every session, design.md §4), as fast as the CPU allows.
+class FormationStudy final : public SessionBody {
+ public:
+  FormationStudy(controllers::FormationRun run, FormationObserver observer)
+      : run_(std::move(run)), observer_(std::move(observer)) {}
+
+  CycleResult read(const CycleTick&) noexcept override { return phase(run_.sense()); }
+  CycleResult update(const CycleTick&) noexcept override { return phase(run_.control()); }
+  CycleResult write(const CycleTick&) noexcept override { return phase(run_.actuate(observer_)); }
+  std::string stop_reason() const override { return run_.result().finite ? "completed" : "diverged"; }
+
+  [[nodiscard]] const controllers::FormationRun& run() const noexcept { return run_; }
+
+ private:
+  static CycleResult phase(bool go_on) noexcept { return go_on ? CycleResult::Ok : CycleResult::Stop; }
+
+  controllers::FormationRun run_;
+  FormationObserver observer_;
+};
 
 // Everything the session derives from the per-step records: metrics, events, files, plots.
 class StepRecorder {
@@ -305,6 +311,7 @@ ordered_json summary_json(const FormationConfig& c, const FormationSessionResult
         {"bound_N", axes_json(r.run.final_estimates.bound_N)}}},
       {"wall_s", r.wall_s},
       {"real_time_factor", r.real_time_factor},
+      {"loop", study_loop_json(r.loop, 1.0 / c.scenario.step_s)},
   };
 }
 
@@ -331,9 +338,19 @@ FormationSessionResult run_formation(const FormationConfig& config,
       return true;
     });
   }
+  FormationStudy study(make_run(config, sc),
+                      [&](const FormationStepRecord& r) { recorder.on_step(r); });
+  timing::ManualClock clock;
   const auto start = std::chrono::steady_clock::now();
-  result.run = run_scheduled(make_run(config, sc), sc.step_s,
-                             [&](const FormationStepRecord& r) { recorder.on_step(r); });
+  if (study.run().step_count() > 0) {
+    result.loop = run_session(
+                      study, {.clock = clock,
+                              .timing = {.period = timing::from_s(sc.step_s),
+                                         .max_cycles = static_cast<std::uint64_t>(study.run().step_count())},
+                              .stop_on_signals = false})
+                      .loop;
+  }
+  result.run = study.run().result();
   result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   progress.reset();
   result.orbits = sc.duration_orbits;

@@ -21,6 +21,7 @@
 
 #include "controllers/formation/formation_scenario.hpp"
 #include "daemon/config/formation_config.hpp"
+#include "daemon/core/scheduler.hpp"
 
 namespace hilstation::daemon {
 
@@ -37,6 +38,7 @@ struct FormationSessionResult {
   std::optional<double> convergence_time_s;  // |e| <= converged_band_m from here to the end
   double wall_s = 0.0;
   double real_time_factor = 0.0;  // simulated seconds per wall-clock second
+  TimingSnapshot loop;            // the scheduler's, with the read / update / write phases
   // J(t) of Eq. 3.56 at the plot points (at most kMaxPlotPoints), time in orbits.
   std::vector<double> effort_t_orbits, effort_m2_s3;
   [[nodiscard]] double total_delta_v_per_orbit_m_s() const noexcept {

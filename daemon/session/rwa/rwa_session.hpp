@@ -4,32 +4,151 @@
 // feeds the reaction torque differentiated from the tachometer speeds back into the model.
 // The same session runs offline (`hilstation simulate`) with the board emulated in process and
 // a manual clock: one code path, two clocks (design.md §4).
+//
+// It runs through the session skeleton (daemon/session/session_runner.hpp); this file holds the
+// set-up, the spin-up, the safe stop and the summary (rwa_session.cpp), and its cycle
+// (rwa_cycle.cpp):
+//   read    newest tachometer report -> smoothed speed and acceleration -> reaction torque
+//           (Eq. S-1) -> the simulated spacecraft over one period (Eqs. 4.4, 4.7)
+//   update  controllability of the healthy wheels, attitude law (Eqs. 4.29-4.40 or 4.60) and
+//           its voltages (Eq. 4.28)
+//   write   offset compensation, host faults, the safe command (drivers::WheelCommand), send,
+//           telemetry, and the checks that end the session in its safe state.
 
+#include <array>
 #include <filesystem>
+#include <memory>
+#include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
+#include <spdlog/logger.h>
+
+#include "controllers/common/alpha_beta_estimator.hpp"
+#include "controllers/rwa/attitude_command.hpp"
+#include "controllers/rwa/controllability.hpp"
+#include "controllers/rwa/wheel_distribution.hpp"
+#include "controllers/rwa/wheel_offset_observer.hpp"
 #include "daemon/config/rwa_config.hpp"
 #include "daemon/core/fault_spec.hpp"
+#include "daemon/session/emulator_process.hpp"
+#include "daemon/session/host_faults.hpp"
+#include "daemon/session/rwa/rwa_model.hpp"
+#include "daemon/session/rwa/rwa_ports.hpp"
+#include "daemon/session/rwa/rwa_telemetry.hpp"
+#include "daemon/session/session_runner.hpp"
 #include "daemon/session/session_support.hpp"
+#include "daemon/telemetry/events_log.hpp"
+#include "sim/attitude/spacecraft.hpp"
 
 namespace hilstation::daemon {
-
 
 struct RwaRunRequest {
   RwaConfig config;
   SessionMode mode = SessionMode::Hil;
-  bool start_emulator = false;            // --emulate: spawn `hilstation emulate rwa`
+  bool start_emulator = false;              // --emulate: spawn `hilstation emulate rwa`
   std::filesystem::path hilstation_binary;  // the executable to spawn the emulator from
-  std::vector<FaultSpec> host_faults;     // applied by the daemon
-  std::vector<std::string> board_faults;  // handed to the (emulated) board
-  std::string scenario;                   // thesis preset name, for the summary
-  bool progress = true;                   // a progress line on stderr
+  std::vector<FaultSpec> host_faults;       // applied by the daemon
+  std::vector<std::string> board_faults;    // handed to the (emulated) board
+  std::string scenario;                     // thesis preset name, for the summary
+  bool progress = true;                     // a progress line on stderr
 };
 
 // Runs one session into config.out_dir and returns the process exit code:
 // 0 completed, 2 safe stop on a fault (link lost, non-finite value, overspeed, ...),
 // 130/143 stopped by SIGINT/SIGTERM. Throws on startup errors (bad config, no board).
 int run_rwa_session(const RwaRunRequest& request);
+
+class RwaSession final : public SessionBody {
+ public:
+  // Checks the request (host faults, link budget, the spacecraft model), builds the model, the
+  // law and the estimators and opens the run directory. Throws naming what is wrong.
+  explicit RwaSession(const RwaRunRequest& request);
+
+  // Runs the skeleton, writes summary.json and the plots; the exit code.
+  int run();
+
+  // SessionBody
+  void open() override;
+  bool prepare() override;
+  std::string prepare_failure() const override;
+  void on_start(timing::TimePoint start,
+                const drivers::LatestValue<TimingSnapshot>& loop) override;
+  std::string stop_reason() const override { return stop_reason_; }
+  bool safe_stop(const std::string& reason) override;
+  bool progress(std::string& text, double& t_s) override;
+  // CyclePhases (rwa_cycle.cpp)
+  CycleResult read(const CycleTick& tick) noexcept override;
+  CycleResult update(const CycleTick& tick) noexcept override;
+  CycleResult write(const CycleTick& tick) noexcept override;
+
+ private:
+  [[nodiscard]] bool simulate() const noexcept { return request_.mode == SessionMode::Simulate; }
+  void read_report(const std::optional<drivers::Versioned<drivers::WheelReport>>& report) noexcept;
+  void check_controllability() noexcept;
+  [[nodiscard]] CycleResult check_safety(bool finite) noexcept;
+  void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link);
+
+  // Set-up (constructor).
+  const RwaRunRequest& request_;
+  const RwaConfig& cfg_;
+  const int n_;
+  const controllers::WheelDistribution A_;
+  const sim::SpacecraftParams params_;
+  const sim::SpacecraftModel model_;
+  const std::vector<sim::WheelMotorParams> motors_;
+  const controllers::WheelVector bias_rad_s_;
+  AttitudeLawVariant law_;
+  const double voltage_limit_V_;
+  const double offset_observer_Hz_;
+  std::vector<controllers::WheelOffsetObserver> offset_observers_;
+  std::vector<controllers::AlphaBetaEstimator> estimators_;  // tachometer speed -> rate
+  const std::chrono::nanoseconds period_;
+  const int substeps_;
+  const std::filesystem::path dir_;
+  std::shared_ptr<spdlog::logger> logger_;
+  timing::SteadyClock steady_clock_;
+  timing::ManualClock manual_clock_;
+  timing::Clock& clock_;
+  EventsLog events_;
+  RwaTelemetryRecorder recorder_;
+
+  // Hardware (open()).
+  std::unique_ptr<EmulatorProcess> emulator_;
+  std::unique_ptr<WheelPort> port_;
+  std::string link_name_;
+  bool spin_up_reached_ = true;
+
+  // Control-thread state.
+  sim::SpacecraftState x_;
+  Eigen::Vector3d omega_dot_prev_ = Eigen::Vector3d::Zero();
+  std::mt19937_64 host_rng_;
+  std::array<double, sim::kMaxWheels> held_V_{};  // a stuck wheel's command
+  std::array<double, sim::kMaxWheels> last_V_{};
+  std::array<bool, sim::kMaxWheels> was_stuck_{};
+  std::array<bool, sim::kMaxWheels> board_reports_failed_{};  // from the newest fresh report
+  std::array<bool, sim::kMaxWheels> offset_reported_{};
+  std::array<double, sim::kMaxWheels> offset_max_abs_V_{};
+  std::uint64_t last_generation_ = 0;
+  double last_report_s_ = 0.0;
+  controllers::WheelMask believed_healthy_;
+  controllers::ControllabilityReport controllability_;
+  controllers::ControllabilityReport worst_controllability_;
+  double worst_controllability_t_s_ = 0.0;
+  std::uint64_t stale_cycles_ = 0;
+  std::uint64_t overruns_seen_ = 0;
+  std::uint64_t link_rx_frames_ = 0;
+  timing::TimePoint start_{};
+  const drivers::LatestValue<TimingSnapshot>* loop_live_ = nullptr;
+  drivers::LatestValue<RwaTelemetry> live_;
+  std::string stop_reason_ = "completed";
+
+  // Handed from phase to phase within one cycle.
+  RwaTelemetry rec_;
+  ActiveHostFaults faults_;
+  controllers::AttitudeError error_;
+  controllers::AttitudeCommand command_;
+};
 
 }  // namespace hilstation::daemon

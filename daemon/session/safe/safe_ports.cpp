@@ -10,60 +10,16 @@ namespace hilstation::daemon {
 
 using namespace std::chrono_literals;
 
-namespace {
-
-std::int64_t to_ns(timing::TimePoint t) { return t.time_since_epoch().count(); }
-
-}  // namespace
-
-LinkValvePort::LinkValvePort(const drivers::LinkConfig& link, std::uint8_t board_id,
-                             std::chrono::milliseconds handshake_timeout, spdlog::logger& logger)
-    : link_(link, logger), client_(link_.framed(), board_id, logger) {
-  try {
-    (void)client_.configure(handshake_timeout);
-    client_.activate(handshake_timeout);
-  } catch (...) {
-    link_.shutdown();
-    throw;
-  }
-}
-
-LinkValvePort::~LinkValvePort() {
-  if (client_.state() == drivers::BoardState::Active) (void)safe_stop();
-  link_.shutdown();
-}
-
-bool LinkValvePort::safe_stop() {
-  const auto result = client_.deactivate(1000ms);
-  link_.drain_tx(200ms);  // the disarm frame leaves before the transport closes
-  return result.acknowledged;
-}
-
 BenchValvePort::BenchValvePort(SafeBenchConfig bench, BenchCamera camera, timing::TimePoint now)
-    : board_id_(bench.board.board_id),
-      close_wait_(std::chrono::nanoseconds(std::llround(
-          1e9 * (bench.board.timing.close_delay_s + bench.board.timing.min_on_time_s)))),
-      bench_(std::move(bench), now),
+    : close_wait_(timing::from_s(bench.board.timing.close_delay_s + bench.board.timing.min_on_time_s)),
+      bench_(bench, now),
+      link_(bench_, bench.board.board_id, now),
       camera_(std::move(camera)),
       frame_period_(std::chrono::nanoseconds(std::llround(1e9 / camera_.rate_Hz))),
-      next_frame_(now + frame_period_) {
-  out_.reserve(16);
-  deliver(protocol::Hello{.board_kind = protocol::BoardKind::Host}, now);
-  deliver(protocol::Arm{.armed = true}, now);
-}
+      next_frame_(now + frame_period_) {}
 
-void BenchValvePort::command(std::uint8_t open_mask, timing::TimePoint now) noexcept {
-  last_command_seq_ = seq_;
-  deliver(protocol::ValveCommand{.open_mask = open_mask}, now);
-}
-
-std::optional<drivers::Versioned<drivers::ValveReportSample>> BenchValvePort::latest(
-    timing::TimePoint now) noexcept {
-  out_.clear();
-  bench_.tick(now, out_);
-  absorb(now);
-  if (generation_ == 0) return std::nullopt;
-  return drivers::Versioned<drivers::ValveReportSample>{report_, generation_};
+void BenchValvePort::command(const std::uint8_t& open_mask, timing::TimePoint now) noexcept {
+  last_command_seq_ = link_.send(protocol::ValveCommand{.open_mask = open_mask}, now);
 }
 
 drivers::LinkStats BenchValvePort::link_stats() const noexcept {
@@ -73,33 +29,13 @@ drivers::LinkStats BenchValvePort::link_stats() const noexcept {
   return s;
 }
 
-bool BenchValvePort::safe_stop() {
-  // Close, then look again once every valve has had its minimum on-time and closing delay.
-  command(0, last_now_);
-  command(0, last_now_ + close_wait_ + 10ms);
-  return report_.ack_seq == last_command_seq_ && report_.applied_mask == 0;
-}
-
-void BenchValvePort::deliver(protocol::Message message, timing::TimePoint now) {
-  out_.clear();
-  bench_.tick(now, out_);
-  bench_.on_frame(protocol::Frame{.board_id = board_id_, .seq = seq_++,
-                                  .message = std::move(message)},
-                  now, out_);
-  absorb(now);
-}
-
-void BenchValvePort::absorb(timing::TimePoint now) {
-  last_now_ = now;
-  for (const auto& frame : out_) {
-    if (const auto* r = std::get_if<protocol::ValveReport>(&frame.message)) {
-      report_ = drivers::ValveReportSample{.ack_seq = r->ack_seq,
-                                           .applied_mask = r->applied_mask,
-                                           .status = r->status,
-                                           .t_rx_ns = to_ns(now)};
-      ++generation_;
-    }
-  }
+drivers::DeactivateResult BenchValvePort::safe_stop() {
+  const timing::TimePoint at = link_.last_now();
+  command(0, at);
+  command(0, at + close_wait_ + 10ms);
+  const auto& r = link_.report();
+  return {.acknowledged = r.ack_seq == last_command_seq_ && r.applied_mask == 0,
+          .waited = std::chrono::duration_cast<std::chrono::milliseconds>(close_wait_ + 10ms)};
 }
 
 void BenchValvePort::capture_until(timing::TimePoint now, SafePoseFeed& feed) {

@@ -11,14 +11,33 @@
 // with the next fresh pose. No pose for camera.lost_s, no valve report for link.report_timeout_s,
 // a dead link, a non-finite value, the platform leaving the table, or SIGINT/SIGTERM end the
 // session: all valves closed, acknowledged by the board (or closed by its watchdog).
+//
+// It runs through the session skeleton (daemon/session/session_runner.hpp); this file holds the
+// set-up, the first pose, the safe stop and the summary (safe_session.cpp), and its cycle
+// (safe_cycle.cpp):
+//   read    host faults, the newest pose (its age, extrapolated to the cycle), the newest report
+//   update  the law on a fresh pose (Eqs. 3.64-3.73) and the firing table; else all closed
+//   write   host valve faults, the interlock, the checks that end the session, send, telemetry
 
 #include <filesystem>
+#include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
+#include <spdlog/logger.h>
+
+#include "controllers/safe/safe_gains.hpp"
 #include "daemon/config/safe_config.hpp"
 #include "daemon/core/fault_spec.hpp"
+#include "daemon/session/emulator_process.hpp"
+#include "daemon/session/host_faults.hpp"
+#include "daemon/session/safe/safe_ports.hpp"
+#include "daemon/session/safe/safe_pose_feed.hpp"
+#include "daemon/session/safe/safe_telemetry.hpp"
+#include "daemon/session/session_runner.hpp"
 #include "daemon/session/session_support.hpp"
+#include "daemon/telemetry/events_log.hpp"
 
 namespace hilstation::daemon {
 
@@ -34,12 +53,95 @@ struct SafeRunRequest {
 
 // Host-side faults a SAFE session applies: valveN:fail / valveN:stuck on the mask it sends,
 // camera:drop (frames ignored), link:loss / link:drop (commands not sent), board:silent
-// (reports ignored). Throws std::runtime_error naming the first one that does not apply.
+// (reports ignored). Throws std::invalid_argument naming the first one that does not apply.
 void validate_safe_host_faults(const std::vector<FaultSpec>& faults);
 
 // Runs one session into config.out_dir and returns the process exit code (as RWA: 0 completed,
 // 2 safe stop on a fault, 128 + signal). Throws on startup errors (bad config, no board, no
 // camera).
 int run_safe_session(const SafeRunRequest& request);
+
+class SafeSession final : public SessionBody {
+ public:
+  // Checks the request and the gains, opens the run directory. Throws naming what is wrong.
+  explicit SafeSession(const SafeRunRequest& request);
+
+  // Runs the skeleton, writes summary.json and the plots; the exit code.
+  int run();
+
+  // SessionBody
+  void open() override;
+  bool prepare() override;
+  std::string prepare_failure() const override;
+  void on_start(timing::TimePoint start,
+                const drivers::LatestValue<TimingSnapshot>& loop) override;
+  std::string stop_reason() const override { return stop_reason_; }
+  bool safe_stop(const std::string& reason) override;
+  bool progress(std::string& text, double& t_s) override;
+  // CyclePhases (safe_cycle.cpp)
+  CycleResult read(const CycleTick& tick) noexcept override;
+  CycleResult update(const CycleTick& tick) noexcept override;
+  CycleResult write(const CycleTick& tick) noexcept override;
+
+ private:
+  [[nodiscard]] bool simulate() const noexcept { return request_.mode == SessionMode::Simulate; }
+  [[nodiscard]] bool camera_emulated() const noexcept {
+    return simulate() || request_.start_emulator || cfg_.camera == "emulate";
+  }
+  [[nodiscard]] double camera_latency_ms() const noexcept {
+    return cfg_.camera_latency_ms.value_or(camera_emulated() ? cfg_.bench.camera_latency_ms : 0.0);
+  }
+  void open_bench();
+  void open_link_and_camera();
+  [[nodiscard]] std::string stop_check(timing::TimePoint now) const noexcept;
+  void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link);
+
+  const SafeRunRequest& request_;
+  const SafeConfig& cfg_;
+  const controllers::SafeControlProfile profile_;
+  const std::chrono::nanoseconds period_;
+  const std::filesystem::path dir_;
+  std::shared_ptr<spdlog::logger> logger_;
+  timing::SteadyClock steady_clock_;
+  timing::ManualClock manual_clock_;
+  timing::Clock& clock_;
+  EventsLog events_;
+  SafeTelemetryRecorder recorder_;
+  std::mt19937_64 host_rng_;
+
+  // Hardware (open()).
+  std::unique_ptr<EmulatorProcess> emulator_;
+  std::unique_ptr<SafePoseFeed> feed_;
+  std::unique_ptr<ValvePort> port_;
+  BenchValvePort* bench_ = nullptr;  // port_ in simulate
+  std::unique_ptr<CameraThread> camera_;
+  std::string link_name_;
+  std::string camera_name_;
+
+  // Control-thread state.
+  timing::TimePoint start_{};
+  std::uint64_t last_report_generation_ = 0;
+  timing::TimePoint last_report_at_{};
+  std::uint32_t report_flags_ = 0;
+  std::uint8_t applied_mask_ = 0;
+  std::uint8_t sent_mask_ = 0;
+  std::uint8_t stuck_mask_ = 0;  // state of each stuck valve, taken when it stuck
+  std::uint8_t stuck_valves_ = 0;
+  std::uint64_t stale_cycles_ = 0;
+  std::uint64_t overruns_seen_ = 0;
+  std::uint64_t link_rx_frames_ = 0;
+  PoseEstimate last_estimate_;
+  const drivers::LatestValue<TimingSnapshot>* loop_live_ = nullptr;
+  drivers::LatestValue<SafeTelemetry> live_;
+  vision::CaptureStats camera_stats_;  // taken before the camera thread stops
+  std::uint64_t camera_frame_errors_ = 0;
+  std::string stop_reason_ = "completed";
+
+  // Handed from phase to phase within one cycle.
+  SafeTelemetry rec_;
+  ActiveHostFaults faults_;
+  bool pose_fresh_ = false;
+  controllers::SafePose pose_{};
+};
 
 }  // namespace hilstation::daemon

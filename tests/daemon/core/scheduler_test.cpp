@@ -65,6 +65,36 @@ TEST(Scheduler, WakeLatencyOnTheManualClockIsZero) {
   EXPECT_EQ(stats.drift_ms, 0.0);
 }
 
+// A manual-clock run times its phases on a stopwatch (the session skeleton passes a SteadyClock):
+// the phase times are the stopwatch's, the deadlines, the wake latency and the overruns the
+// scheduling clock's, which the work does not move.
+TEST(Scheduler, AStopwatchTimesThePhasesWhileDeadlinesStayOnTheClock) {
+  struct Phases final : CyclePhases {
+    explicit Phases(timing::ManualClock& watch) : watch_(watch) {}
+    CycleResult read(const CycleTick&) noexcept override { return spend(100us); }
+    CycleResult update(const CycleTick&) noexcept override { return spend(200us); }
+    CycleResult write(const CycleTick&) noexcept override { return spend(300us); }
+    CycleResult spend(std::chrono::nanoseconds d) noexcept {
+      watch_.advance(d);
+      return CycleResult::Ok;
+    }
+    timing::ManualClock& watch_;
+  };
+  timing::ManualClock clock;
+  timing::ManualClock stopwatch;
+  Scheduler scheduler(clock, LoopTiming{.period = 500us, .max_cycles = 10}, nullptr, &stopwatch);
+  Phases phases(stopwatch);
+  const auto stats = scheduler.run(phases);
+  EXPECT_EQ(stats.cycles, 10U);
+  EXPECT_DOUBLE_EQ(stats.read.max_us, 100.0);
+  EXPECT_DOUBLE_EQ(stats.update.max_us, 200.0);
+  EXPECT_DOUBLE_EQ(stats.write.p50_us, 300.0);
+  EXPECT_DOUBLE_EQ(stats.execution.min_us, 600.0);
+  EXPECT_EQ(stats.overruns, 0U);  // 600 us of work in a 500 us period, but on another clock
+  EXPECT_EQ(stats.wake_latency.max_us, 0.0);
+  EXPECT_EQ(clock.now(), timing::TimePoint{} + 500us * 9);
+}
+
 TEST(Scheduler, SkipsMissedCyclesAndCountsSlips) {
   timing::ManualClock clock;
   Scheduler scheduler(

@@ -96,7 +96,7 @@ struct ValveClientFixture : ::testing::Test {
     board = std::make_unique<BoardOnLoopback<ValveBoardEmulator>>(*pair.second, *logger,
                                                                    std::move(config));
     io_thread = std::make_unique<drivers::test::IoThread>(io);
-    client = std::make_unique<drivers::ValveBoardClient>(host, 2, *logger);
+    client = std::make_unique<drivers::ValveBoardClient>(host, clock, 2, *logger);
     return *client;
   }
   drivers::ValveBoardClient& connect_active(ValveBoardConfig config = {}) {
@@ -109,7 +109,7 @@ struct ValveClientFixture : ::testing::Test {
   // `applied` open.
   bool command_until_applied(std::uint8_t mask, std::uint8_t applied) {
     return wait_for([&] {
-      (void)client->command_valves(mask);
+      (void)client->command(mask);
       std::this_thread::sleep_for(19ms);
       const auto r = client->latest_report();
       return r && r->value.ack_seq == client->last_command_seq() && r->value.applied_mask == applied;
@@ -119,6 +119,7 @@ struct ValveClientFixture : ::testing::Test {
     if (io_thread) io_thread->stop();  // before the board and the client go away
   }
 
+  timing::SteadyClock clock;
   boost::asio::io_context io;
   std::shared_ptr<spdlog::logger> logger = drivers::test::make_null_logger();
   drivers::LoopbackTransport::Pair pair = drivers::LoopbackTransport::make_pair(io);
@@ -144,7 +145,7 @@ TEST_F(ValveClientFixture, HandshakeFindsEightValvesAndArmsTheBoard) {
 TEST_F(ValveClientFixture, InactiveClientSendsNoValveFrames) {
   drivers::ValveBoardClient& c = connect();
   (void)c.configure(5s);
-  EXPECT_EQ(c.command_valves(0x03), SendStatus::Error);
+  EXPECT_EQ(c.command(0x03), SendStatus::Error);
   std::this_thread::sleep_for(50ms);
   EXPECT_EQ(board->inspect([](const ValveBoardEmulator& b) { return b.stats().commands_applied +
                                                                     b.stats().commands_disarmed; }),
@@ -187,7 +188,7 @@ TEST_F(ValveClientFixture, SilentBoardLeavesTheStopUnacknowledgedButItsValvesClo
   ValveBoardConfig config;
   config.faults = {parse_fault_spec("board:silent@0")};  // from the first command on
   drivers::ValveBoardClient& c = connect_active(config);
-  ASSERT_EQ(c.command_valves(0x03), SendStatus::Ok);
+  ASSERT_EQ(c.command(0x03), SendStatus::Ok);
   const auto result = c.deactivate(200ms);
   EXPECT_FALSE(result.acknowledged);
   EXPECT_GE(result.waited, 200ms);
@@ -203,7 +204,7 @@ TEST_F(ValveClientFixture, RefusesAWheelBoard) {
   wheels.board_id = 2;
   BoardOnLoopback<WheelBoardEmulator> wheel_board(*pair.second, *logger, wheels, rng);
   io_thread = std::make_unique<drivers::test::IoThread>(io);
-  drivers::ValveBoardClient c(host, 2, *logger);
+  drivers::ValveBoardClient c(host, clock, 2, *logger);
   try {
     (void)c.configure(5s);
     ADD_FAILURE() << "a wheel board was accepted as a valve board";
@@ -216,7 +217,7 @@ TEST_F(ValveClientFixture, RefusesAWheelBoard) {
 TEST_F(ValveClientFixture, NoAnswerNamesTheValveBoardAndTheTimeout) {
   pair.second->start();
   io_thread = std::make_unique<drivers::test::IoThread>(io);
-  drivers::ValveBoardClient c(host, 9, *logger);
+  drivers::ValveBoardClient c(host, clock, 9, *logger);
   try {
     (void)c.configure(300ms);
     ADD_FAILURE() << "configure without a board succeeded";

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "support/scratch_dir.hpp"
+#include "support/summary_checks.hpp"
 
 namespace hilstation::daemon {
 namespace {
@@ -69,6 +70,8 @@ TEST(FormationSession, WritesTelemetryEventsSummaryAndPlots) {
     EXPECT_GT(summary["delta_v_per_orbit_m_s"][axis].get<double>(), 0.0);
   }
   EXPECT_GT(summary["real_time_factor"].get<double>(), 1.0);
+  EXPECT_EQ(summary["loop"]["cycles"].get<long>(), static_cast<long>(r.loop.cycles));
+  test::expect_phase_timing(summary["loop"]);
 }
 
 // The saturation time is the time the commanded thrust sits at N_i; 100 m needs at least

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/scratch_dir.hpp"
+#include "support/summary_checks.hpp"
 
 namespace hilstation::daemon {
 namespace {
@@ -364,6 +365,8 @@ TEST(RwaNumericalS10, RatingsAreMonitoredFlaggedAndWrittenWithTheSetup) {
   EXPECT_TRUE(summary["setup"]["voltage_limit_V"].is_null());
   EXPECT_EQ(summary["ratings"]["exceeded"], true);
   EXPECT_GT(summary["speed"]["real_time_factor"].get<double>(), 0.0);
+  EXPECT_EQ(summary["loop"]["cycles"].get<long>(), 200000);  // 2 s of 1e-5 s steps
+  test::expect_phase_timing(summary["loop"]);
   EXPECT_TRUE(std::filesystem::exists(dir / "numerical.png"));
   EXPECT_TRUE(std::filesystem::exists(dir / "telemetry.csv"));
 }

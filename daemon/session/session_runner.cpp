@@ -1,0 +1,83 @@
+#include "daemon/session/session_runner.hpp"
+
+#include <memory>
+
+#include "daemon/session/session_support.hpp"
+
+namespace hilstation::daemon {
+namespace {
+
+// Hands the body its time origin at the first cycle, then forwards the phases.
+class StartingPhases final : public CyclePhases {
+ public:
+  StartingPhases(SessionBody& body, const drivers::LatestValue<TimingSnapshot>& live,
+                 std::chrono::nanoseconds period)
+      : body_(body), live_(live), period_(period) {}
+
+  CycleResult read(const CycleTick& tick) noexcept override {
+    if (!started_) {
+      started_ = true;
+      body_.on_start(tick.now - static_cast<std::int64_t>(tick.index) * period_, live_);
+    }
+    return body_.read(tick);
+  }
+  CycleResult update(const CycleTick& tick) noexcept override { return body_.update(tick); }
+  CycleResult write(const CycleTick& tick) noexcept override { return body_.write(tick); }
+
+ private:
+  SessionBody& body_;
+  const drivers::LatestValue<TimingSnapshot>& live_;
+  std::chrono::nanoseconds period_;
+  bool started_ = false;
+};
+
+}  // namespace
+
+SessionOutcome run_session(SessionBody& body, const SessionSetup& setup) {
+  SessionOutcome outcome;
+  std::optional<StopSignals> signals;
+  if (setup.stop_on_signals) signals.emplace();
+  body.open();
+  if (setup.realtime_priority > 0) {
+    outcome.realtime = try_realtime(setup.realtime_priority);
+    const bool ok = outcome.realtime.fully_realtime();
+    if (!ok && setup.logger) setup.logger->warn("real-time setup incomplete: {}", outcome.realtime.summary());
+    if (setup.events) {
+      setup.events->write(ok ? EventLevel::Info : EventLevel::Warn, "realtime",
+                          outcome.realtime.summary());
+    }
+  }
+
+  // On a manual clock the phases take no time; the stopwatch says what they cost the CPU.
+  timing::SteadyClock stopwatch;
+  Scheduler scheduler(setup.clock, setup.timing, signals ? &StopSignals::flag() : nullptr,
+                      setup.clock.is_wall_clock() ? nullptr : &stopwatch);
+  std::optional<ProgressLine> progress;
+  if (setup.progress) {
+    progress.emplace([&body](std::string& text, double& t_s) { return body.progress(text, t_s); });
+  }
+  const bool prepared = body.prepare();
+  if (prepared) {
+    StartingPhases phases(body, scheduler.live(), setup.timing.period);
+    outcome.loop = scheduler.run(phases);
+  }
+  outcome.signal = signals ? StopSignals::signal_number() : 0;
+  outcome.stop_reason = body.stop_reason();
+  if (!prepared && outcome.signal == 0) {
+    outcome.stop_reason = body.prepare_failure();
+  } else if ((outcome.loop.stop_reason == StopReason::StopRequested || outcome.signal != 0) &&
+             outcome.stop_reason == "completed") {
+    outcome.stop_reason = "signal";
+  }
+  // The handlers stay until the outputs are safe: a second Ctrl-C does not cut the safe stop short.
+  outcome.acknowledged = body.safe_stop(outcome.stop_reason);
+  return outcome;
+}
+
+int session_exit_code(const std::string& stop_reason, int signal_number) noexcept {
+  if (stop_reason == "completed") return 0;
+  if (stop_reason == "signal") return 128 + signal_number;
+  return 2;
+}
+
+}  // namespace hilstation::daemon
