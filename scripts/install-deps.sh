@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config ninja-build
   libeigen3-dev
   libboost-dev
-  libopencv-dev
+  libopencv-dev libopencv-contrib-dev fonts-dejavu-core
   libserialport-dev
   libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev

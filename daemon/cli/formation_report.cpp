@@ -417,7 +417,7 @@ void write_effort_figures(std::ostream& md, const std::filesystem::path& out_md,
     for (const EffortColumn& c : kEffortColumns) {
       Subplot p;
       p.title = c.panel_title;
-      p.y_label = "log10 J [m^2/s^3]";
+      p.y_label = "log₁₀ J [m²/s³]";
       p.x_label = "time [orbits]";
       p.series = {log_curve("Case I", underactuated_run(cases, c, j2, false)),
                   log_curve("Case II", underactuated_run(cases, c, j2, true))};

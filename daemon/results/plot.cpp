@@ -3,21 +3,23 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <limits>
-#include <string_view>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "daemon/results/plot_text.hpp"
+
 namespace hilstation::daemon {
 namespace {
 
-constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
-constexpr double kTickFontScale = 0.42;
-constexpr double kLabelFontScale = 0.48;
-constexpr double kSubtitleFontScale = 0.55;
-constexpr double kTitleFontScale = 0.72;
+using Align = PlotText::Align;
+
+// Font heights in pixels.
+constexpr int kTickText = 13;
+constexpr int kLabelText = 14;
+constexpr int kSubtitleText = 15;
+constexpr int kTitleText = 19;
 constexpr int kShift = 4;  // sub-pixel bits for line coordinates
 constexpr double kShiftScale = 1 << kShift;
 
@@ -29,90 +31,6 @@ const cv::Scalar kMarker{60, 60, 200};  // BGR: a muted red for vertical markers
 const cv::Scalar kWhite{255, 255, 255};
 
 cv::Scalar to_bgr(Rgb c) { return {double(c.b), double(c.g), double(c.r)}; }
-
-// Hershey fonts are ASCII only: spell out the symbols our labels use.
-std::string ascii(std::string_view s) {
-  static constexpr std::array<std::pair<std::string_view, std::string_view>, 12> kMap{{
-      {"\u00B0", "deg"},
-      {"\u00B1", "+-"},
-      {"\u03C9", "omega"},
-      {"\u03C3", "sigma"},
-      {"\u03C1", "rho"},
-      {"\u03C4", "tau"},
-      {"\u03B8", "theta"},
-      {"\u03C6", "phi"},
-      {"\u03C8", "psi"},
-      {"\u00B5", "u"},
-      {"\u2212", "-"},
-      {"\u2014", "-"},
-  }};
-  std::string out;
-  out.reserve(s.size());
-  std::size_t i = 0;
-  while (i < s.size()) {
-    bool mapped = false;
-    for (const auto& [from, to] : kMap) {
-      if (s.substr(i, from.size()) == from) {
-        out += to;
-        i += from.size();
-        mapped = true;
-        break;
-      }
-    }
-    if (mapped) {
-      continue;
-    }
-    const auto c = static_cast<unsigned char>(s[i]);
-    out += c < 0x80 ? static_cast<char>(c) : '?';
-    // Skip the continuation bytes of an unmapped UTF-8 sequence.
-    ++i;
-    while (c >= 0x80 && i < s.size() && (static_cast<unsigned char>(s[i]) & 0xC0) == 0x80) {
-      ++i;
-    }
-  }
-  return out;
-}
-
-cv::Size text_size(const std::string& s, double scale, int thickness = 1) {
-  int baseline = 0;
-  return cv::getTextSize(s, kFont, scale, thickness, &baseline);
-}
-
-enum class HAlign { Left, Center, Right };
-
-// Draws `s` with its vertical centre at y.
-void put_text(cv::Mat& img, const std::string& s, cv::Point anchor, double scale, HAlign align,
-              const cv::Scalar& color, int thickness = 1) {
-  const cv::Size sz = text_size(s, scale, thickness);
-  int x = anchor.x;
-  if (align == HAlign::Center) {
-    x -= sz.width / 2;
-  } else if (align == HAlign::Right) {
-    x -= sz.width;
-  }
-  cv::putText(img, s, {x, anchor.y + sz.height / 2}, kFont, scale, color, thickness, cv::LINE_AA);
-}
-
-// Text rotated 90 degrees counter-clockwise, centred on `centre`.
-void put_vertical_text(cv::Mat& img, const std::string& s, cv::Point centre, double scale,
-                       const cv::Scalar& color) {
-  if (s.empty()) {
-    return;
-  }
-  int baseline = 0;
-  const cv::Size sz = cv::getTextSize(s, kFont, scale, 1, &baseline);
-  cv::Mat patch(sz.height + baseline + 4, sz.width + 4, img.type(), kWhite);
-  cv::putText(patch, s, {2, sz.height + 2}, kFont, scale, color, 1, cv::LINE_AA);
-  cv::Mat rotated;
-  cv::rotate(patch, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-  const cv::Rect dst(centre.x - rotated.cols / 2, centre.y - rotated.rows / 2, rotated.cols,
-                     rotated.rows);
-  const cv::Rect clipped = dst & cv::Rect(0, 0, img.cols, img.rows);
-  if (clipped.area() > 0) {
-    rotated(cv::Rect(clipped.x - dst.x, clipped.y - dst.y, clipped.width, clipped.height))
-        .copyTo(img(clipped));
-  }
-}
 
 void dashed_line(cv::Mat& img, cv::Point2d a, cv::Point2d b, const cv::Scalar& color) {
   constexpr double kOn = 7.0, kOff = 5.0;
@@ -127,49 +45,6 @@ void dashed_line(cv::Mat& img, cv::Point2d a, cv::Point2d b, const cv::Scalar& c
     const cv::Point2d q = a + u * std::min(s + kOn, len);
     cv::line(img, p, q, color, 1, cv::LINE_AA);
   }
-}
-
-double nice_number(double x, bool round) {
-  const double exponent = std::floor(std::log10(x));
-  const double fraction = x / std::pow(10.0, exponent);
-  double nice;
-  if (round) {
-    nice = fraction < 1.5 ? 1.0 : fraction < 3.0 ? 2.0 : fraction < 7.0 ? 5.0 : 10.0;
-  } else {
-    nice = fraction <= 1.0 ? 1.0 : fraction <= 2.0 ? 2.0 : fraction <= 5.0 ? 5.0 : 10.0;
-  }
-  return nice * std::pow(10.0, exponent);
-}
-
-// Widens a degenerate or non-finite range to something drawable.
-std::pair<double, double> sane_range(double lo, double hi) {
-  if (!std::isfinite(lo) || !std::isfinite(hi)) {
-    return {0.0, 1.0};
-  }
-  if (lo > hi) {
-    std::swap(lo, hi);
-  }
-  const double mag = std::max(std::abs(lo), std::abs(hi));
-  if (hi - lo <= mag * 1e-12 || hi - lo < std::numeric_limits<double>::min() * 1e3) {
-    const double half = mag > 0.0 ? mag * 0.1 : 1.0;
-    return {lo - half, hi + half};
-  }
-  return {lo, hi};
-}
-
-int decimals_for(double step) {
-  return std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
-}
-
-std::vector<double> tick_values(double lo, double hi, double step) {
-  std::vector<double> values;
-  const double first = std::ceil(lo / step - 1e-9);
-  const double last = std::floor(hi / step + 1e-9);
-  for (double k = first; k <= last && values.size() < 200; k += 1.0) {
-    const double v = k * step;
-    values.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
-  }
-  return values;
 }
 
 struct Range {
@@ -304,19 +179,9 @@ struct Layout {
   int legend_x = 0;
 };
 
-void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& layout,
-                  const AxisTicks* shared_x, bool draw_x_label) {
-  constexpr int kTitleBand = 34;
-  constexpr int kTickBand = 22;
-  constexpr int kXLabelBand = 22;
-  const int bottom = kTickBand + (draw_x_label ? kXLabelBand : 4);
-  cv::Rect area(layout.left, slot.y + kTitleBand, layout.right - layout.left,
-                slot.height - kTitleBand - bottom);
-  if (area.width < 10 || area.height < 10) {
-    return;
-  }
-
-  // Limits.
+// One subplot's axes: y from its data (or its fixed range), x shared, its own, or one scale with
+// y for a trajectory.
+Mapper axes_of(const Subplot& sp, const cv::Rect& area, const AxisTicks* shared_x) {
   Mapper m;
   const Range xr = x_range_of(sp);
   const Range yr = y_range_of(sp);
@@ -351,31 +216,32 @@ void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& 
     m.x = ticks_within(lo, hi, std::max(3, area.width / 90));
   }
   m.area = area;
+  return m;
+}
 
-  // Title.
-  put_text(img, ascii(sp.title), {area.x + area.width / 2, slot.y + kTitleBand / 2 + 3},
-           kSubtitleFontScale, HAlign::Center, kText);
-
-  // Grid and tick labels.
+void draw_grid(cv::Mat& img, const PlotText& text, const Mapper& m) {
+  const cv::Rect& area = m.area;
   for (const double v : m.x.values) {
     const double px = m.px(v);
     cv::line(img, cv::Point2d(px, area.y), cv::Point2d(px, area.y + area.height - 1), kGrid, 1);
-    put_text(img, format_tick(v, m.x), {static_cast<int>(std::lround(px)), area.br().y + 11},
-             kTickFontScale, HAlign::Center, kText);
+    text.put(img, format_tick(v, m.x), {static_cast<int>(std::lround(px)), area.br().y + 11},
+             kTickText, Align::Center, kText);
   }
   for (const double v : m.y.values) {
     const double py = m.py(v);
     cv::line(img, cv::Point2d(area.x, py), cv::Point2d(area.x + area.width - 1, py), kGrid, 1);
-    put_text(img, format_tick(v, m.y), {area.x - 6, static_cast<int>(std::lround(py))},
-             kTickFontScale, HAlign::Right, kText);
+    text.put(img, format_tick(v, m.y), {area.x - 6, static_cast<int>(std::lround(py))}, kTickText,
+             Align::Right, kText);
   }
   if (m.y.lo < 0.0 && m.y.hi > 0.0) {  // the zero line a little darker
     const double py = m.py(0.0);
     cv::line(img, cv::Point2d(area.x, py), cv::Point2d(area.x + area.width - 1, py),
              cv::Scalar(190, 190, 190), 1);
   }
+}
 
-  // Reference lines, clipped to the area.
+void draw_references(cv::Mat& img, const Subplot& sp, const Mapper& m) {
+  const cv::Rect& area = m.area;
   for (const double h : sp.hlines) {
     if (std::isfinite(h) && h >= m.y.lo && h <= m.y.hi) {
       const double py = m.py(h);
@@ -388,11 +254,13 @@ void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& 
       dashed_line(img, {px, double(area.y)}, {px, double(area.y + area.height - 1)}, kMarker);
     }
   }
+}
 
-  // Series, drawn into the plot area only.
-  cv::Mat clip = img(area);
+// The series, clipped to the plot area; false when none has a drawable point.
+bool draw_series(cv::Mat& img, const Subplot& sp, const Mapper& m) {
+  cv::Mat clip = img(m.area);
   Mapper local = m;
-  local.area = cv::Rect(0, 0, area.width, area.height);
+  local.area = cv::Rect(0, 0, m.area.width, m.area.height);
   bool any_data = false;
   for (std::size_t k = 0; k < sp.series.size(); ++k) {
     const Series& s = sp.series[k];
@@ -402,22 +270,13 @@ void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& 
       cv::polylines(clip, line, false, color, std::max(1, s.line_width_px), cv::LINE_AA, kShift);
     }
   }
-  if (!any_data) {
-    put_text(img, "no data", {area.x + area.width / 2, area.y + area.height / 2}, kLabelFontScale,
-             HAlign::Center, kReference);
-  }
-  cv::rectangle(img, area, kBlack, 1);
+  return any_data;
+}
 
-  // Axis labels.
-  put_vertical_text(img, ascii(sp.y_label), {slot.x + 14, area.y + area.height / 2},
-                    kLabelFontScale, kText);
-  if (draw_x_label) {
-    put_text(img, ascii(sp.x_label), {area.x + area.width / 2, area.br().y + kTickBand + 12},
-             kLabelFontScale, HAlign::Center, kText);
-  }
-
-  // Legend, right of the area.
-  int ly = area.y + 10;
+// Legend entries right of the area: the series, then the dashed reference lines and markers.
+void draw_legend(cv::Mat& img, const PlotText& text, const Subplot& sp, const Layout& layout,
+                 int top) {
+  int ly = top + 10;
   for (std::size_t k = 0; k < sp.series.size(); ++k) {
     const Series& s = sp.series[k];
     if (s.label.empty()) {
@@ -426,7 +285,7 @@ void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& 
     const cv::Scalar color = to_bgr(s.color.value_or(palette_color(k)));
     cv::line(img, {layout.legend_x, ly}, {layout.legend_x + 22, ly}, color,
              std::max(2, s.line_width_px), cv::LINE_AA);
-    put_text(img, ascii(s.label), {layout.legend_x + 28, ly}, kLabelFontScale, HAlign::Left, kText);
+    text.put(img, s.label, {layout.legend_x + 28, ly}, kLabelText, Align::Left, kText);
     ly += 20;
   }
   const auto dashed_entry = [&](const std::string& label, const cv::Scalar& color, bool show) {
@@ -435,11 +294,66 @@ void draw_subplot(cv::Mat& img, const Subplot& sp, cv::Rect slot, const Layout& 
     }
     dashed_line(img, {double(layout.legend_x), double(ly)},
                 {double(layout.legend_x + 22), double(ly)}, color);
-    put_text(img, ascii(label), {layout.legend_x + 28, ly}, kLabelFontScale, HAlign::Left, kText);
+    text.put(img, label, {layout.legend_x + 28, ly}, kLabelText, Align::Left, kText);
     ly += 20;
   };
   dashed_entry(sp.hlines_label, kReference, !sp.hlines.empty());
   dashed_entry(sp.vlines_label, kMarker, !sp.vlines.empty());
+}
+
+void draw_subplot(cv::Mat& img, const PlotText& text, const Subplot& sp, cv::Rect slot,
+                  const Layout& layout, const AxisTicks* shared_x, bool draw_x_label) {
+  constexpr int kTitleBand = 34;
+  constexpr int kTickBand = 22;
+  constexpr int kXLabelBand = 22;
+  const int bottom = kTickBand + (draw_x_label ? kXLabelBand : 4);
+  const cv::Rect area(layout.left, slot.y + kTitleBand, layout.right - layout.left,
+                      slot.height - kTitleBand - bottom);
+  if (area.width < 10 || area.height < 10) {
+    return;
+  }
+  const Mapper m = axes_of(sp, area, shared_x);
+  text.put(img, sp.title, {area.x + area.width / 2, slot.y + kTitleBand / 2 + 3}, kSubtitleText,
+           Align::Center, kText);
+  draw_grid(img, text, m);
+  draw_references(img, sp, m);
+  if (!draw_series(img, sp, m)) {
+    text.put(img, "no data", {area.x + area.width / 2, area.y + area.height / 2}, kLabelText,
+             Align::Center, kReference);
+  }
+  cv::rectangle(img, area, kBlack, 1);
+  text.put_vertical(img, sp.y_label, {slot.x + 14, area.y + area.height / 2}, kLabelText, kText);
+  if (draw_x_label) {
+    text.put(img, sp.x_label, {area.x + area.width / 2, area.br().y + kTickBand + 12}, kLabelText,
+             Align::Center, kText);
+  }
+  draw_legend(img, text, sp, layout, area.y);
+}
+
+// Margins: y label + widest y tick label on the left, widest legend entry on the right. The y
+// tick labels are estimated from each subplot's auto limits.
+Layout layout_of(const Figure& figure, const PlotText& text, int width) {
+  int tick_w = 0;
+  int legend_w = 0;
+  for (const auto& sp : figure.subplots) {
+    const Range yr = y_range_of(sp);
+    const AxisTicks yt =
+        sp.y_range ? ticks_within(sp.y_range->first, sp.y_range->second) : nice_ticks(yr.lo, yr.hi);
+    for (const double v : yt.values) {
+      tick_w = std::max(tick_w, text.size(format_tick(v, yt), kTickText).width);
+    }
+    for (const auto& s : sp.series) {
+      if (!s.label.empty()) legend_w = std::max(legend_w, 28 + text.size(s.label, kLabelText).width);
+    }
+    for (const std::string* label : {&sp.hlines_label, &sp.vlines_label}) {
+      if (!label->empty()) legend_w = std::max(legend_w, 28 + text.size(*label, kLabelText).width);
+    }
+  }
+  Layout layout;
+  layout.left = 30 + tick_w + 10;
+  layout.right = width - (legend_w > 0 ? legend_w + 30 : 24);
+  layout.legend_x = layout.right + 14;
+  return layout;
 }
 
 }  // namespace
@@ -460,55 +374,15 @@ Rgb palette_color(std::size_t index) noexcept {
   return kTab10[index % kTab10.size()];
 }
 
-AxisTicks nice_ticks(double data_min, double data_max, int target_ticks) {
-  const auto [lo, hi] = sane_range(data_min, data_max);
-  const int n = std::max(2, target_ticks);
-  const double range = nice_number(hi - lo, false);
-  const double step = nice_number(range / (n - 1), true);
-  AxisTicks t;
-  t.step = step;
-  t.lo = std::floor(lo / step + 1e-9) * step;
-  t.hi = std::ceil(hi / step - 1e-9) * step;
-  t.values = tick_values(t.lo, t.hi, step);
-  t.decimals = decimals_for(step);
-  return t;
-}
-
-AxisTicks ticks_within(double lo, double hi, int target_ticks) {
-  const auto [l, h] = sane_range(lo, hi);
-  const int n = std::max(2, target_ticks);
-  const double step = nice_number(nice_number(h - l, false) / (n - 1), true);
-  AxisTicks t;
-  t.lo = l;
-  t.hi = h;
-  t.step = step;
-  t.values = tick_values(l, h, step);
-  t.decimals = decimals_for(step);
-  return t;
-}
-
-std::string format_tick(double value, const AxisTicks& ticks) {
-  char buf[40];
-  const double mag = std::max(std::abs(ticks.lo), std::abs(ticks.hi));
-  if (mag >= 1e6 || ticks.step < 1e-4) {
-    std::snprintf(buf, sizeof buf, "%.3g", value);
-  } else {
-    std::snprintf(buf, sizeof buf, "%.*f", ticks.decimals, value == 0.0 ? 0.0 : value);
-  }
-  return buf;
-}
-
 cv::Mat render_figure(const Figure& figure) {
+  const PlotText text;
   const int n = static_cast<int>(figure.subplots.size());
   const int title_band = figure.title.empty() ? 8 : 44;
   const int width = std::max(200, figure.width_px);
   const int height =
       std::max(100, figure.height_px > 0 ? figure.height_px : title_band + 300 * std::max(1, n));
   cv::Mat img(height, width, CV_8UC3, kWhite);
-  if (!figure.title.empty()) {
-    put_text(img, ascii(figure.title), {width / 2, title_band / 2 + 2}, kTitleFontScale,
-             HAlign::Center, kBlack, 1);
-  }
+  text.put(img, figure.title, {width / 2, title_band / 2 + 2}, kTitleText, Align::Center, kBlack);
   if (n == 0) {
     return img;
   }
@@ -524,34 +398,7 @@ cv::Mat render_figure(const Figure& figure) {
   }
   const auto [xlo, xhi] =
       sane_range(shared.empty() ? 0.0 : shared.lo, shared.empty() ? 1.0 : shared.hi);
-
-  // Margins: y label + widest y tick label on the left, widest legend entry on the right. The y
-  // tick labels are estimated from each subplot's auto limits.
-  int tick_w = 0;
-  int legend_w = 0;
-  for (const auto& sp : figure.subplots) {
-    const Range yr = y_range_of(sp);
-    const AxisTicks yt =
-        sp.y_range ? ticks_within(sp.y_range->first, sp.y_range->second) : nice_ticks(yr.lo, yr.hi);
-    for (const double v : yt.values) {
-      tick_w = std::max(tick_w, text_size(format_tick(v, yt), kTickFontScale).width);
-    }
-    for (const auto& s : sp.series) {
-      if (!s.label.empty()) {
-        legend_w = std::max(legend_w, 28 + text_size(ascii(s.label), kLabelFontScale).width);
-      }
-    }
-    for (const std::string* label : {&sp.hlines_label, &sp.vlines_label}) {
-      if (!label->empty()) {
-        legend_w = std::max(legend_w, 28 + text_size(ascii(*label), kLabelFontScale).width);
-      }
-    }
-  }
-  Layout layout;
-  layout.left = 30 + tick_w + 10;
-  layout.right = width - (legend_w > 0 ? legend_w + 30 : 24);
-  layout.legend_x = layout.right + 14;
-
+  const Layout layout = layout_of(figure, text, width);
   const int slot_h = (height - title_band) / n;
   const int shared_target = std::max(3, (layout.right - layout.left) / 90);
   const AxisTicks shared_x = ticks_within(xlo, xhi, shared_target);
@@ -560,7 +407,7 @@ cv::Mat render_figure(const Figure& figure) {
     const cv::Rect slot(0, title_band + i * slot_h, width, slot_h);
     const bool last = i == n - 1;
     const bool use_shared = figure.share_x && !sp.equal_aspect;
-    draw_subplot(img, sp, slot, layout, use_shared ? &shared_x : nullptr, !use_shared || last);
+    draw_subplot(img, text, sp, slot, layout, use_shared ? &shared_x : nullptr, !use_shared || last);
   }
   return img;
 }
@@ -574,7 +421,7 @@ bool write_figure_png(const std::filesystem::path& file, const Figure& figure, s
     if (error != nullptr) {
       *error = "cannot write '" + file.string() + "'";
     }
-  } catch (const cv::Exception& e) {
+  } catch (const std::exception& e) {  // cv::Exception, or the font that would not load
     if (error != nullptr) {
       *error = "cannot write '" + file.string() + "': " + e.what();
     }

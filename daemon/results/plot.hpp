@@ -4,7 +4,7 @@
 // SAFE errors) and x-y trajectories with equal axis scales. No user code, no Python.
 //
 //   Figure fig{.title = "RWA attitude", .subplots = {
-//       {.title = "Euler angles", .y_label = "angle [deg]",
+//       {.title = "Euler angles", .y_label = "angle [°]",
 //        .series = {{.label = "x", .x = t, .y = ex}, {.label = "y", .x = t, .y = ey}},
 //        .hlines = {-0.5, 0.5}}}};
 //   write_figure_png(dir / "attitude.png", fig);
@@ -12,9 +12,8 @@
 // Axes auto-scale: y to "nice" tick multiples (1, 2, 5 x 10^k) around the data and the reference
 // lines, x tight to the data (shared by every time-series subplot when share_x). NaN or infinite
 // samples break a line (gaps). Series with more points than pixels are reduced per pixel column to
-// first/min/max/last, so spikes survive and a 1 kHz hour-long run draws quickly. Text uses OpenCV's
-// Hershey fonts, which are ASCII only; a few common symbols (deg sign, Greek omega/sigma/rho/tau,
-// +-) are spelled out.
+// first/min/max/last, so spikes survive and a 1 kHz hour-long run draws quickly. Text is UTF-8
+// (daemon/results/plot_text.hpp): labels write their units as they are, "angle [°]", "J [m²/s³]".
 
 #include <cstdint>
 #include <filesystem>
@@ -24,6 +23,8 @@
 #include <vector>
 
 #include <opencv2/core.hpp>
+
+#include "daemon/results/plot_ticks.hpp"
 
 namespace hilstation::daemon {
 
@@ -44,7 +45,7 @@ struct Series {
 
 struct Subplot {
   std::string title;
-  std::string y_label;  // with the unit, e.g. "angle [deg]"
+  std::string y_label;  // with the unit, e.g. "angle [°]"
   std::string x_label = "time [s]";
   std::vector<Series> series;
   std::vector<double> hlines;  // dashed horizontal reference lines, e.g. a +-0.5 deg band
@@ -63,25 +64,7 @@ struct Figure {
   bool share_x = true;  // one x range for all time-series subplots, x label under the last
 };
 
-// Axis limits and tick positions.
-struct AxisTicks {
-  double lo = 0.0;
-  double hi = 1.0;
-  double step = 0.2;
-  std::vector<double> values;  // lo <= v <= hi, multiples of step
-  int decimals = 1;            // digits after the point that show every tick exactly
-};
-
-// Loose labelling (Heckbert, Graphics Gems 1990): step = 1, 2 or 5 x 10^k giving about
-// `target_ticks` ticks, limits widened to multiples of the step that contain [min, max].
-// A degenerate or non-finite range is widened first.
-[[nodiscard]] AxisTicks nice_ticks(double data_min, double data_max, int target_ticks = 6);
-// Ticks for fixed limits: nice step, only the multiples of it inside [lo, hi].
-[[nodiscard]] AxisTicks ticks_within(double lo, double hi, int target_ticks = 6);
-// The label of one tick: fixed with ticks.decimals digits, or %.3g for very large/small values.
-[[nodiscard]] std::string format_tick(double value, const AxisTicks& ticks);
-
-// Draws the figure (BGR, 8 bit).
+// Draws the figure (BGR, 8 bit). Throws std::runtime_error when the font cannot be loaded.
 [[nodiscard]] cv::Mat render_figure(const Figure& figure);
 
 // Renders and writes a PNG. False (with a reason in *error, if given) if the file cannot be

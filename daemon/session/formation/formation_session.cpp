@@ -248,7 +248,7 @@ void StepRecorder::write_plots() {
     u.hlines_label = "limit";
     thrust.subplots.push_back(std::move(u));
   }
-  thrust.subplots.push_back(time_subplot("control effort J (Eq. 3.56)", "J [m^2/s^3]",
+  thrust.subplots.push_back(time_subplot("control effort J (Eq. 3.56)", "J [m²/s³]",
                                          make_series("J", t_orbits_, effort_m2_s3_), fault_orbits));
   // The follower against the reference in the LVLH plane of axes a (across) and b (up).
   const auto plane = [&](std::size_t a, std::size_t b) {

@@ -108,16 +108,16 @@ void write_numerical_figure(const std::filesystem::path& dir, const NumericalSet
   fig.subplots = {
       subplot("Quaternion errors", "q_e",
               series_set(records, "q", 4, [](const auto& r, auto i) { return r.q_BL[i]; })),
-      subplot("Angular velocity errors", "omega_e [rad/s]",
-              series_set(records, "axis ", 3,
+      subplot("Angular velocity errors", "ω_e [rad/s]",
+              series_set(records, "ω_e ", 3,
                          [](const auto& r, auto i) { return r.omega_e_B_rad_s[i]; })),
-      subplot("Adaptive gain (Eq. 4.40)", "rho",
-              series_set(records, "rho", 1, [](const auto& r, auto) { return r.rho; })),
+      subplot("Adaptive gain (Eq. 4.40)", "ρ",
+              series_set(records, "ρ", 1, [](const auto& r, auto) { return r.rho; })),
       subplot(
           "Input voltage", "e_a [V]",
           series_set(records, "v", n, [](const auto& r, auto i) { return r.voltage_cmd_V[i]; })),
-      subplot("Wheel speed", "Omega [rad/s]",
-              series_set(records, "Omega", n,
+      subplot("Wheel speed", "Ω [rad/s]",
+              series_set(records, "Ω", n,
                          [](const auto& r, auto i) { return r.wheel_speed_rad_s[i]; })),
   };
   for (auto& sp : fig.subplots) {

@@ -81,29 +81,29 @@ RwaPlotsResult write_rwa_plots(const std::filesystem::path& dir,
     Figure f =
         make_figure("RWA attitude" + suffix, options.width_px, 44 + 5 * options.subplot_height_px);
     f.subplots.push_back(
-        make_subplot("Euler angles (3-2-1), band +-" + std::string(band) + " deg", "angle [deg]",
+        make_subplot("Euler angles (3-2-1), band ±" + std::string(band) + "°", "angle [°]",
                      axis_series(records, t, &RwaTelemetry::euler321_deg, "angle "), onsets,
                      {-options.band_deg, options.band_deg}));
-    f.subplots.back().hlines_label = "+-" + std::string(band) + " deg";
+    f.subplots.back().hlines_label = "±" + std::string(band) + "°";
     {
       // The same angles, zoomed on the band: the accuracy reached after settling.
       const double zoom = 4.0 * options.band_deg;
-      Subplot sp = make_subplot("Euler angles, zoom on the band", "angle [deg]",
+      Subplot sp = make_subplot("Euler angles, zoom on the band", "angle [°]",
                                 axis_series(records, t, &RwaTelemetry::euler321_deg, "angle "),
                                 onsets, {-options.band_deg, options.band_deg});
       sp.y_range = std::pair{-zoom, zoom};
-      sp.hlines_label = "+-" + std::string(band) + " deg";
+      sp.hlines_label = "±" + std::string(band) + "°";
       f.subplots.push_back(std::move(sp));
     }
     f.subplots.push_back(
-        make_subplot("Angular rate error omega_e", "omega_e [rad/s]",
-                     axis_series(records, t, &RwaTelemetry::omega_e_B_rad_s, "omega_e "), onsets));
+        make_subplot("Angular rate error ω_e (Eq. 4.16)", "ω_e [rad/s]",
+                     axis_series(records, t, &RwaTelemetry::omega_e_B_rad_s, "ω_e "), onsets));
     f.subplots.push_back(
-        make_subplot("Body torque (A tau_rw)", "torque [Nm]",
+        make_subplot("Body torque A τ_rw", "torque [N·m]",
                      axis_series(records, t, &RwaTelemetry::torque_B_Nm, "torque "), onsets));
     f.subplots.push_back(make_subplot(
-        "Adaptive gain rho", "rho",
-        {make_series("rho", t, column(records, [](const RwaTelemetry& r) { return r.rho; }))},
+        "Adaptive gain ρ (Eq. 4.40)", "ρ",
+        {make_series("ρ", t, column(records, [](const RwaTelemetry& r) { return r.rho; }))},
         onsets));
     write_one(result, dir / "attitude.png", f);
   }
@@ -111,13 +111,13 @@ RwaPlotsResult write_rwa_plots(const std::filesystem::path& dir,
     Figure f =
         make_figure("RWA wheels" + suffix, options.width_px, 44 + 3 * options.subplot_height_px);
     f.subplots.push_back(
-        make_subplot("Wheel speeds (measured)", "speed [rad/s]",
+        make_subplot("Wheel speeds Ω (measured)", "Ω [rad/s]",
                      wheel_series(records, t, &RwaTelemetry::wheel_speed_rad_s, wheels), onsets));
     f.subplots.push_back(
-        make_subplot("Commanded voltages", "voltage [V]",
+        make_subplot("Commanded voltages e_a", "e_a [V]",
                      wheel_series(records, t, &RwaTelemetry::voltage_cmd_V, wheels), onsets));
     f.subplots.push_back(
-        make_subplot("Reaction torques (from the measured speeds)", "torque [Nm]",
+        make_subplot("Reaction torques τ_rw (from the measured speeds)", "torque [N·m]",
                      wheel_series(records, t, &RwaTelemetry::reaction_torque_Nm, wheels), onsets));
     write_one(result, dir / "wheels.png", f);
   }

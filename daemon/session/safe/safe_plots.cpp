@@ -32,8 +32,8 @@ Figure errors_figure(std::span<const SafeTelemetry> records, const SafePlotOptio
   }
   f.subplots.push_back(make_subplot(
       "Body-frame errors (Eq. 3.64)", "error [m]",
-      {make_series("x~", t, column(records, [](const SafeTelemetry& r) { return r.error_B[0]; })),
-       make_series("y~", t, column(records, [](const SafeTelemetry& r) { return r.error_B[1]; }))},
+      {make_series("x̃", t, column(records, [](const SafeTelemetry& r) { return r.error_B[0]; })),
+       make_series("ỹ", t, column(records, [](const SafeTelemetry& r) { return r.error_B[1]; }))},
       onsets));
   f.subplots.push_back(make_subplot(
       "Sliding surfaces (Eqs. 3.65, 3.70)", "S [m/s]",
