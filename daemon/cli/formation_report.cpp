@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "daemon/cli/commands.hpp"
+#include "daemon/cli/formation_report.hpp"
 #include "daemon/results/plot.hpp"
 #include "daemon/session/formation/formation_session.hpp"
 
@@ -19,7 +20,7 @@ namespace hilstation::daemon {
 
 namespace {
 
-using Vec3 = Eigen::Vector3d;
+using namespace formation_report;
 using controllers::FormationRunResult;
 constexpr const char* kAxes[3] = {"x", "y", "z"};
 
@@ -28,50 +29,6 @@ struct ReportOptions {
   std::string out = "docs/results-formation.md";
   std::string config_dir = "config";
 };
-
-class Runner {
- public:
-  explicit Runner(std::filesystem::path dir) : dir_(std::move(dir)) {}
-
-  [[nodiscard]] FormationConfig load(const std::string& name) const {
-    return load_formation_config(dir_ / (name + ".toml"));
-  }
-  FormationSessionResult run(const FormationConfig& c, const std::string& label) {
-    ++count_;
-    std::fprintf(stderr, "[%2d] %-58s", count_, label.c_str());
-    std::fflush(stderr);
-    FormationSessionResult r = run_formation(c, {.write_outputs = false, .progress = false});
-    std::fprintf(stderr, " %5.2f s\n", r.wall_s);
-    return r;
-  }
-  [[nodiscard]] const std::filesystem::path& dir() const noexcept { return dir_; }
-
- private:
-  std::filesystem::path dir_;
-  int count_ = 0;
-};
-
-std::string sci(double v) {
-  if (!std::isfinite(v)) return "non-finite";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.2e", v);
-  return text;
-}
-
-std::string ratio(double ours, double thesis) {
-  if (thesis == 0.0 || !std::isfinite(ours)) return "-";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", ours / thesis);
-  return text;
-}
-
-std::string percent(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.1f %%", 100.0 * v);
-  return text;
-}
-
-const char* yes_no(bool ok) { return ok ? "yes" : "**no**"; }
 
 // ---------------------------------------------------------------- chapter 2
 
@@ -152,14 +109,6 @@ void write_ch2_orderings(std::ostream& md, const std::vector<Ch2Case>& c) {
 
 // ---------------------------------------------------------------- chapter 3
 
-struct Ch3Case {
-  const char* column;
-  const char* file;
-  Vec3 thesis_error_m;  // Table 3.3
-  Vec3 thesis_dv_m_s;   // Table 3.4 (0 where the thruster is missing)
-  FormationSessionResult km1, km05, km05_ff;  // 1 km, 0.5 km, 0.5 km with the feed-forward
-};
-
 std::vector<Ch3Case> chapter3_cases() {
   return {
       {"no disturbance, Case I", "formation_s1_case1", Vec3(1.8e-3, 5.0e-3, 2.0e-10),
@@ -226,21 +175,10 @@ std::string ratio_range(const std::vector<Ch3Case>& cases,
   return ratio(lo, 1.0) + " to " + ratio(hi, 1.0);
 }
 
-// A fully actuated chapter 2 law (lab gains, every thruster, 0.1 s loop) on the scenarios of
-// the underactuated cases: S1 (no disturbance) and S2 (differential J2), at 1 km and 0.5 km.
-struct Baseline {
-  const char* law_name;
-  const char* plot_name;  // the plot font is ASCII: no section sign
-  FormationLawChoice law;
-  FormationSessionResult km1, km05;        // S1
-  FormationSessionResult j2_km1, j2_km05;  // S2
-};
-
 std::vector<Baseline> run_baselines(Runner& runner, const std::vector<Ch3Case>& cases) {
   std::vector<Baseline> baselines = {
-      {"ASMC (§2.2.3, lab gains)", "ASMC (lab gains)", FormationLawChoice::Asmc, {}, {}, {}, {}},
-      {"ANTSMC (§2.2.4, lab gains)", "ANTSMC (lab gains)", FormationLawChoice::Antsmc, {}, {}, {},
-       {}}};
+      {"ASMC (§2.2.3, lab gains)", FormationLawChoice::Asmc, {}, {}, {}, {}},
+      {"ANTSMC (§2.2.4, lab gains)", FormationLawChoice::Antsmc, {}, {}, {}, {}}};
   for (Baseline& b : baselines) {
     for (const bool j2 : {false, true}) {
       FormationConfig config = runner.load(cases[j2 ? 2 : 0].file);
@@ -281,159 +219,6 @@ void write_fuel_claim(std::ostream& md, const std::vector<Ch3Case>& cases,
         "fully actuated baseline (u = -E(X_d), 0.5 km) is 5.95e-4 m/s per orbit. The abstract's "
         "number is not backed by any table of chapter 3 (spec ch3 §9.4); the closest printed "
         "one is Case I 59.5 % below Case II (Table 3.4).\n\n";
-}
-
-// The runs Figs. 3.12-3.13 compare at one scale: the underactuated cases' and the baselines'.
-struct EffortColumn {
-  const char* name;         // table column
-  const char* panel_title;  // figure panel
-  FormationSessionResult Ch3Case::*underactuated;
-  FormationSessionResult Baseline::*none, Baseline::*j2;
-};
-const EffortColumn kEffortColumns[] = {
-    {"PCF 1 km", "PCF 1 km (as stated)", &Ch3Case::km1, &Baseline::km1, &Baseline::j2_km1},
-    {"PCF 0.5 km", "PCF 0.5 km", &Ch3Case::km05, &Baseline::km05, &Baseline::j2_km05},
-    // The fully actuated laws track the reference rate already: no feed-forward variant.
-    {"0.5 km + feed-forward", "PCF 0.5 km, Case I/II with the reference feed-forward",
-     &Ch3Case::km05_ff, &Baseline::km05, &Baseline::j2_km05}};
-
-// Case I (case_two false) or Case II, without disturbance or with J2 (chapter3_cases order).
-const FormationSessionResult& underactuated_run(const std::vector<Ch3Case>& cases,
-                                                const EffortColumn& c, bool j2, bool case_two) {
-  return cases[(j2 ? 2U : 0U) + (case_two ? 1U : 0U)].*c.underactuated;
-}
-
-const FormationSessionResult& baseline_run(const Baseline& b, const EffortColumn& c, bool j2) {
-  return b.*(j2 ? c.j2 : c.none);
-}
-
-double effort(const FormationSessionResult& r) { return r.run.control_effort_m2_s3; }
-
-// J from `from_orbits` to the end of the run (J(t) read at the last plot point at or before it).
-double effort_after(const FormationSessionResult& r, double from_orbits) {
-  double at_from = 0.0;
-  for (std::size_t i = 0; i < r.effort_t_orbits.size() && r.effort_t_orbits[i] <= from_orbits; ++i) {
-    at_from = r.effort_m2_s3[i];
-  }
-  return r.run.control_effort_m2_s3 - at_from;
-}
-
-// Figs. 3.12 and 3.13: J of Eq. 3.56 for Case I, Case II and the fully actuated baselines, and
-// the orderings the thesis draws from them (it prints no values).
-void write_control_effort(std::ostream& md, const std::vector<Ch3Case>& cases,
-                          const std::vector<Baseline>& baselines) {
-  md << "| figure | disturbance | scale | J Case I | J Case II";
-  for (const Baseline& b : baselines) md << " | J " << b.law_name << " | its max \\|e\\|, m";
-  md << " |\n|---|---|---|---|---|---|---|---|---|\n";
-  for (const bool j2 : {false, true}) {
-    for (const EffortColumn& c : kEffortColumns) {
-      md << "| " << (j2 ? "3.13" : "3.12") << " | " << (j2 ? "differential J2" : "none") << " | "
-         << c.name << " | " << sci(effort(underactuated_run(cases, c, j2, false))) << " | "
-         << sci(effort(underactuated_run(cases, c, j2, true)));
-      for (const Baseline& b : baselines) {
-        const FormationSessionResult& f = baseline_run(b, c, j2);
-        md << " | " << sci(effort(f)) << " | " << sci(f.run.max_steady_error_m.maxCoeff());
-      }
-      md << " |\n";
-    }
-  }
-  md << "\n| ordering the thesis reports | baseline";
-  for (const EffortColumn& c : kEffortColumns) md << " | " << c.name;
-  md << " |\n|---|---|---|---|---|\n";
-  const auto row = [&](const char* claim, const Baseline* b, auto holds) {
-    md << "| " << claim << " | " << (b != nullptr ? b->law_name : "-");
-    for (const EffortColumn& c : kEffortColumns) md << " | " << holds(c);
-    md << " |\n";
-  };
-  const auto one = [&](const EffortColumn& c, bool j2) -> const FormationSessionResult& {
-    return underactuated_run(cases, c, j2, false);
-  };
-  const auto two = [&](const EffortColumn& c, bool j2) -> const FormationSessionResult& {
-    return underactuated_run(cases, c, j2, true);
-  };
-  row("Fig. 3.12: J(Case I) < J(Case II)", nullptr, [&](const EffortColumn& c) {
-    return std::string(yes_no(effort(one(c, false)) < effort(two(c, false))));
-  });
-  row("Fig. 3.12: the same, J counted from orbit 1 (after the start)", nullptr,
-      [&](const EffortColumn& c) {
-        return std::string(
-            yes_no(effort_after(one(c, false), 1.0) < effort_after(two(c, false), 1.0)));
-      });
-  for (const Baseline& b : baselines) {
-    row("Fig. 3.12: J(Case I) and J(Case II) below the fully actuated J", &b,
-        [&](const EffortColumn& c) {
-          const double f = effort(baseline_run(b, c, false));
-          return std::string(yes_no(effort(one(c, false)) < f && effort(two(c, false)) < f));
-        });
-    row("Fig. 3.13: J(Case I) below the fully actuated J (\"slightly\", the thesis says; ratio)", &b,
-        [&](const EffortColumn& c) {
-          const double r = effort(one(c, true)) / effort(baseline_run(b, c, true));
-          return std::string(yes_no(r < 1.0)) + " (" + ratio(r, 1.0) + ")";
-        });
-    row("Fig. 3.13: J(Case II) not below the fully actuated J (ratio)", &b,
-        [&](const EffortColumn& c) {
-          const double r = effort(two(c, true)) / effort(baseline_run(b, c, true));
-          return std::string(yes_no(r >= 1.0)) + " (" + ratio(r, 1.0) + ")";
-        });
-  }
-  // How much of J the start costs, for the laws as printed (the curves below show it).
-  const auto first_orbit_share = [&](FormationSessionResult Ch3Case::*which) {
-    double lo = 1.0, hi = 0.0;
-    for (const Ch3Case& c : cases) {
-      const double share = 1.0 - effort_after(c.*which, 1.0) / effort(c.*which);
-      lo = std::min(lo, share);
-      hi = std::max(hi, share);
-    }
-    return percent(lo) + " to " + percent(hi);
-  };
-  md << "\nWith the laws as printed, " << first_orbit_share(&Ch3Case::km1) << " (1 km) and "
-     << first_orbit_share(&Ch3Case::km05)
-     << " (0.5 km) of J is spent in the first orbit: at the start the switching term alone has "
-        "to absorb the reference rate Lambda dX_d that the printed law leaves out, and J weighs "
-        "those saturated samples quadratically where Delta V weighs them linearly, so the J "
-        "orderings can differ from the Delta V ones of Table 3.4. With the feed-forward the "
-        "first orbit takes "
-     << first_orbit_share(&Ch3Case::km05_ff) << " of J.\n\n";
-}
-
-// Figs. 3.12 and 3.13 as the thesis draws them, J(t) curves, on a log scale (the laws differ by
-// orders of magnitude): one PNG per figure beside the results file, linked from it.
-void write_effort_figures(std::ostream& md, const std::filesystem::path& out_md,
-                          const std::vector<Ch3Case>& cases, const std::vector<Baseline>& baselines) {
-  const auto log_curve = [](std::string label, const FormationSessionResult& r) {
-    Series s;
-    s.label = std::move(label);
-    for (std::size_t i = 0; i < r.effort_m2_s3.size(); ++i) {
-      if (r.effort_m2_s3[i] <= 0.0) continue;  // before the first thrust
-      s.x.push_back(r.effort_t_orbits[i]);
-      s.y.push_back(std::log10(r.effort_m2_s3[i]));
-    }
-    return s;
-  };
-  for (const bool j2 : {false, true}) {
-    Figure figure;
-    figure.title = std::string(j2 ? "Fig. 3.13" : "Fig. 3.12") + ": control effort J(t), Eq. 3.56, " +
-                   (j2 ? "differential J2" : "no disturbance");
-    for (const EffortColumn& c : kEffortColumns) {
-      Subplot p;
-      p.title = c.panel_title;
-      p.y_label = "log₁₀ J [m²/s³]";
-      p.x_label = "time [orbits]";
-      p.series = {log_curve("Case I", underactuated_run(cases, c, j2, false)),
-                  log_curve("Case II", underactuated_run(cases, c, j2, true))};
-      for (const Baseline& b : baselines) {
-        p.series.push_back(log_curve(std::string("fully actuated ") + b.plot_name,
-                                     baseline_run(b, c, j2)));
-      }
-      figure.subplots.push_back(std::move(p));
-    }
-    const std::string name = out_md.stem().string() + (j2 ? "-fig3_13.png" : "-fig3_12.png");
-    std::string error;
-    if (!write_figure_png(out_md.parent_path() / name, figure, &error)) {
-      throw std::runtime_error(error);  // "cannot write 'FILE': why"
-    }
-    md << "![" << figure.title << "](" << name << ")\n\n";
-  }
 }
 
 // ---------------------------------------------------------------- every scenario file
