@@ -1,5 +1,6 @@
 #include "daemon/core/scheduler.hpp"
 
+#include <algorithm>
 #include <cassert>
 
 namespace hilstation::daemon {
@@ -81,23 +82,72 @@ TimingSnapshot Scheduler::make_snapshot() const noexcept {
   };
 }
 
-TimingSnapshot Scheduler::run(CyclePhases& phases) noexcept {
-  using std::chrono::nanoseconds;
-  const nanoseconds period = timing_.period;
+// read -> update -> write on the stopwatch; a phase that does not return Ok ends the cycle (and
+// the run). Returns the result and when the work finished on the scheduling clock.
+std::pair<CycleResult, timing::TimePoint> Scheduler::run_phases(CyclePhases& phases,
+                                                                const CycleTick& tick) noexcept {
+  const bool one_clock = &stopwatch_ == &clock_;
+  const timing::TimePoint began = one_clock ? tick.now : stopwatch_.now();
+  CycleResult result = phases.read(tick);
+  const timing::TimePoint after_read = stopwatch_.now();
+  read_.record(after_read - began);
+  timing::TimePoint finished = after_read;
+  if (result == CycleResult::Ok) {
+    result = phases.update(tick);
+    const timing::TimePoint after_update = stopwatch_.now();
+    update_.record(after_update - after_read);
+    finished = after_update;
+    if (result == CycleResult::Ok) {
+      result = phases.write(tick);
+      const timing::TimePoint after_write = stopwatch_.now();
+      write_.record(after_write - after_update);
+      finished = after_write;
+    }
+  }
+  execution_.record(finished - began);
+  return {result, one_clock ? finished : clock_.now()};
+}
 
+// Slots to advance after a cycle that ended at `end`: 1 on time; after an overrun, under
+// SkipMissed the first slot still ahead (the dropped ones counted as slips), under CatchUp 1.
+std::uint64_t Scheduler::slots_after(timing::TimePoint deadline, timing::TimePoint end) noexcept {
+  const std::chrono::nanoseconds period = timing_.period;
+  if (end <= deadline + period) {
+    consecutive_overruns_ = 0;
+    return 1;
+  }
+  ++overruns_;
+  ++consecutive_overruns_;
+  max_consecutive_overruns_ = std::max(max_consecutive_overruns_, consecutive_overruns_);
+  if (timing_.overrun != OverrunPolicy::SkipMissed) return 1;
+  // First slot whose deadline is not already behind `end`: ceil((end - deadline) / period).
+  const std::chrono::nanoseconds late = end - deadline;
+  const auto advance = static_cast<std::uint64_t>((late + period - std::chrono::nanoseconds{1}) / period);
+  slips_ += advance - 1;
+  return advance;
+}
+
+std::optional<StopReason> Scheduler::stop_after(CycleResult result) const noexcept {
+  if (result == CycleResult::Stop) return StopReason::CycleStop;
+  if (result == CycleResult::Error) return StopReason::CycleError;
+  if (timing_.max_cycles != 0 && cycles_ >= timing_.max_cycles) return StopReason::MaxCycles;
+  if (timing_.max_consecutive_overruns != 0 &&
+      consecutive_overruns_ >= timing_.max_consecutive_overruns) {
+    return StopReason::TooManyOverruns;
+  }
+  return std::nullopt;
+}
+
+TimingSnapshot Scheduler::run(CyclePhases& phases) noexcept {
   cycles_ = overruns_ = slips_ = 0;
   consecutive_overruns_ = max_consecutive_overruns_ = last_index_ = 0;
-  wake_latency_.reset();
-  execution_.reset();
-  read_.reset();
-  update_.reset();
-  write_.reset();
+  for (auto* stats : {&wake_latency_, &execution_, &read_, &update_, &write_}) stats->reset();
   stop_reason_ = StopReason::Running;
 
   start_ = clock_.now();
   last_wake_ = start_;
   timing::TimePoint deadline = start_;
-  timing::TimePoint previous_deadline = start_ - period;  // first cycle accounts for one nominal period
+  timing::TimePoint previous_deadline = start_ - timing_.period;  // first cycle: one period
   std::uint64_t index = 0;
 
   for (;;) {
@@ -118,74 +168,23 @@ TimingSnapshot Scheduler::run(CyclePhases& phases) noexcept {
     const timing::TimePoint woke = clock_.now();
     const CycleTick tick{
         .now = woke, .deadline = deadline, .period = deadline - previous_deadline, .index = index};
-
-    // read -> update -> write; a phase that does not return Ok ends the cycle and the run.
-    const timing::TimePoint began = &stopwatch_ == &clock_ ? woke : stopwatch_.now();
-    CycleResult result = phases.read(tick);
-    const timing::TimePoint after_read = stopwatch_.now();
-    read_.record(after_read - began);
-    timing::TimePoint finished = after_read;
-    if (result == CycleResult::Ok) {
-      result = phases.update(tick);
-      const timing::TimePoint after_update = stopwatch_.now();
-      update_.record(after_update - after_read);
-      finished = after_update;
-      if (result == CycleResult::Ok) {
-        result = phases.write(tick);
-        const timing::TimePoint after_write = stopwatch_.now();
-        write_.record(after_write - after_update);
-        finished = after_write;
-      }
-    }
-    const timing::TimePoint end = &stopwatch_ == &clock_ ? finished : clock_.now();
+    const auto [result, end] = run_phases(phases, tick);
     wake_latency_.record(woke - deadline);
-    execution_.record(finished - began);
     ++cycles_;
     last_index_ = index;
     last_wake_ = woke;
     previous_deadline = deadline;
 
-    // Schedule the next deadline from the previous one (never from `end`: no drift).
-    timing::TimePoint next = deadline + period;
-    std::uint64_t advance = 1;
-    if (end > next) {
-      ++overruns_;
-      ++consecutive_overruns_;
-      if (consecutive_overruns_ > max_consecutive_overruns_) {
-        max_consecutive_overruns_ = consecutive_overruns_;
-      }
-      if (timing_.overrun == OverrunPolicy::SkipMissed) {
-        // First slot whose deadline is not already behind `end`: ceil((end - deadline) / period).
-        const nanoseconds late = end - deadline;
-        advance = static_cast<std::uint64_t>((late + period - nanoseconds{1}) / period);
-        slips_ += advance - 1;
-        next = deadline + period * static_cast<std::int64_t>(advance);
-      }
-    } else {
-      consecutive_overruns_ = 0;
-    }
+    // The next deadline counts from this one (never from `end`: no drift).
+    const std::uint64_t advance = slots_after(deadline, end);
     index += advance;
-    deadline = next;
+    deadline += timing_.period * static_cast<std::int64_t>(advance);
 
     if (timing_.publish_every_cycles != 0 && cycles_ % timing_.publish_every_cycles == 0) {
       live_.set(make_snapshot());
     }
-
-    if (result == CycleResult::Stop) {
-      stop_reason_ = StopReason::CycleStop;
-      break;
-    }
-    if (result == CycleResult::Error) {
-      stop_reason_ = StopReason::CycleError;
-      break;
-    }
-    if (timing_.max_cycles != 0 && cycles_ >= timing_.max_cycles) {
-      stop_reason_ = StopReason::MaxCycles;
-      break;
-    }
-    if (timing_.max_consecutive_overruns != 0 &&
-        consecutive_overruns_ >= timing_.max_consecutive_overruns) {
-      stop_reason_ = StopReason::TooManyOverruns;
+    if (const auto stop = stop_after(result)) {
+      stop_reason_ = *stop;
       break;
     }
   }

@@ -176,6 +176,10 @@ class Scheduler {
 
  private:
   [[nodiscard]] TimingSnapshot make_snapshot() const noexcept;
+  std::pair<CycleResult, timing::TimePoint> run_phases(CyclePhases& phases,
+                                                      const CycleTick& tick) noexcept;
+  std::uint64_t slots_after(timing::TimePoint deadline, timing::TimePoint end) noexcept;
+  [[nodiscard]] std::optional<StopReason> stop_after(CycleResult result) const noexcept;
 
   timing::Clock& clock_;
   const timing::Clock& stopwatch_;
