@@ -154,20 +154,9 @@ CycleResult RwaSession::write(const CycleTick& tick) noexcept {
     rec_.euler321_deg[k] = euler[k];
     rec_.omega_e_B_rad_s[k] = error_.omega_e_B_rad_s[k];
   }
-  if (const auto snap = loop_live_ ? loop_live_->try_get() : std::nullopt) {
-    overruns_seen_ = snap->value.overruns;
-    rec_.exec_time_us = snap->value.execution.max_us;
-  }
-  rec_.wake_latency_us =
-      std::chrono::duration<double, std::micro>(tick.now - (start_ + tick.index * period_)).count();
-  rec_.overruns = overruns_seen_;
-  if (tick.index % 25 == 0) link_rx_frames_ = port_->link_stats().frames_rx;  // a histogram pass
-  rec_.link_rx_frames = link_rx_frames_;
-
   const bool finite = command_.valid && state_finite && sent.non_finite() == 0;
   const CycleResult result = check_safety(finite);
-  (void)recorder_.try_push(rec_);
-  live_.set(rec_);
+  publish(rec_, tick, 25);
   return result;
 }
 

@@ -57,10 +57,24 @@ sim::SpacecraftParams checked_params(const RwaConfig& cfg, const controllers::Wh
   return params;
 }
 
+BoardSessionSetup board_session_setup(const RwaRunRequest& r) {
+  const RwaConfig& c = r.config;
+  return {.name = c.name,
+          .out_dir = c.out_dir,
+          .source = c.source,
+          .mode = r.mode,
+          .period = std::chrono::nanoseconds(static_cast<long>(1e9 / c.rate_Hz)),
+          .channel_count = c.wheel_count(),
+          .seed = c.emulator.seed,
+          .acknowledged = ", 0 V acknowledged by the board",
+          .not_acknowledged = ", 0 V not acknowledged: the board watchdog zeroes the wheels"};
+}
+
 }  // namespace
 
 RwaSession::RwaSession(const RwaRunRequest& request)
-    : request_(checked(request)),
+    : BoardSession(board_session_setup(checked(request)), request.host_faults),
+      request_(request),
       cfg_(request.config),
       n_(cfg_.wheel_count()),
       A_(controllers::WheelDistribution::of(cfg_.configuration)),
@@ -77,22 +91,7 @@ RwaSession::RwaSession(const RwaRunRequest& request)
       // Lab: each wheel's voltage offset is estimated from its tachometer and taken off its
       // commands (controllers/rwa/wheel_offset_observer.hpp); thesis: off, the law alone copes.
       offset_observer_Hz_(cfg_.offset_observer_Hz.value_or(cfg_.profile == GainProfile::lab ? 5.0 : 0.0)),
-      period_(std::chrono::nanoseconds(static_cast<long>(1e9 / cfg_.rate_Hz))),
-      substeps_(std::max(1, static_cast<int>(std::ceil(1.0 / cfg_.rate_Hz / 0.002)))),
-      dir_(prepare_run_directory(cfg_.out_dir, cfg_.name, cfg_.source)),
-      logger_(make_session_logger(dir_)),
-      clock_(simulate() ? static_cast<timing::Clock&>(manual_clock_)
-                        : static_cast<timing::Clock&>(steady_clock_)),
-      events_(dir_ / "events.log", clock_),
-      recorder_([this] {
-        RecorderOptions o;
-        o.csv_path = dir_ / "telemetry.csv";
-        o.channel_count = n_;
-        o.events = &events_;
-        for (const auto& f : request_.host_faults) o.fault_labels.push_back(f.text);
-        return o;
-      }()),
-      host_rng_(cfg_.emulator.seed ^ 0x9E3779B97F4A7C15ULL) {
+      substeps_(std::max(1, static_cast<int>(std::ceil(1.0 / cfg_.rate_Hz / 0.002)))) {
   const double period_s = 1.0 / cfg_.rate_Hz;
   for (int i = 0; i < n_; ++i) {
     offset_observers_.push_back(value_or_throw(
@@ -119,23 +118,11 @@ RwaSession::RwaSession(const RwaRunRequest& request)
 int run_rwa_session(const RwaRunRequest& request) { return RwaSession(request).run(); }
 
 int RwaSession::run() {
-  recorder_.start();
-  const SessionOutcome outcome = run_session(
-      *this, {.clock = clock_,
-              .timing = {.period = period_,
-                         .overrun = cfg_.overrun,
-                         .max_duration = std::chrono::nanoseconds(static_cast<long>(cfg_.duration_s * 1e9)),
-                         .publish_every_cycles = static_cast<std::uint64_t>(cfg_.rate_Hz)},
-              .realtime_priority = simulate() ? 0 : cfg_.realtime_priority,
-              .progress = request_.progress,
-              .events = &events_,
-              .logger = logger_.get()});
-  const drivers::LinkStats link = port_->link_stats();
-  port_.reset();
-  recorder_.stop();
-  write_summary(outcome, link);
-  emulator_.reset();
-  return session_exit_code(outcome.stop_reason, outcome.signal);
+  return execute({.period = period_,
+                  .overrun = cfg_.overrun,
+                  .max_duration = std::chrono::nanoseconds(static_cast<long>(cfg_.duration_s * 1e9)),
+                  .publish_every_cycles = static_cast<std::uint64_t>(cfg_.rate_Hz)},
+                 cfg_.realtime_priority, request_.progress);
 }
 
 void RwaSession::open() {
@@ -146,20 +133,14 @@ void RwaSession::open() {
     link_name_ = "in-process";
     return;
   }
-  drivers::LinkConfig link;
-  if (request_.start_emulator || cfg_.link == "emulate") {
+  const bool emulate = request_.start_emulator || cfg_.link == "emulate";
+  if (emulate) {
     emulator_ = std::make_unique<EmulatorProcess>(request_.hilstation_binary,
                                                   wheel_emulator_arguments(cfg_, request_.board_faults),
                                                   dir_ / "emulator.log", 10s);
     events_.write(EventLevel::Info, "emulator", "started on " + emulator_->pty_path());
-    link = drivers::PtyLink{.path = emulator_->pty_path(), .baud_rate_Bd = std::nullopt};
-    link_name_ = "pty:" + emulator_->pty_path();
-  } else {
-    auto parsed = drivers::parse_link_spec(cfg_.link);
-    if (!parsed) throw std::runtime_error("link.device: " + parsed.error());
-    link = parsed.value();
-    link_name_ = cfg_.link;
   }
+  const drivers::LinkConfig link = link_config(cfg_.link, emulate);
   const auto handshake = std::chrono::milliseconds(static_cast<long>(cfg_.handshake_timeout_s * 1000.0));
   port_ = std::make_unique<LinkWheelPort>(link, clock_, handshake, *logger_, cfg_.board_id, n_);
 }
@@ -207,28 +188,7 @@ std::string RwaSession::prepare_failure() const {
   return port_->failed() ? "link_failed" : "spin_up_failed";
 }
 
-void RwaSession::on_start(timing::TimePoint start, const drivers::LatestValue<TimingSnapshot>& loop) {
-  start_ = start;
-  events_.set_session_start(start);
-  loop_live_ = &loop;
-}
-
-// 0 V acknowledged by the board, or its watchdog takes over.
-bool RwaSession::safe_stop(const std::string& reason) {
-  const auto safe = port_->safe_stop();
-  events_.write(reason == "completed" ? EventLevel::Info : EventLevel::Error, "safe_stop",
-                "reason " + reason +
-                    (safe.acknowledged ? ", 0 V acknowledged by the board"
-                                       : ", 0 V not acknowledged: the board watchdog zeroes the wheels"));
-  if (port_->failed()) events_.write(EventLevel::Error, "link", port_->failure());
-  return safe.acknowledged;
-}
-
-bool RwaSession::progress(std::string& text, double& t_s) {
-  const auto rec = live_.try_get();
-  if (!rec) return false;
-  const RwaTelemetry& r = rec->value;
-  t_s = r.t_s;
+std::string RwaSession::progress_text(const RwaTelemetry& r) const {
   char line[256];
   int used = std::snprintf(line, sizeof line,
                            "[%6.1f/%.0f s] euler [%+7.3f %+7.3f %+7.3f] deg  rho %.3f  wheels [",
@@ -238,9 +198,7 @@ bool RwaSession::progress(std::string& text, double& t_s) {
     used += std::snprintf(line + used, sizeof line - static_cast<std::size_t>(used), "%s%+6.0f",
                           i ? " " : "", r.wheel_speed_rad_s[i]);
   }
-  text = line;
-  text += "] rad/s  overruns " + std::to_string(r.overruns);
-  return true;
+  return std::string(line) + "] rad/s  overruns " + std::to_string(r.overruns);
 }
 
 void RwaSession::write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link) {

@@ -32,14 +32,11 @@
 #include "controllers/rwa/wheel_offset_observer.hpp"
 #include "daemon/config/rwa_config.hpp"
 #include "daemon/core/fault_spec.hpp"
-#include "daemon/session/emulator_process.hpp"
+#include "daemon/session/board_session.hpp"
 #include "daemon/session/host_faults.hpp"
 #include "daemon/session/rwa/rwa_model.hpp"
 #include "daemon/session/rwa/rwa_ports.hpp"
 #include "daemon/session/rwa/rwa_telemetry.hpp"
-#include "daemon/session/session_runner.hpp"
-#include "daemon/session/session_support.hpp"
-#include "daemon/telemetry/events_log.hpp"
 #include "sim/attitude/spacecraft.hpp"
 
 namespace hilstation::daemon {
@@ -60,7 +57,7 @@ struct RwaRunRequest {
 // 130/143 stopped by SIGINT/SIGTERM. Throws on startup errors (bad config, no board).
 int run_rwa_session(const RwaRunRequest& request);
 
-class RwaSession final : public SessionBody {
+class RwaSession final : public BoardSession<RwaTelemetryLayout, WheelPort> {
  public:
   // Checks the request (host faults, link budget, the spacecraft model), builds the model, the
   // law and the estimators and opens the run directory. Throws naming what is wrong.
@@ -73,22 +70,17 @@ class RwaSession final : public SessionBody {
   void open() override;
   bool prepare() override;
   std::string prepare_failure() const override;
-  void on_start(timing::TimePoint start,
-                const drivers::LatestValue<TimingSnapshot>& loop) override;
-  std::string stop_reason() const override { return stop_reason_; }
-  bool safe_stop(const std::string& reason) override;
-  bool progress(std::string& text, double& t_s) override;
   // CyclePhases (rwa_cycle.cpp)
   CycleResult read(const CycleTick& tick) noexcept override;
   CycleResult update(const CycleTick& tick) noexcept override;
   CycleResult write(const CycleTick& tick) noexcept override;
 
  private:
-  [[nodiscard]] bool simulate() const noexcept { return request_.mode == SessionMode::Simulate; }
+  std::string progress_text(const RwaTelemetry& r) const override;
+  void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link) override;
   void read_report(const std::optional<drivers::Versioned<drivers::WheelReport>>& report) noexcept;
   void check_controllability() noexcept;
   [[nodiscard]] CycleResult check_safety(bool finite) noexcept;
-  void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link);
 
   // Set-up (constructor).
   const RwaRunRequest& request_;
@@ -104,26 +96,12 @@ class RwaSession final : public SessionBody {
   const double offset_observer_Hz_;
   std::vector<controllers::WheelOffsetObserver> offset_observers_;
   std::vector<controllers::AlphaBetaEstimator> estimators_;  // tachometer speed -> rate
-  const std::chrono::nanoseconds period_;
   const int substeps_;
-  const std::filesystem::path dir_;
-  std::shared_ptr<spdlog::logger> logger_;
-  timing::SteadyClock steady_clock_;
-  timing::ManualClock manual_clock_;
-  timing::Clock& clock_;
-  EventsLog events_;
-  RwaTelemetryRecorder recorder_;
-
-  // Hardware (open()).
-  std::unique_ptr<EmulatorProcess> emulator_;
-  std::unique_ptr<WheelPort> port_;
-  std::string link_name_;
   bool spin_up_reached_ = true;
 
   // Control-thread state.
   sim::SpacecraftState x_;
   Eigen::Vector3d omega_dot_prev_ = Eigen::Vector3d::Zero();
-  std::mt19937_64 host_rng_;
   std::array<double, sim::kMaxWheels> held_V_{};  // a stuck wheel's command
   std::array<double, sim::kMaxWheels> last_V_{};
   std::array<bool, sim::kMaxWheels> was_stuck_{};
@@ -136,13 +114,6 @@ class RwaSession final : public SessionBody {
   controllers::ControllabilityReport controllability_;
   controllers::ControllabilityReport worst_controllability_;
   double worst_controllability_t_s_ = 0.0;
-  std::uint64_t stale_cycles_ = 0;
-  std::uint64_t overruns_seen_ = 0;
-  std::uint64_t link_rx_frames_ = 0;
-  timing::TimePoint start_{};
-  const drivers::LatestValue<TimingSnapshot>* loop_live_ = nullptr;
-  drivers::LatestValue<RwaTelemetry> live_;
-  std::string stop_reason_ = "completed";
 
   // Handed from phase to phase within one cycle.
   RwaTelemetry rec_;

@@ -124,18 +124,7 @@ CycleResult SafeSession::write(const CycleTick& tick) noexcept {
     sent_mask_ = mask;
   }
 
-  if (const auto snap = loop_live_ ? loop_live_->try_get() : std::nullopt) {
-    overruns_seen_ = snap->value.overruns;
-    rec_.exec_time_us = snap->value.execution.max_us;
-  }
-  rec_.wake_latency_us = 1e-3 * static_cast<double>(
-                                    (tick.now - (start_ + static_cast<std::int64_t>(tick.index) * period_))
-                                        .count());
-  rec_.overruns = overruns_seen_;
-  if (tick.index % 10 == 0) link_rx_frames_ = port_->link_stats().frames_rx;
-  rec_.link_rx_frames = link_rx_frames_;
-  (void)recorder_.try_push(rec_);
-  live_.set(rec_);
+  publish(rec_, tick, 10);
   return result;
 }
 

@@ -109,6 +109,18 @@ std::vector<std::string> emulator_arguments(const SafeRunRequest& r,
   return args.with_faults(r.board_faults);
 }
 
+BoardSessionSetup board_session_setup(const SafeRunRequest& r) {
+  const SafeConfig& c = r.config;
+  return {.name = c.name,
+          .out_dir = c.out_dir,
+          .source = c.source,
+          .mode = r.mode,
+          .period = timing::from_s(1.0 / c.rate_Hz),
+          .seed = c.emulator.seed,
+          .acknowledged = ", all valves closed, acknowledged by the board",
+          .not_acknowledged = ", closing not acknowledged: the board watchdog closes the valves"};
+}
+
 }  // namespace
 
 void validate_safe_host_faults(const std::vector<FaultSpec>& faults) {
@@ -124,23 +136,10 @@ void validate_safe_host_faults(const std::vector<FaultSpec>& faults) {
 int run_safe_session(const SafeRunRequest& request) { return SafeSession(request).run(); }
 
 SafeSession::SafeSession(const SafeRunRequest& request)
-    : request_(checked(request)),
+    : BoardSession(board_session_setup(checked(request)), request.host_faults),
+      request_(request),
       cfg_(request.config),
-      profile_(checked_profile(cfg_)),
-      period_(timing::from_s(1.0 / cfg_.rate_Hz)),
-      dir_(prepare_run_directory(cfg_.out_dir, cfg_.name, cfg_.source)),
-      logger_(make_session_logger(dir_)),
-      clock_(simulate() ? static_cast<timing::Clock&>(manual_clock_)
-                        : static_cast<timing::Clock&>(steady_clock_)),
-      events_(dir_ / "events.log", clock_),
-      recorder_([this] {
-        RecorderOptions o;
-        o.csv_path = dir_ / "telemetry.csv";
-        o.events = &events_;
-        for (const auto& f : request_.host_faults) o.fault_labels.push_back(f.text);
-        return o;
-      }()),
-      host_rng_(cfg_.emulator.seed ^ 0x9E3779B97F4A7C15ULL) {
+      profile_(checked_profile(cfg_)) {
   events_.write(EventLevel::Info, "session",
                 "SAFE session " + cfg_.name + ", " + std::string(configuration_name(cfg_.configuration)) +
                     ", profile " + std::string(controllers::to_string(cfg_.profile)) + ", mode " +
@@ -150,28 +149,19 @@ SafeSession::SafeSession(const SafeRunRequest& request)
 }
 
 int SafeSession::run() {
-  recorder_.start();
-  const SessionOutcome outcome = run_session(
-      *this, {.clock = clock_,
-              .timing = {.period = period_,
-                         .overrun = cfg_.overrun,
-                         .max_duration = timing::from_s(cfg_.duration_s),
-                         .publish_every_cycles = static_cast<std::uint64_t>(cfg_.rate_Hz)},
-              .realtime_priority = simulate() ? 0 : cfg_.realtime_priority,
-              .progress = request_.progress,
-              .events = &events_,
-              .logger = logger_.get()});
+  return execute({.period = period_,
+                  .overrun = cfg_.overrun,
+                  .max_duration = timing::from_s(cfg_.duration_s),
+                  .publish_every_cycles = static_cast<std::uint64_t>(cfg_.rate_Hz)},
+                 cfg_.realtime_priority, request_.progress);
+}
+
+void SafeSession::close() {
   if (camera_) {
     camera_stats_ = camera_->stats();
     camera_frame_errors_ = camera_->frame_errors();
   }
   camera_.reset();
-  const drivers::LinkStats link = port_->link_stats();
-  recorder_.stop();
-  write_summary(outcome, link);
-  port_.reset();
-  emulator_.reset();
-  return session_exit_code(outcome.stop_reason, outcome.signal);
 }
 
 void SafeSession::open() {
@@ -210,7 +200,6 @@ void SafeSession::open_bench() {
 }
 
 void SafeSession::open_link_and_camera() {
-  drivers::LinkConfig link;
   std::string camera = cfg_.camera;
   if (request_.start_emulator || cfg_.link == "emulate" || cfg_.camera == "emulate") {
     emulator_ = std::make_unique<EmulatorProcess>(
@@ -219,15 +208,8 @@ void SafeSession::open_link_and_camera() {
     events_.write(EventLevel::Info, "emulator",
                   "started on " + emulator_->pty_path() + ", camera " + emulator_->camera_url());
   }
-  if (emulator_ && (request_.start_emulator || cfg_.link == "emulate")) {
-    link = drivers::PtyLink{.path = emulator_->pty_path(), .baud_rate_Bd = std::nullopt};
-    link_name_ = "pty:" + emulator_->pty_path();
-  } else {
-    auto parsed = drivers::parse_link_spec(cfg_.link);
-    if (!parsed) throw std::runtime_error("link.device: " + parsed.error());
-    link = parsed.value();
-    link_name_ = cfg_.link;
-  }
+  const drivers::LinkConfig link =
+      link_config(cfg_.link, request_.start_emulator || cfg_.link == "emulate");
   if (emulator_ && (request_.start_emulator || camera == "emulate")) camera = emulator_->camera_url();
   camera_name_ = camera;
   // The camera first: a source that will not open fails the start before the board is armed.
@@ -274,37 +256,18 @@ std::string SafeSession::prepare_failure() const {
 
 void SafeSession::on_start(timing::TimePoint start,
                            const drivers::LatestValue<TimingSnapshot>& loop) {
-  start_ = start;
-  events_.set_session_start(start);
+  BoardSession::on_start(start, loop);
   last_report_at_ = start;
-  loop_live_ = &loop;
 }
 
-// Every valve closed, acknowledged by the board (or closed by its watchdog).
-bool SafeSession::safe_stop(const std::string& reason) {
-  const bool acknowledged = port_->safe_stop().acknowledged;
-  events_.write(reason == "completed" ? EventLevel::Info : EventLevel::Error, "safe_stop",
-                "reason " + reason +
-                    (acknowledged ? ", all valves closed, acknowledged by the board"
-                                  : ", closing not acknowledged: the board watchdog closes the valves"));
-  if (port_->failed()) events_.write(EventLevel::Error, "link", port_->failure());
-  return acknowledged;
-}
-
-bool SafeSession::progress(std::string& text, double& t_s) {
-  const auto rec = live_.try_get();
-  if (!rec) return false;
-  const SafeTelemetry& r = rec->value;
-  t_s = r.t_s;
+std::string SafeSession::progress_text(const SafeTelemetry& r) const {
   char line[200];
   std::snprintf(line, sizeof line,
                 "[%6.1f/%.0f s] pose (%+.4f, %+.4f) m  error %.4f m  valves %02X  pose age %.0f ms",
                 r.t_s, cfg_.duration_s, r.pose_estimate[0], r.pose_estimate[1],
                 std::hypot(r.error_I_m[0], r.error_I_m[1]), r.valves_applied, r.pose_age_ms);
-  text = line;
-  return true;
+  return line;
 }
-
 
 void SafeSession::write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link) {
   const std::vector<SafeTelemetry>& records = recorder_.records();

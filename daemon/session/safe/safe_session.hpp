@@ -30,14 +30,11 @@
 #include "controllers/safe/safe_gains.hpp"
 #include "daemon/config/safe_config.hpp"
 #include "daemon/core/fault_spec.hpp"
-#include "daemon/session/emulator_process.hpp"
+#include "daemon/session/board_session.hpp"
 #include "daemon/session/host_faults.hpp"
 #include "daemon/session/safe/safe_ports.hpp"
 #include "daemon/session/safe/safe_pose_feed.hpp"
 #include "daemon/session/safe/safe_telemetry.hpp"
-#include "daemon/session/session_runner.hpp"
-#include "daemon/session/session_support.hpp"
-#include "daemon/telemetry/events_log.hpp"
 
 namespace hilstation::daemon {
 
@@ -61,7 +58,7 @@ void validate_safe_host_faults(const std::vector<FaultSpec>& faults);
 // camera).
 int run_safe_session(const SafeRunRequest& request);
 
-class SafeSession final : public SessionBody {
+class SafeSession final : public BoardSession<SafeTelemetryLayout, ValvePort> {
  public:
   // Checks the request and the gains, opens the run directory. Throws naming what is wrong.
   explicit SafeSession(const SafeRunRequest& request);
@@ -75,16 +72,15 @@ class SafeSession final : public SessionBody {
   std::string prepare_failure() const override;
   void on_start(timing::TimePoint start,
                 const drivers::LatestValue<TimingSnapshot>& loop) override;
-  std::string stop_reason() const override { return stop_reason_; }
-  bool safe_stop(const std::string& reason) override;
-  bool progress(std::string& text, double& t_s) override;
   // CyclePhases (safe_cycle.cpp)
   CycleResult read(const CycleTick& tick) noexcept override;
   CycleResult update(const CycleTick& tick) noexcept override;
   CycleResult write(const CycleTick& tick) noexcept override;
 
  private:
-  [[nodiscard]] bool simulate() const noexcept { return request_.mode == SessionMode::Simulate; }
+  std::string progress_text(const SafeTelemetry& r) const override;
+  void close() override;
+  void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link) override;
   [[nodiscard]] bool camera_emulated() const noexcept {
     return simulate() || request_.start_emulator || cfg_.camera == "emulate";
   }
@@ -94,32 +90,18 @@ class SafeSession final : public SessionBody {
   void open_bench();
   void open_link_and_camera();
   [[nodiscard]] std::string stop_check(timing::TimePoint now) const noexcept;
-  void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link);
 
   const SafeRunRequest& request_;
   const SafeConfig& cfg_;
   const controllers::SafeControlProfile profile_;
-  const std::chrono::nanoseconds period_;
-  const std::filesystem::path dir_;
-  std::shared_ptr<spdlog::logger> logger_;
-  timing::SteadyClock steady_clock_;
-  timing::ManualClock manual_clock_;
-  timing::Clock& clock_;
-  EventsLog events_;
-  SafeTelemetryRecorder recorder_;
-  std::mt19937_64 host_rng_;
 
   // Hardware (open()).
-  std::unique_ptr<EmulatorProcess> emulator_;
   std::unique_ptr<SafePoseFeed> feed_;
-  std::unique_ptr<ValvePort> port_;
   BenchValvePort* bench_ = nullptr;  // port_ in simulate
   std::unique_ptr<CameraThread> camera_;
-  std::string link_name_;
   std::string camera_name_;
 
   // Control-thread state.
-  timing::TimePoint start_{};
   std::uint64_t last_report_generation_ = 0;
   timing::TimePoint last_report_at_{};
   std::uint32_t report_flags_ = 0;
@@ -127,15 +109,9 @@ class SafeSession final : public SessionBody {
   std::uint8_t sent_mask_ = 0;
   std::uint8_t stuck_mask_ = 0;  // state of each stuck valve, taken when it stuck
   std::uint8_t stuck_valves_ = 0;
-  std::uint64_t stale_cycles_ = 0;
-  std::uint64_t overruns_seen_ = 0;
-  std::uint64_t link_rx_frames_ = 0;
   PoseEstimate last_estimate_;
-  const drivers::LatestValue<TimingSnapshot>* loop_live_ = nullptr;
-  drivers::LatestValue<SafeTelemetry> live_;
   vision::CaptureStats camera_stats_;  // taken before the camera thread stops
   std::uint64_t camera_frame_errors_ = 0;
-  std::string stop_reason_ = "completed";
 
   // Handed from phase to phase within one cycle.
   SafeTelemetry rec_;
