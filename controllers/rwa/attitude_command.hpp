@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "controllers/common/controller_types.hpp"
+#include "controllers/rwa/attitude_error.hpp"
 
 namespace hilstation::controllers {
 
@@ -29,6 +30,18 @@ inline AttitudeCommand rejected_command(GainProfile profile, int wheel_count) no
   command.wheel_voltage_V = WheelVector::Constant(wheel_count, kNaN);
   command.torque_delivered_B_Nm.setConstant(kNaN);
   return command;
+}
+
+// Every attitude law counts its updates and refuses a non-finite error or wheel speed the same
+// way: flagged and counted in its Status (update_count, input_rejected, input_rejected_count);
+// the law then returns rejected_command(). True when the input is refused.
+template <class Status>
+bool reject_non_finite_input(Status& status, const AttitudeError& error,
+                             const WheelVector& wheel_speed_rad_s) noexcept {
+  ++status.update_count;
+  status.input_rejected = !all_finite(error) || !wheel_speed_rad_s.allFinite();
+  if (status.input_rejected) ++status.input_rejected_count;
+  return status.input_rejected;
 }
 
 }  // namespace hilstation::controllers

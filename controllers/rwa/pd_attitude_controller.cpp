@@ -61,15 +61,11 @@ AttitudeCommand PdAttitudeController::update(const AttitudeError& error,
   // Thesis §4.4: PD baseline with gyroscopic compensation (Eq. 4.60).
   const int n = A_.wheel_count();
   assert(wheel_speed_rad_s.size() == n);
-  ++status_.update_count;
-  if (!all_finite(error) || !wheel_speed_rad_s.allFinite()) {
-    status_.input_rejected = true;
-    ++status_.input_rejected_count;
+  if (reject_non_finite_input(status_, error, wheel_speed_rad_s)) {
     return rejected_command(gains_.config().profile, n);
   }
   AttitudeCommand command;
   command.profile = gains_.config().profile;
-  status_.input_rejected = false;
 
   const Eigen::Vector3d& w = error.omega_BI_B_rad_s;
   const Eigen::Vector3d H_B_Nms =

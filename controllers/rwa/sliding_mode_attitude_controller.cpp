@@ -91,15 +91,9 @@ AttitudeCommand SlidingModeAttitudeController::update(const AttitudeError& error
   const SmcConfig& g = gains_.config();
   const int n = A_.wheel_count();
   assert(wheel_speed_rad_s.size() == n);
-  ++status_.update_count;
-  if (!all_finite(error) || !wheel_speed_rad_s.allFinite()) {
-    status_.input_rejected = true;
-    ++status_.input_rejected_count;
-    return rejected_command(g.profile, n);
-  }
+  if (reject_non_finite_input(status_, error, wheel_speed_rad_s)) return rejected_command(g.profile, n);
   AttitudeCommand command;
   command.profile = g.profile;
-  status_.input_rejected = false;
 
   // Adaptation over the elapsed interval, with the sigma and eta held during it.
   status_.first_update = !has_previous_;

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "daemon/config/emulator_keys.hpp"
+#include "daemon/config/board_session_keys.hpp"
 #include "daemon/config/toml_checker.hpp"
 
 namespace hilstation::daemon {
@@ -44,17 +44,8 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   t.number("session", "duration_s", c.duration_s, 0.1, 86400.0, "s");
   t.number("session", "settle_band_deg", c.settle_band_deg, 0.001, 90.0, "deg");
 
-  t.number("loop", "rate_hz", c.rate_Hz, 1.0, 10000.0, "Hz");
-  t.choice<OverrunPolicy>("loop", "overrun", c.overrun,
-                          {{"skip_missed", OverrunPolicy::SkipMissed}, {"catch_up", OverrunPolicy::CatchUp}});
-  t.number("loop", "realtime_priority", c.realtime_priority, 0, 99);
-
-  t.string("link", "device", c.link);
-  t.number("link", "baud", c.baud_Bd, 1200, 4000000, "Bd");
-  t.number("link", "board_id", c.board_id, 1, 254);
+  read_loop_and_link(t, c, 10000.0);
   t.number("link", "max_utilisation", c.max_link_utilisation, 0.05, 1.0);
-  t.number("link", "report_timeout_s", c.report_timeout_s, 0.01, 60.0, "s");
-  t.number("link", "handshake_timeout_s", c.handshake_timeout_s, 0.1, 60.0, "s");
 
   t.vector("initial", "q_vector", c.q0_vector, -1.0, 1.0);
   const double q_norm2 = c.q0_vector[0] * c.q0_vector[0] + c.q0_vector[1] * c.q0_vector[1] +
@@ -95,10 +86,7 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   t.strings("faults", "host", c.host_faults);
   t.strings("faults", "board", c.board_faults);
 
-  const double period_ms = 1000.0 / c.rate_Hz;
-  t.check(c.report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",
-          "link.report_timeout_s must cover at least three control periods (" +
-              std::to_string(3.0 * period_ms / 1000.0) + " s), or one lost report stops the session");
+  check_report_timeout(t, c.report_timeout_s, c.rate_Hz);
   t.reject_unknown();
   t.throw_if_errors();
   return c;

@@ -1,6 +1,6 @@
 #include "daemon/config/safe_config.hpp"
 
-#include "daemon/config/emulator_keys.hpp"
+#include "daemon/config/board_session_keys.hpp"
 #include "daemon/config/toml_checker.hpp"
 
 namespace hilstation::daemon {
@@ -44,19 +44,6 @@ void read_session(TomlChecker& t, SafeConfig& c) {
   t.number("session", "tail_window_s", c.tail_window_s, 0.1, 3600.0, "s");
   t.check(c.tail_window_s <= c.duration_s, "session", "tail_window_s",
           "session.tail_window_s must not be longer than session.duration_s");
-}
-
-void read_loop_and_link(TomlChecker& t, SafeConfig& c) {
-  t.number("loop", "rate_hz", c.rate_Hz, 1.0, 200.0, "Hz");
-  t.choice<OverrunPolicy>("loop", "overrun", c.overrun,
-                          {{"skip_missed", OverrunPolicy::SkipMissed},
-                           {"catch_up", OverrunPolicy::CatchUp}});
-  t.number("loop", "realtime_priority", c.realtime_priority, 0, 99);
-  t.string("link", "device", c.link);
-  t.number("link", "baud", c.baud_Bd, 1200, 4000000, "Bd");
-  t.number("link", "board_id", c.board_id, 1, 254);
-  t.number("link", "report_timeout_s", c.report_timeout_s, 0.01, 60.0, "s");
-  t.number("link", "handshake_timeout_s", c.handshake_timeout_s, 0.1, 60.0, "s");
 }
 
 void read_camera(TomlChecker& t, SafeConfig& c) {
@@ -110,17 +97,14 @@ SafeConfig load_safe_config(const std::filesystem::path& path) {
   c.name = path.stem().string();
   TomlChecker t(path, root);
   read_session(t, c);
-  read_loop_and_link(t, c);
+  read_loop_and_link(t, c, 200.0);
   read_camera(t, c);
   read_acquisition(t, c);
   read_emulator(t, c);
   t.strings("faults", "host", c.host_faults);
   t.strings("faults", "board", c.board_faults);
 
-  const double period_ms = 1000.0 / c.rate_Hz;
-  t.check(c.report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",
-          "link.report_timeout_s must cover at least three control periods (" +
-              std::to_string(3.0 * period_ms / 1000.0) + " s)");
+  check_report_timeout(t, c.report_timeout_s, c.rate_Hz);
   t.check(c.pose_timeout_s * c.control_profile().camera_rate_Hz >= 2.0, "camera", "pose_timeout_s",
           "camera.pose_timeout_s must cover at least two camera frames (camera.rate_hz, default "
           "emulator.camera_hz)");

@@ -1,4 +1,4 @@
-#include "daemon/config/emulator_keys.hpp"
+#include "daemon/config/board_session_keys.hpp"
 
 #include <string>
 
@@ -18,6 +18,13 @@ void read_radio_options(TomlChecker& t, RadioOptions& e, double rate_Hz,
               " is shorter than two control periods (" + std::to_string(2.0 * period_ms) +
               " ms at loop.rate_hz): the board would " + std::string(watchdog_effect) +
               " between commands");
+}
+
+void check_report_timeout(TomlChecker& t, double report_timeout_s, double rate_Hz) {
+  const double period_ms = 1000.0 / rate_Hz;
+  t.check(report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",
+          "link.report_timeout_s must cover at least three control periods (" +
+              std::to_string(3.0 * period_ms / 1000.0) + " s), or one lost report stops the session");
 }
 
 }  // namespace hilstation::daemon

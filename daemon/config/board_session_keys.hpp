@@ -1,0 +1,42 @@
+#pragma once
+// The keys every board session file has (RWA and SAFE): [loop] rate, overrun policy and
+// real-time priority, [link] device, baud, board id and timeouts, and [emulator] the radio and
+// the command watchdog of the emulated board (daemon/emulator/radio_options.hpp).
+
+#include <string>
+#include <string_view>
+
+#include "daemon/config/toml_checker.hpp"
+#include "daemon/core/scheduler.hpp"
+#include "daemon/emulator/radio_options.hpp"
+
+namespace hilstation::daemon {
+
+// [loop] and [link] into the fields of the same names of an RwaConfig or SafeConfig (rate_Hz up to
+// max_rate_Hz, overrun, realtime_priority, link, baud_Bd, board_id, report_timeout_s,
+// handshake_timeout_s).
+template <class Config>
+void read_loop_and_link(TomlChecker& t, Config& c, double max_rate_Hz) {
+  t.number("loop", "rate_hz", c.rate_Hz, 1.0, max_rate_Hz, "Hz");
+  t.choice<OverrunPolicy>("loop", "overrun", c.overrun,
+                          {{"skip_missed", OverrunPolicy::SkipMissed},
+                           {"catch_up", OverrunPolicy::CatchUp}});
+  t.number("loop", "realtime_priority", c.realtime_priority, 0, 99);
+  t.string("link", "device", c.link);
+  t.number("link", "baud", c.baud_Bd, 1200, 4000000, "Bd");
+  t.number("link", "board_id", c.board_id, 1, 254);
+  t.number("link", "report_timeout_s", c.report_timeout_s, 0.01, 60.0, "s");
+  t.number("link", "handshake_timeout_s", c.handshake_timeout_s, 0.1, 60.0, "s");
+}
+
+// Refuses a report timeout shorter than three control periods (one lost report would stop the
+// session). Call after the whole file is read.
+void check_report_timeout(TomlChecker& t, double report_timeout_s, double rate_Hz);
+
+// Reads the `[emulator]` keys every emulated board has (radio, watchdog, seed) and refuses a
+// watchdog shorter than two control periods at `rate_Hz`; `watchdog_effect` ends that message
+// with what the board would do between commands ("zero the wheels").
+void read_radio_options(TomlChecker& t, RadioOptions& e, double rate_Hz,
+                        std::string_view watchdog_effect);
+
+}  // namespace hilstation::daemon
