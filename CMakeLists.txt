@@ -27,7 +27,7 @@ if(HILSTATION_SANITIZE)
   # UBSan's null, alignment, object-size and vptr checks are left to ASan, which reports a null
   # dereference (SEGV at address 0), out-of-bounds access and use-after-free with a stack, and
   # x86 does not fault on alignment. They were ~40 % of the instrumented build's compile time
-  # (daemon/emulate_command.cpp: 33 s -> 19 s at -O1); the other UBSan checks (signed overflow,
+  # (daemon/cli/emulate_command.cpp: 33 s -> 19 s at -O1); the other UBSan checks (signed overflow,
   # shifts, bounds, bool/enum loads, division, pointer overflow, return, unreachable) stay.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment,object-size,vptr
                       -fno-omit-frame-pointer -fno-sanitize-recover=all

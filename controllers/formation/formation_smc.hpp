@@ -9,7 +9,7 @@
 //                                                                             (Eq. 2.71)
 //                    dm_hat = gamma1 S.[deps + (p/q) C deps^(p/q-1) (M - ddq_d)]
 //                    dG_hat = (p/q) W C deps^(p/q-1) S                        (Eq. 2.72)
-// with eps = q - q_d, M = B^T [A X + E(X)] of the design model (sim/relative_orbit.hpp), and
+// with eps = q - q_d, M = B^T [A X + E(X)] of the design model (sim/orbit/relative_orbit.hpp), and
 // the result saturated per axis (Eq. 2.27). Fractional powers are real odd roots,
 // sig^a(v) = sign(v) |v|^a, and deps^(p/q-1) = |deps|^((p-q)/q) (spec Remark 2.3-2.5, Q20), so
 // the law is finite for every deps (no NaN at deps = 0 or deps < 0).

@@ -7,7 +7,7 @@
 //   LockInPlace:         u_applied = u_cmd(t_f)       (sigma = 1, frozen at onset; F2)
 //   Float:               u_applied = 0                (sigma = 1, u_bar = 0; F3)
 //
-// The kinds are the thruster counterparts of the daemon fault grammar (daemon/fault_spec.hpp):
+// The kinds are the thruster counterparts of the daemon fault grammar (daemon/core/fault_spec.hpp):
 // thrusterN:scale=G, thrusterN:stuck and thrusterN:fail, with the same [start, end) window.
 // Applied after saturation (spec §7 [A], Q15). The controller is never told (no FDI).
 

@@ -13,7 +13,7 @@
 //       |v| >= r:        v_out = v + sgn(v) dz
 //       |v| <  r:        v_out = v (r + dz) / r        (linear through 0, continuous at r)
 //   DeadZoneShape::gap   - board leaves the windings open inside the band and applies the
-//                          command unchanged outside it (sim/wheel_motor.hpp models this). No
+//                          command unchanged outside it (sim/attitude/wheel_motor.hpp models this). No
 //                          exact inverse exists: inside the band the only reachable states are
 //                          "open" (zero current) and the band edges. Pick the one whose armature
 //                          current is nearest to the demanded (v - e_b) / Ra:

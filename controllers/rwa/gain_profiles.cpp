@@ -71,7 +71,7 @@ AttitudeControlProfile lab_profile() noexcept {
   p.drive_limits = WheelDriveLimits{.torque_limit_Nm = 8.68e-3,  // Table 4.3 maximum torque
                                     .voltage_limit_V = 5.0};     // Table 4.3 module voltage
   p.dead_zone_compensation = true;
-  p.dead_zone_shape = DeadZoneShape::gap;  // as sim/wheel_motor.hpp models the board
+  p.dead_zone_shape = DeadZoneShape::gap;  // as sim/attitude/wheel_motor.hpp models the board
   p.dead_zone_ramp_V = 0.05;               // ~0.7 mNm residual band, about Nc
   p.null_space_gain_1_s = 0.1;             // 10 s time constant on the null-space momentum
   p.nominal_rate_Hz = 50.0;

@@ -8,7 +8,7 @@
 // has moved (about 1 deg behind the radio). The tachometer sees the same offset directly, as a
 // wheel running off the speed its commands predict.
 //
-// How: the wheel's own model (sim/wheel_motor.hpp, Eqs. 4.21-4.27 on the bench: dead zone,
+// How: the wheel's own model (sim/attitude/wheel_motor.hpp, Eqs. 4.21-4.27 on the bench: dead zone,
 // friction, limits) predicts the speed from the commanded voltage plus the estimated offset b;
 // each new tachometer sample corrects both (a two-state filter-then-predict observer):
 //     e = Omega_meas - Omega_hat;  Omega_hat += L1 e;  b += L2 e;

@@ -1,5 +1,5 @@
 // `hilstation report formation --out docs/results-formation.md`: runs the thesis' formation
-// scenarios (config/formation_*.toml, through daemon/formation_session) and writes Tables 2.2,
+// scenarios (config/formation_*.toml, through daemon/session/formation/formation_session) and writes Tables 2.2,
 // 2.3, 3.3 and 3.4 side by side with the thesis, the orderings it reports, the fuel claim of the
 // abstract against a named fully actuated baseline, and one line per scenario file.
 
@@ -285,7 +285,7 @@ void write_chapter3(std::ostream& md, const std::vector<Ch3Case>& ch3) {
      << " at 1 km, " << ratio_range(ch3, &Ch3Case::km05, true) << " at 0.5 km and "
      << ratio_range(ch3, &Ch3Case::km05_ff, true)
      << " with the feed-forward. The errors are set by the sampled boundary layer "
-        "(delta_s = g T_s at 1 s, controllers/underactuated_formation.hpp): the printed law "
+        "(delta_s = g T_s at 1 s, controllers/formation/underactuated_formation.hpp): the printed law "
         "leaves the reference rate Lambda dX_d to the switching term, which then holds S about "
         "T_s |Lambda dX_d| off zero (metres); the feed-forward column adds Lambda dX_d (lab "
         "addition) and shows how much of the error that is. The thesis' e_z of 1e-10 m is "

@@ -64,7 +64,7 @@ std::vector<std::string> joined(std::vector<std::string> a, const std::vector<st
   return a;
 }
 
-// session.kind = "safe": the SAFE air-bed acquisition (daemon/safe_session.hpp).
+// session.kind = "safe": the SAFE air-bed acquisition (daemon/session/safe/safe_session.hpp).
 int run_safe(const RunOptions& o, SessionMode mode) {
   if (!o.law.empty() || !o.scenario.empty()) {
     throw std::invalid_argument(o.config_path + " is a SAFE session: --law and --scenario are for "

@@ -11,7 +11,7 @@
 //   [disturbance] model (none, sinusoidal = Eq. 2.87, j2 = Eqs. 2.10-2.15)
 //   [thrusters]   limit_N (per axis, Eq. 2.27), mass_kg
 //   [metrics]     steady_state_from_orbits, converged_band_m
-//   [faults]      thrusters = ["thruster1:scale=0.1@113.5", ...] (daemon/fault_spec.hpp, seconds)
+//   [faults]      thrusters = ["thruster1:scale=0.1@113.5", ...] (daemon/core/fault_spec.hpp, seconds)
 //
 // Every problem is reported at once as FILE:LINE: what (allowed range); unknown keys are refused.
 
@@ -54,7 +54,7 @@ struct FormationConfig {
   std::filesystem::path out_dir;    // empty: runs/<name>-<UTC time>
 };
 
-// Throws ConfigError (daemon/rwa_config.hpp) listing every problem as FILE:LINE: what.
+// Throws ConfigError (daemon/config/rwa_config.hpp) listing every problem as FILE:LINE: what.
 [[nodiscard]] FormationConfig load_formation_config(const std::filesystem::path& path);
 
 // The thruster faults of the grammar as controllers::ThrusterFault (thrusterN -> axis N - 1).

@@ -21,8 +21,8 @@ namespace hilstation::daemon {
 enum class AttitudeLaw { SlidingMode, Pd };
 
 // Which plant a session runs (session.plant): the HIL loop with a wheel board (tachometer
-// differentiation, daemon/rwa_session.hpp), or the numerical study of thesis §4.4, voltages
-// straight into the DC-motor model integrated with the spacecraft (daemon/rwa_numerical.hpp).
+// differentiation, daemon/session/rwa/rwa_session.hpp), or the numerical study of thesis §4.4, voltages
+// straight into the DC-motor model integrated with the spacecraft (daemon/session/rwa/rwa_numerical.hpp).
 enum class SessionPlant { Hil, Numerical };
 
 // The [numerical] table: step and the settings the literal thesis leaves open (spec §11.1, §14).
@@ -66,7 +66,7 @@ struct RwaConfig {
   // profile biases each wheel where its back-EMF equals its dead band (no torque gap there),
   // the thesis profile runs zero-bias wheels as the thesis' HIL did (L9630).
   std::optional<double> wheel_bias_rad_s;
-  // Bandwidth of the per-wheel voltage-offset observer (controllers/wheel_offset_observer.hpp).
+  // Bandwidth of the per-wheel voltage-offset observer (controllers/rwa/wheel_offset_observer.hpp).
   // Absent: 5 Hz in the lab profile, off (0) in the thesis profile.
   std::optional<double> offset_observer_Hz;
   double overspeed_rad_s = 550.0;     // above the 523.6 rad/s rating -> safe stop

@@ -1,7 +1,7 @@
 #pragma once
 // What every emulated board does the same way (docs/emulator.md "Board rules"), shared by the
-// wheel board (daemon/wheel_board_emulator.hpp) and the valve board
-// (daemon/valve_board_emulator.hpp):
+// wheel board (daemon/emulator/wheel_board_emulator.hpp) and the valve board
+// (daemon/emulator/valve_board_emulator.hpp):
 //   * id filter: frames for another board id are ignored; broadcast (255) is taken, and so is a
 //     Hello addressed to 0 (the host's id: "who is there?");
 //   * Hello and Heartbeat answers; Arm{true}/Arm{false}, each answered with a BoardStatus;

@@ -1,6 +1,6 @@
 #pragma once
 // The SAFE world (thesis §3.3) that the emulator process (`hilstation emulate safe`) and the
-// offline SAFE session both run: the valve board (daemon/valve_board_emulator.hpp), the
+// offline SAFE session both run: the valve board (daemon/emulator/valve_board_emulator.hpp), the
 // platform on the table (sim::SafePlatformModel, Eqs. 3.57-3.63 in the table frame) and the
 // tether noise, stepped together in lock-step at the board's physics rate, lazily up to `now`.
 //

@@ -1,7 +1,7 @@
 #pragma once
 // The SAFE valve board (thesis §3.3.1: the dsPIC30 "Thruster Management" driving eight Clippard
 // solenoid valves) as the emulator process and the offline session run it (docs/emulator.md,
-// "The valve board"). Built on daemon/board_core.hpp, which does the id filter, hello,
+// "The valve board"). Built on daemon/emulator/board_core.hpp, which does the id filter, hello,
 // heartbeat, arm, watchdog, talking/silent, status and the fault clock.
 //
 // Physics: a sim::ValveBank (opening/closing delay, minimum on-time, opposing-side interlock)

@@ -11,7 +11,7 @@
 // physics_rate_Hz, without the wake-ups. Watchdog expiry and fault edges are resolved at the
 // physics step where they fall, however late tick() is called.
 //
-// Board rules (docs/emulator.md "Board rules"; the common ones live in daemon/board_core.hpp):
+// Board rules (docs/emulator.md "Board rules"; the common ones live in daemon/emulator/board_core.hpp):
 //   * frames for another board id are ignored; broadcast (255) frames are taken, and so is a
 //     Hello addressed to 0 (the host's id: "who is there?", as in the golden vectors);
 //   * power-up disarmed; Arm{true} arms and starts the watchdog, Arm{false} disarms (0 V held);

@@ -1,5 +1,5 @@
 #pragma once
-// What every session's figure set does the same way on top of daemon/plot.hpp: columns of a
+// What every session's figure set does the same way on top of daemon/results/plot.hpp: columns of a
 // record span as series, fault onsets as markers, and one result for all the files written.
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// What a telemetry record type tells TelemetryRecorder (daemon/telemetry_recorder.hpp) about
+// What a telemetry record type tells TelemetryRecorder (daemon/telemetry/telemetry_recorder.hpp) about
 // itself, and the number formatting every telemetry.csv shares: doubles in the shortest form
 // that reads back to the same value.
 

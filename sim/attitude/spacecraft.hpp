@@ -21,7 +21,7 @@
 // Two ways to drive the wheels (SpacecraftInput::drive):
 //   ReactionTorque (HIL): tau_rw is given (the daemon differentiates tachometer speeds). Omega is
 //     still integrated by S-1; the daemon may overwrite wheel_speed_rad_s with measured speeds.
-//   Voltage (offline, emulator): tau_rw comes from the DC-motor model of sim/wheel_motor.hpp.
+//   Voltage (offline, emulator): tau_rw comes from the DC-motor model of sim/attitude/wheel_motor.hpp.
 //
 // derivatives() is pure, noexcept and does not allocate (fixed and max-size Eigen types).
 

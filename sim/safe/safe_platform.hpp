@@ -5,7 +5,7 @@
 // The state is integrated in the inertial table frame S-XY:
 //   m_s d2r/dt2 = C(theta) f_B + f_tether + f_tilt + f_extra,   I_z d2theta/dt2 = tau_B
 // with C(theta) the body-to-table rotation. Written in the rotating body frame S-xy this is
-// exactly Eqs. 3.57-3.63 (tests/sim/safe_platform_test.cpp checks Eqs. 3.62-3.63 by finite
+// exactly Eqs. 3.57-3.63 (tests/sim/safe/safe_platform_test.cpp checks Eqs. 3.62-3.63 by finite
 // differences); integrating in the table frame avoids the fictitious terms.
 //
 // Everything the thesis does not give (mass, inertia, thruster geometry, thrust, tank pressure,
@@ -152,7 +152,7 @@ class SafePlatformModel {
   // Thesis §3.3.2.1 (Eqs. 3.57-3.63 in the table frame): the state derivative.
   [[nodiscard]] SafeStateDerivative derivatives(double t_s, const SafeState& x,
                                                 const SafePlatformInput& u) const noexcept;
-  // One RK4 step (sim/rk4_integrator.hpp) with u held.
+  // One RK4 step (sim/common/rk4_integrator.hpp) with u held.
   [[nodiscard]] SafeState step(double t_s, const SafeState& x, const SafePlatformInput& u,
                                double dt_s) const noexcept;
 

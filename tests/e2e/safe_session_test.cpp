@@ -27,7 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::uint32_t kPoseStale = 1u << 0;   // daemon/safe_telemetry.hpp safe_status
+constexpr std::uint32_t kPoseStale = 1u << 0;   // daemon/session/safe/safe_telemetry.hpp safe_status
 constexpr std::uint32_t kSafetyHold = 1u << 7;
 constexpr double kPeriod_s = 0.1;               // loop.rate_hz = 10
 

@@ -1,9 +1,9 @@
 #pragma once
-// Thesis §2.3 and §3.2 offline: one formation study from a session file (daemon/formation_config),
+// Thesis §2.3 and §3.2 offline: one formation study from a session file (daemon/config/formation_config),
 // run by `hilstation simulate config/formation_X.toml` through controllers::run_formation_scenario
 // (true model, RK4, the law held over each step). Offline only: `hilstation run` refuses it.
 //
-// Output in the run directory (daemon/session_support):
+// Output in the run directory (daemon/session/session_support):
 //   config.toml   the session file
 //   telemetry.csv one row per record_interval_s: t, state, reference, error, thrust (commanded and
 //                 applied), estimates

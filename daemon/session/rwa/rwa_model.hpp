@@ -1,6 +1,6 @@
 #pragma once
 // The spacecraft and the attitude law an RWA session file describes, built one way for the HIL
-// session (daemon/rwa_session) and the numerical studies (daemon/rwa_numerical).
+// session (daemon/session/rwa/rwa_session) and the numerical studies (daemon/session/rwa/rwa_numerical).
 
 #include <variant>
 

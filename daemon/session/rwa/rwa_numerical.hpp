@@ -13,7 +13,7 @@
 // "Reported" speeds (what the controller and telemetry see) are the model's, except 0 for a
 // failed wheel.
 //
-// Output in the run directory: config.toml (copy), telemetry.csv (daemon/telemetry_recorder.hpp
+// Output in the run directory: config.toml (copy), telemetry.csv (daemon/telemetry/telemetry_recorder.hpp
 // layout, one row per numerical.record_interval_s), summary.json (profile, step, limits, faults,
 // the S1-S10 figures, Table 4.3 rating monitor, speed), numerical.png (Figs. 4.5-4.14 set).
 

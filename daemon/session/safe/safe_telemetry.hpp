@@ -1,5 +1,5 @@
 #pragma once
-// One control cycle of a SAFE session (daemon/safe_session.hpp), as the control thread hands it
+// One control cycle of a SAFE session (daemon/session/safe/safe_session.hpp), as the control thread hands it
 // to the recorder thread: a trivially copyable aggregate. telemetry.csv columns are these fields
 // in this order (docs/operator-guide.md, "SAFE sessions").
 

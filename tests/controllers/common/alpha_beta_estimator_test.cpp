@@ -1,4 +1,4 @@
-// Tests for controllers/alpha_beta_estimator.hpp (spec G17): pole placement, ramp tracking,
+// Tests for controllers/common/alpha_beta_estimator.hpp (spec G17): pole placement, ramp tracking,
 // noise reduction against the analytic steady-state variance, bad samples.
 #include "controllers/common/alpha_beta_estimator.hpp"
 

@@ -1,4 +1,4 @@
-// Tests for controllers/formation_scenario.hpp: fault invariants in closed loop (spec ch2
+// Tests for controllers/formation/formation_scenario.hpp: fault invariants in closed loop (spec ch2
 // check 7) and the Table 2.2 orderings (check 12) for the lab profiles.
 #include "controllers/formation/formation_scenario.hpp"
 

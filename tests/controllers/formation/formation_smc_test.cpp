@@ -1,4 +1,4 @@
-// Tests for controllers/formation_smc.hpp: spec ch2 §10 checks 7-11 and 19 (ASMC §2.2.3,
+// Tests for controllers/formation/formation_smc.hpp: spec ch2 §10 checks 7-11 and 19 (ASMC §2.2.3,
 // ANTSMC §2.2.4).
 #include "controllers/formation/formation_smc.hpp"
 

@@ -1,4 +1,4 @@
-// Tests for controllers/thruster_fault.hpp: Eq. 1.3 and the §2.3.2 scenarios (spec ch2 check 7).
+// Tests for controllers/formation/thruster_fault.hpp: Eq. 1.3 and the §2.3.2 scenarios (spec ch2 check 7).
 #include "controllers/formation/thruster_fault.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests for controllers/underactuated_formation.hpp: spec ch3 AC-02 to AC-05, AC-07 to AC-09,
+// Tests for controllers/formation/underactuated_formation.hpp: spec ch3 AC-02 to AC-05, AC-07 to AC-09,
 // the Table 3.2 surface checks of §5.4 and closed loops on the true model (§3.2).
 #include "controllers/formation/underactuated_formation.hpp"
 

@@ -1,5 +1,5 @@
 // Thesis §3.3.3 offline (AC-28): the formation-acquisition test on the SAFE model. The platform
-// of sim/safe_platform.hpp behind the valve bank, its pose sampled by a camera at 20 Hz with the
+// of sim/safe/safe_platform.hpp behind the valve bank, its pose sampled by a camera at 20 Hz with the
 // thesis' 25 mm resolution, the alpha-beta pose tracker, and the fully actuated (3.65-3.67) or
 // underactuated (3.70, 3.73) law at 10 Hz, from (0.06, -0.08) m to (0, 0).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests for controllers/safe_sliding_mode.hpp: Eq. 3.72 eigenvalues (AC-25), the reconstructed
+// Tests for controllers/safe/safe_sliding_mode.hpp: Eq. 3.72 eigenvalues (AC-25), the reconstructed
 // equivalent controls checked against the sim/ platform (Eqs. 3.62-3.63) by finite
 // differences, and the dead band / sign logic of Eqs. 3.66, 3.67, 3.73.
 #include "controllers/safe/safe_sliding_mode.hpp"

@@ -1,4 +1,4 @@
-// Tests for controllers/safe_thruster_firing.hpp: the §10.6 firing table and the interlock
+// Tests for controllers/safe/safe_thruster_firing.hpp: the §10.6 firing table and the interlock
 // (AC-27), every input enumerated.
 #include "controllers/safe/safe_thruster_firing.hpp"
 

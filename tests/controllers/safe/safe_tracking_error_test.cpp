@@ -1,4 +1,4 @@
-// Tests for controllers/safe_tracking_error.hpp: Eq. 3.64 (AC-26), its time derivative by
+// Tests for controllers/safe/safe_tracking_error.hpp: Eq. 3.64 (AC-26), its time derivative by
 // finite differences, and the pose estimator.
 #include "controllers/safe/safe_tracking_error.hpp"
 

@@ -1,4 +1,4 @@
-// Tests for daemon/formation_config.hpp: every shipped formation session file loads, bad files
+// Tests for daemon/config/formation_config.hpp: every shipped formation session file loads, bad files
 // are refused with every problem at once as FILE:LINE, thruster faults map onto the controllers'
 // fault model.
 #include "daemon/config/formation_config.hpp"

@@ -1,4 +1,4 @@
-// Tests for daemon/safe_bench.hpp: the valve board and the SAFE platform in lock-step. Analytic
+// Tests for daemon/emulator/safe_bench.hpp: the valve board and the SAFE platform in lock-step. Analytic
 // cases (constant tilt force, tether spring), Delta v = F T / m through the board's valve
 // delays, gas and momentum accounting (Tsiolkovsky), determinism, and state_at().
 #include "daemon/emulator/safe_bench.hpp"

@@ -1,5 +1,5 @@
 // Tests for drivers/valve_board_client.hpp against the real emulated valve board
-// (daemon/valve_board_emulator.hpp) over drivers' LoopbackTransport: handshake, arming,
+// (daemon/emulator/valve_board_emulator.hpp) over drivers' LoopbackTransport: handshake, arming,
 // acknowledged commands, the interlock seen from the host, deactivation that waits for every
 // valve closed, a silent board, and a board of another kind. (In tests/daemon because the
 // emulator is a daemon unit; drivers must not depend on it.)

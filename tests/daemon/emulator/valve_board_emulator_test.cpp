@@ -1,4 +1,4 @@
-// Tests for daemon/valve_board_emulator.hpp: valve timing through the board, the interlock, the
+// Tests for daemon/emulator/valve_board_emulator.hpp: valve timing through the board, the interlock, the
 // watchdog, every valve fault, board:silent, the id filter, the disarmed board and host_lost
 // (docs/emulator.md "The valve board").
 #include "daemon/emulator/valve_board_emulator.hpp"

@@ -1,4 +1,4 @@
-// Tests for sim/disturbances.hpp: Eqs. 4.11-4.13, spec §13.1 U1 and U13.
+// Tests for sim/attitude/disturbances.hpp: Eqs. 4.11-4.13, spec §13.1 U1 and U13.
 #include "sim/attitude/disturbances.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests for sim/spacecraft.hpp: Eqs. 4.1-4.5 (S-1), 4.7, 4.9, 4.11; conservation laws, analytic
+// Tests for sim/attitude/spacecraft.hpp: Eqs. 4.1-4.5 (S-1), 4.7, 4.9, 4.11; conservation laws, analytic
 // single-axis motion, integrator order, wheel failure modes.
 #include "sim/attitude/spacecraft.hpp"
 

@@ -1,4 +1,4 @@
-// Tests for sim/wheel_motor.hpp: Eqs. 4.21-4.27, Tables 4.1 and 4.3, spec §13.1 U6-U8.
+// Tests for sim/attitude/wheel_motor.hpp: Eqs. 4.21-4.27, Tables 4.1 and 4.3, spec §13.1 U6-U8.
 #include "sim/attitude/wheel_motor.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests for sim/quaternion.hpp: Eqs. 4.6-4.10, 4.14 and the 3-2-1 Euler set (spec S-2).
+// Tests for sim/common/quaternion.hpp: Eqs. 4.6-4.10, 4.14 and the 3-2-1 Euler set (spec S-2).
 #include "sim/common/quaternion.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests for sim/rk4_integrator.hpp: convergence order, and Eq. 4.7 integrated (spec U14).
+// Tests for sim/common/rk4_integrator.hpp: convergence order, and Eq. 4.7 integrated (spec U14).
 #include "sim/common/rk4_integrator.hpp"
 
 #include <gtest/gtest.h>

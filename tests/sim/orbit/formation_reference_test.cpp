@@ -1,4 +1,4 @@
-// Tests for sim/formation_reference.hpp: spec ch2 §10 check 1, §4 schedule; spec ch3 AC-10.
+// Tests for sim/orbit/formation_reference.hpp: spec ch2 §10 check 1, §4 schedule; spec ch3 AC-10.
 #include "sim/orbit/formation_reference.hpp"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests for sim/j2_perturbation.hpp: spec ch2 §10 checks 4 and 5 (Eqs. 2.2, 2.10-2.15).
+// Tests for sim/orbit/j2_perturbation.hpp: spec ch2 §10 checks 4 and 5 (Eqs. 2.2, 2.10-2.15).
 #include "sim/orbit/j2_perturbation.hpp"
 
 #include <gtest/gtest.h>

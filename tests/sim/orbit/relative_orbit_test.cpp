@@ -1,4 +1,4 @@
-// Tests for sim/relative_orbit.hpp: spec ch2 §10 checks 2, 3 and 11; spec ch3 AC-01, AC-06, AC-11.
+// Tests for sim/orbit/relative_orbit.hpp: spec ch2 §10 checks 2, 3 and 11; spec ch3 AC-01, AC-06, AC-11.
 #include "sim/orbit/relative_orbit.hpp"
 
 #include <gtest/gtest.h>

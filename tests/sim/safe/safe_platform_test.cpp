@@ -1,4 +1,4 @@
-// Tests for sim/safe_platform.hpp: thesis §3.3.2.1 (Eqs. 3.57-3.63), thruster layout, tank
+// Tests for sim/safe/safe_platform.hpp: thesis §3.3.2.1 (Eqs. 3.57-3.63), thruster layout, tank
 // depletion, tether and tilt. Analytic cases and invariants only; no tuned numbers.
 #include "sim/safe/safe_platform.hpp"
 

@@ -1,4 +1,4 @@
-// Tests for sim/valve_bank.hpp: opening and closing delays and the minimum on-time (spec G10),
+// Tests for sim/safe/valve_bank.hpp: opening and closing delays and the minimum on-time (spec G10),
 // and the opposing-side interlock (spec G11).
 #include "sim/safe/valve_bank.hpp"
 

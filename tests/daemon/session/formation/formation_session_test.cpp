@@ -1,4 +1,4 @@
-// Tests for daemon/formation_session.hpp: one short formation study writes its run directory
+// Tests for daemon/session/formation/formation_session.hpp: one short formation study writes its run directory
 // (telemetry, events, summary, plots) and its metrics agree with the records.
 #include "daemon/session/formation/formation_session.hpp"
 

@@ -1,4 +1,4 @@
-// Thesis §4.4 numerical study (spec §13.2 S1-S10) through daemon/rwa_numerical.hpp, in process.
+// Thesis §4.4 numerical study (spec §13.2 S1-S10) through daemon/session/rwa/rwa_numerical.hpp, in process.
 // The pure-sgn law runs at the 1e-5 s step it needs (spec §14.6; StepOf1e4DivergesThePureSgnLaw
 // shows why), so the tests that run it cost 1e5 RK4 steps per simulated second: each is cut to
 // the shortest window its criterion needs (20-31 s) and takes a few seconds. PD is smooth and
