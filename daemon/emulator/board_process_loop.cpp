@@ -23,14 +23,6 @@ volatile std::sig_atomic_t g_stop_signal = 0;  // the only way a signal handler 
 
 void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
 
-LinkImpairmentConfig link_config(const ProcessOptions& o, const std::vector<FaultSpec>& faults) {
-  return LinkImpairmentConfig{.baud_rate_Bd = o.baud_Bd,
-                              .latency = timing::from_ms(o.board.latency_ms),
-                              .jitter = timing::from_ms(o.board.jitter_ms),
-                              .loss_probability = o.board.loss,
-                              .corrupt_probability = o.board.corrupt,
-                              .faults = faults};
-}
 
 }  // namespace
 
@@ -55,8 +47,8 @@ BoardProcessLoop::BoardProcessLoop(const ProcessOptions& o, const std::vector<Fa
       log_(log),
       h2b_rng_(emulator_engine(o.board.seed, 2)),
       b2h_rng_(emulator_engine(o.board.seed, 3)),
-      h2b_(link_config(o, faults), h2b_rng_),
-      b2h_(link_config(o, faults), b2h_rng_) {
+      h2b_(radio_link_config(o.board, o.baud_Bd, faults), h2b_rng_),
+      b2h_(radio_link_config(o.board, o.baud_Bd, faults), b2h_rng_) {
   if (o.duration_s > 0.0) {
     end_ = clock_.now() +
            timing::from_s(o.duration_s);

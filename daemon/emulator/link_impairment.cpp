@@ -6,6 +6,16 @@
 
 namespace hilstation::daemon {
 
+LinkImpairmentConfig radio_link_config(const RadioOptions& radio, double baud_Bd,
+                                       std::vector<FaultSpec> faults) {
+  return LinkImpairmentConfig{.baud_rate_Bd = baud_Bd,
+                              .latency = timing::from_ms(radio.latency_ms),
+                              .jitter = timing::from_ms(radio.jitter_ms),
+                              .loss_probability = radio.loss,
+                              .corrupt_probability = radio.corrupt,
+                              .faults = std::move(faults)};
+}
+
 LinkImpairment::LinkImpairment(LinkImpairmentConfig config, std::mt19937_64& rng)
     : config_(std::move(config)), rng_(rng) {
   byte_time_ = config_.baud_rate_Bd > 0.0

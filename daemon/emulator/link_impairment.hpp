@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "daemon/core/fault_spec.hpp"
+#include "daemon/emulator/radio_options.hpp"
 #include "timing/clock.hpp"
 
 namespace hilstation::daemon {
@@ -45,6 +46,11 @@ struct LinkImpairmentConfig {
   std::vector<FaultSpec> faults;       // link faults are used, the others ignored
   std::size_t capacity_bytes = 65536;
 };
+
+// One direction of an emulated board's radio: its latency, jitter, loss and corruption, the baud
+// rate it paces at, and the link faults of the board-side fault list.
+[[nodiscard]] LinkImpairmentConfig radio_link_config(const RadioOptions& radio, double baud_Bd,
+                                                     std::vector<FaultSpec> faults);
 
 struct LinkImpairmentStats {
   std::uint64_t bytes_in = 0;

@@ -55,6 +55,10 @@ class SafeBench {
   [[nodiscard]] std::optional<timing::TimePoint> next_deadline() const noexcept {
     return board_.next_deadline();
   }
+  // Time zero of the board's fault clock (the radio's and the camera's faults count from it).
+  [[nodiscard]] std::optional<timing::TimePoint> fault_origin() const noexcept {
+    return board_.fault_origin();
+  }
 
   // Platform and board to `now`, in whole physics steps.
   void advance_to(timing::TimePoint now);

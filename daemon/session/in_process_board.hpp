@@ -1,76 +1,173 @@
 #pragma once
-// The emulator's board driven frame by frame from the control thread on the session's manual
-// clock (`hilstation simulate`): the same board rules and physics as `hilstation emulate`, with
-// no bytes and no radio. Commands go in numbered as a host numbers them; the board's reports of
-// type ReportMessage come back as the board client's Report (drivers::report_of), stamped with
-// the time they left the board. Shared by the in-process wheel board (RWA) and valve bench (SAFE).
+// The emulator's board driven from the control thread on the session's manual clock
+// (`hilstation simulate`): the same board rules and physics as `hilstation emulate`, and the same
+// radio between them: both directions through daemon/emulator/link_impairment (baud pacing,
+// latency and jitter, loss, corruption, the link faults of the board-side fault list), the bytes
+// decoded on each side as the process and the driver decode them. So a simulated session sees
+// the round trip a HIL session sees, and runs it as fast as the CPU allows, reproducibly from the
+// seed. Commands go in numbered as a host numbers them; the board's reports of type
+// ReportMessage come back as the board client's Report (drivers::report_of), stamped with their
+// arrival. Shared by the in-process wheel board (RWA) and valve bench (SAFE).
 //
-// Board: anything with tick(now, out) and on_frame(frame, now, out), e.g. WheelBoardEmulator or
-// SafeBench; it must outlive this object.
+// Board: anything with receive(bytes, now, out), tick(now, out) and fault_origin(), e.g.
+// WheelBoardEmulator or SafeBench; it must outlive this object.
 
+#include <array>
 #include <cstdint>
 #include <optional>
+#include <random>
 #include <utility>
 #include <variant>
 #include <vector>
 
+#include "daemon/emulator/board_process_loop.hpp"
+#include "daemon/emulator/link_impairment.hpp"
 #include "drivers/latest_value.hpp"
 #include "drivers/valve_board_client.hpp"
 #include "drivers/wheel_board_client.hpp"
+#include "protocol/frame_decoder.hpp"
+#include "protocol/frame_encoder.hpp"
 #include "protocol/messages.hpp"
 #include "timing/clock.hpp"
+#include "timing/duration_histogram.hpp"
 
 namespace hilstation::daemon {
 
 template <class Board, class ReportMessage, class Report>
 class InProcessBoard {
  public:
-  // Says hello and arms the board at `now`, as a client's configure() and activate() do.
-  InProcessBoard(Board& board, std::uint8_t board_id, timing::TimePoint now)
-      : board_(board), board_id_(board_id) {
+  // Says hello and arms the board at `now`, as a client's configure() and activate() do. Each
+  // radio direction draws from its own stream of `seed` (streams 2 and 3, as the process does).
+  InProcessBoard(Board& board, std::uint8_t board_id, const LinkImpairmentConfig& radio,
+                 std::uint64_t seed, timing::TimePoint now)
+      : board_(board),
+        board_id_(board_id),
+        h2b_rng_(emulator_engine(seed, 2)),
+        b2h_rng_(emulator_engine(seed, 3)),
+        h2b_(radio, h2b_rng_),
+        b2h_(radio, b2h_rng_) {
     out_.reserve(16);
     (void)send(protocol::Hello{.board_kind = protocol::BoardKind::Host}, now);
     (void)send(protocol::Arm{.armed = true}, now);
   }
 
-  // The board caught up to `now`, then `message` delivered to it; returns its sequence number.
+  // Everything due up to `now` delivered both ways, then `message` onto the radio; returns its
+  // sequence number.
   std::uint16_t send(protocol::Message message, timing::TimePoint now) {
+    advance(now);
     const std::uint16_t seq = seq_++;
-    out_.clear();
-    board_.tick(now, out_);
-    board_.on_frame(protocol::Frame{.board_id = board_id_, .seq = seq, .message = std::move(message)},
-                    now, out_);
-    absorb(now);
+    const auto encoded =
+        protocol::encode({.board_id = board_id_, .seq = seq, .message = std::move(message)});
+    if (encoded) h2b_.push(encoded->view(), now);
+    sent_at_[seq % sent_at_.size()] = {seq, now};
     return seq;
   }
 
-  // The board caught up to `now`; its newest report (nullopt before the first).
+  // Everything due up to `now` delivered both ways; the newest report that reached the host
+  // (nullopt before the first).
   std::optional<drivers::Versioned<Report>> latest(timing::TimePoint now) {
-    out_.clear();
-    board_.tick(now, out_);
-    absorb(now);
+    advance(now);
     if (generation_ == 0) return std::nullopt;
     return drivers::Versioned<Report>{report_, generation_};
   }
 
-  [[nodiscard]] const Report& report() const noexcept { return report_; }
-  // The latest time the board was brought to.
-  [[nodiscard]] timing::TimePoint last_now() const noexcept { return last_now_; }
-
- private:
-  void absorb(timing::TimePoint now) {
-    last_now_ = now;
-    for (const auto& frame : out_) {
-      if (const auto* r = std::get_if<ReportMessage>(&frame.message)) {
-        report_ = drivers::report_of(*r, now.time_since_epoch().count());
-        ++generation_;
+  // A board client's safe stop (drivers::BoardClient::deactivate) on simulated time from `now`:
+  // `safe` every 20 ms until a report acknowledges one of them with applied(report) true (every
+  // output safe), or `timeout`; then disarm.
+  template <class Applied>
+  drivers::DeactivateResult deactivate(const protocol::Message& safe, timing::TimePoint now,
+                                       std::chrono::milliseconds timeout, Applied applied) {
+    using std::chrono::milliseconds;
+    drivers::DeactivateResult result;
+    std::optional<std::uint16_t> first_safe;
+    timing::TimePoint t = now;
+    for (timing::TimePoint next_send = now; t - now < timeout; t += milliseconds(2)) {
+      if (t >= next_send) {
+        const std::uint16_t seq = send(safe, t);
+        if (!first_safe) first_safe = seq;
+        next_send += milliseconds(20);
+      }
+      const auto r = latest(t);
+      if (r && static_cast<std::int16_t>(r->value.ack_seq - *first_safe) >= 0 && applied(r->value)) {
+        result.acknowledged = true;
+        break;
       }
     }
+    (void)send(protocol::Arm{.armed = false}, t);
+    result.waited = std::chrono::duration_cast<milliseconds>(t - now);
+    return result;
+  }
+
+  // The bytes due on the board's side delivered at their arrival times (its answers go on the
+  // radio at those times), the board caught up to `now`, then the bytes due on the host's side
+  // decoded. Every other call does this first; the SAFE bench's camera calls it before each
+  // frame, so that the platform it renders has seen every command due by then.
+  void advance(timing::TimePoint now) {
+    const auto origin = board_.fault_origin();
+    h2b_.set_fault_origin(origin);
+    b2h_.set_fault_origin(origin);
+    due_.clear();
+    h2b_.pop_due(now, due_);
+    for (const TimedByte& b : due_) {
+      board_.receive(std::span<const std::byte>(&b.value, 1), b.at, out_);
+      transmit(b.at);
+    }
+    board_.tick(now, out_);
+    transmit(now);
+    due_.clear();
+    b2h_.pop_due(now, due_);
+    for (const TimedByte& b : due_) {
+      if (decoder_.push(b.value, frame_) != protocol::DecodeStatus::Frame) continue;
+      if (const auto* m = std::get_if<ReportMessage>(&frame_.message)) {
+        report_ = drivers::report_of(*m, b.at.time_since_epoch().count());
+        ++generation_;
+        const Sent& sent = sent_at_[m->ack_seq % sent_at_.size()];
+        if (sent.seq == m->ack_seq && sent.at) {
+          rtt_.record(b.at - *sent.at);
+          sent_at_[m->ack_seq % sent_at_.size()].at.reset();  // once per command
+        }
+      }
+    }
+    last_now_ = now;
+  }
+
+  [[nodiscard]] const Report& report() const noexcept { return report_; }
+  // The latest time the board and the radio were brought to.
+  [[nodiscard]] timing::TimePoint last_now() const noexcept { return last_now_; }
+  [[nodiscard]] const protocol::DecoderStats& host_decoder_stats() const noexcept {
+    return decoder_.stats();
+  }
+  // Frames the radio lost each way (loss and outages; corrupted ones fail the CRC instead).
+  [[nodiscard]] std::uint64_t frames_lost() const noexcept {
+    return h2b_.stats().frames_lost + b2h_.stats().frames_lost;
+  }
+  // Command to acknowledging report, as the board client measures it.
+  [[nodiscard]] timing::TimingSummary round_trip() const noexcept { return rtt_.summary(); }
+
+ private:
+  void transmit(timing::TimePoint at) {
+    for (const auto& frame : out_) {
+      if (const auto encoded = protocol::encode(frame)) b2h_.push(encoded->view(), at);
+    }
+    out_.clear();
   }
 
   Board& board_;
   std::uint8_t board_id_;
+  std::mt19937_64 h2b_rng_;
+  std::mt19937_64 b2h_rng_;
+  LinkImpairment h2b_;
+  LinkImpairment b2h_;
+  protocol::FrameDecoder decoder_;
+  protocol::Frame frame_;
   std::vector<protocol::Frame> out_;
+  std::vector<TimedByte> due_;
+  struct Sent {
+    std::uint16_t seq = 0;
+    std::optional<timing::TimePoint> at;
+  };
+  std::array<Sent, 256> sent_at_{};  // send time of each command by seq, for the round trip
+  timing::DurationHistogram rtt_;
   Report report_{};
   std::uint64_t generation_ = 0;
   std::uint16_t seq_ = 0;

@@ -146,7 +146,7 @@ class NumericalStudy final : public SessionBody {
   int n_;
   double dt_s_;
   std::uint64_t record_every_;
-  std::mt19937_64 unused_rng_;  // the numerical plant takes no link:loss
+  std::mt19937_64 loss_rng_;  // never drawn: check_host_faults refuses link:loss here
   sim::SpacecraftState x_;
   RatingMonitor ratings_;
   std::optional<double> diverged_at_s_;
@@ -161,7 +161,7 @@ class NumericalStudy final : public SessionBody {
 
 CycleResult NumericalStudy::read(const CycleTick& tick) noexcept {
   t_s_ = static_cast<double>(tick.index) * dt_s_;
-  active_ = active_host_faults(faults_, t_s_, unused_rng_);
+  active_ = active_host_faults(faults_, t_s_, loss_rng_);
   reported_ = x_.wheel_speed_rad_s;
   for (int i = 0; i < n_; ++i) {
     if (active_.failed[static_cast<std::size_t>(i)]) reported_(i) = 0.0;  // FLAG-9: Omega_i = 0

@@ -6,9 +6,11 @@
 
 namespace hilstation::daemon {
 
-InProcessWheelPort::InProcessWheelPort(WheelBoardConfig config, std::uint64_t seed,
-                                       timing::TimePoint now)
-    : rng_(seed), board_(config, rng_, now), link_(board_, config.board_id, now) {}
+InProcessWheelPort::InProcessWheelPort(WheelBoardConfig config, const LinkImpairmentConfig& radio,
+                                       std::uint64_t seed, timing::TimePoint now)
+    : rng_(emulator_engine(seed, 1)),
+      board_(config, rng_, now),
+      link_(board_, config.board_id, radio, seed, now) {}
 
 void InProcessWheelPort::command(const drivers::WheelCommand& command,
                                  timing::TimePoint now) noexcept {
@@ -21,13 +23,16 @@ drivers::LinkStats InProcessWheelPort::link_stats() const noexcept {
   drivers::LinkStats s;
   s.frames_tx = board_.stats().frames_rx;
   s.frames_rx = board_.stats().frames_tx;
+  s.lost_frames = link_.frames_lost();
+  s.crc_errors = link_.host_decoder_stats().crc_errors;
+  s.rtt = link_.round_trip();
   return s;
 }
 
 drivers::DeactivateResult InProcessWheelPort::safe_stop() {
-  command(drivers::WheelCommand::zero(static_cast<int>(board_.wheel_count())), link_.last_now());
-  return drivers::DeactivateResult{.acknowledged = link_.report().ack_seq == last_command_seq_,
-                                   .waited = std::chrono::milliseconds(0)};
+  protocol::WheelVoltage zero = drivers::WheelCommand::zero(static_cast<int>(board_.wheel_count())).message();
+  return link_.deactivate(zero, link_.last_now(), std::chrono::milliseconds(1000),
+                          [](const drivers::WheelReport&) { return true; });
 }
 
 std::size_t wheel_cycle_wire_bytes(int wheels) {

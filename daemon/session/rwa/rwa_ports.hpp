@@ -21,11 +21,13 @@ struct RwaConfig;
 using WheelPort = BoardPort<drivers::WheelCommand, drivers::WheelReport>;
 using LinkWheelPort = LinkBoardPort<drivers::WheelBoardClient>;
 
-// The emulator's wheel board, driven frame by frame from the control thread: the same board rules
-// and wheel physics as `hilstation emulate rwa`, no bytes and no radio.
+// The emulator's wheel board driven from the control thread: the same board rules, wheel physics
+// and radio as `hilstation emulate rwa` (daemon/session/in_process_board.hpp).
 class InProcessWheelPort final : public WheelPort {
  public:
-  InProcessWheelPort(WheelBoardConfig config, std::uint64_t seed, timing::TimePoint now);
+  // `seed` drives the tachometer noise and the radio, as the emulator's --seed does.
+  InProcessWheelPort(WheelBoardConfig config, const LinkImpairmentConfig& radio, std::uint64_t seed,
+                     timing::TimePoint now);
 
   void command(const drivers::WheelCommand& command, timing::TimePoint now) noexcept override;
   std::optional<drivers::Versioned<drivers::WheelReport>> latest(
@@ -36,7 +38,7 @@ class InProcessWheelPort final : public WheelPort {
   drivers::LinkStats link_stats() const noexcept override;
   bool failed() const noexcept override { return false; }
   std::string failure() const override { return {}; }
-  // 0 V once; acknowledged when the board's report names that command.
+  // 0 V until a report acknowledges it (1 s at most), then disarmed, on simulated time.
   drivers::DeactivateResult safe_stop() override;
 
  private:

@@ -127,9 +127,12 @@ int RwaSession::run() {
 
 void RwaSession::open() {
   if (simulate()) {
-    WheelBoardConfig board = wheel_board_config(n_, model_profile(cfg_.profile), cfg_.emulator,
-                                                parse_fault_specs(request_.board_faults));
-    port_ = std::make_unique<InProcessWheelPort>(std::move(board), cfg_.emulator.seed, clock_.now());
+    const std::vector<FaultSpec> faults = parse_fault_specs(request_.board_faults);
+    WheelBoardConfig board = wheel_board_config(n_, model_profile(cfg_.profile), cfg_.emulator, faults);
+    board.board_id = cfg_.board_id;
+    port_ = std::make_unique<InProcessWheelPort>(
+        std::move(board), radio_link_config(cfg_.emulator, cfg_.baud_Bd, faults), cfg_.emulator.seed,
+        clock_.now());
     link_name_ = "in-process";
     return;
   }

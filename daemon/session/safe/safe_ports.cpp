@@ -10,10 +10,11 @@ namespace hilstation::daemon {
 
 using namespace std::chrono_literals;
 
-BenchValvePort::BenchValvePort(SafeBenchConfig bench, BenchCamera camera, timing::TimePoint now)
-    : close_wait_(timing::from_s(bench.board.timing.close_delay_s + bench.board.timing.min_on_time_s)),
-      bench_(bench, now),
-      link_(bench_, bench.board.board_id, now),
+BenchValvePort::BenchValvePort(SafeBenchConfig bench, BenchCamera camera,
+                               const LinkImpairmentConfig& radio, std::uint64_t radio_seed,
+                               timing::TimePoint now)
+    : bench_(bench, now),
+      link_(bench_, bench.board.board_id, radio, radio_seed, now),
       camera_(std::move(camera)),
       frame_period_(std::chrono::nanoseconds(std::llround(1e9 / camera_.rate_Hz))),
       next_frame_(now + frame_period_) {}
@@ -26,21 +27,20 @@ drivers::LinkStats BenchValvePort::link_stats() const noexcept {
   drivers::LinkStats s;
   s.frames_tx = bench_.board().stats().frames_rx;
   s.frames_rx = bench_.board().stats().frames_tx;
+  s.lost_frames = link_.frames_lost();
+  s.crc_errors = link_.host_decoder_stats().crc_errors;
+  s.rtt = link_.round_trip();
   return s;
 }
 
 drivers::DeactivateResult BenchValvePort::safe_stop() {
-  const timing::TimePoint at = link_.last_now();
-  command(0, at);
-  command(0, at + close_wait_ + 10ms);
-  const auto& r = link_.report();
-  return {.acknowledged = r.ack_seq == last_command_seq_ && r.applied_mask == 0,
-          .waited = std::chrono::duration_cast<std::chrono::milliseconds>(close_wait_ + 10ms)};
+  return link_.deactivate(protocol::ValveCommand{.open_mask = 0}, link_.last_now(), 1000ms,
+                          [](const drivers::ValveReportSample& r) { return r.applied_mask == 0; });
 }
 
 void BenchValvePort::capture_until(timing::TimePoint now, SafePoseFeed& feed) {
   for (; next_frame_ <= now; next_frame_ += frame_period_) {
-    bench_.advance_to(next_frame_);
+    link_.advance(next_frame_);
     const auto origin = bench_.board().fault_origin();
     const CameraFaults faults =
         origin ? camera_faults_at(camera_.faults, timing::to_s(next_frame_ - *origin)) : CameraFaults{};

@@ -50,9 +50,13 @@ struct BenchCamera {
   std::vector<FaultSpec> faults;  // camera:drop, ledN:fail, on the valve board's fault clock
 };
 
+// The emulated bench driven from the control thread: the same valve board, platform, radio
+// (daemon/session/in_process_board.hpp) and camera as `hilstation emulate safe`.
 class BenchValvePort final : public ValvePort {
  public:
-  BenchValvePort(SafeBenchConfig bench, BenchCamera camera, timing::TimePoint now);
+  // The radio's streams come from `radio_seed`, as the emulator's --seed does.
+  BenchValvePort(SafeBenchConfig bench, BenchCamera camera, const LinkImpairmentConfig& radio,
+                 std::uint64_t radio_seed, timing::TimePoint now);
 
   void command(const std::uint8_t& open_mask, timing::TimePoint now) noexcept override;
   std::optional<drivers::Versioned<drivers::ValveReportSample>> latest(
@@ -63,8 +67,8 @@ class BenchValvePort final : public ValvePort {
   drivers::LinkStats link_stats() const noexcept override;
   bool failed() const noexcept override { return false; }
   std::string failure() const override { return {}; }
-  // Closes every valve, then looks again once each has had its minimum on-time and closing
-  // delay: acknowledged when the board reports that command with every valve closed.
+  // Every valve closed until a report acknowledges it with every valve closed (1 s at most,
+  // the closing delay and minimum on-time included), then disarmed, on simulated time.
   drivers::DeactivateResult safe_stop() override;
 
   // Renders every camera frame due up to `now` (at its exposure, `latency` before it arrives)
@@ -73,7 +77,6 @@ class BenchValvePort final : public ValvePort {
   [[nodiscard]] const SafeBench& bench() const noexcept { return bench_; }
 
  private:
-  std::chrono::nanoseconds close_wait_;  // closing delay + minimum on-time of the valves
   SafeBench bench_;
   InProcessBoard<SafeBench, protocol::ValveReport, drivers::ValveReportSample> link_;
   BenchCamera camera_;

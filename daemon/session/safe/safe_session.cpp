@@ -193,7 +193,7 @@ void SafeSession::open_bench() {
                   .rate_Hz = cfg_.bench.camera_rate_Hz,
                   .latency = timing::from_s(1e-3 * cfg_.bench.camera_latency_ms),
                   .faults = board},
-      clock_.now());
+      radio_link_config(cfg_.emulator, cfg_.baud_Bd, board), cfg_.emulator.seed, clock_.now());
   bench_ = port.get();
   port_ = std::move(port);
   link_name_ = camera_name_ = "in-process";
