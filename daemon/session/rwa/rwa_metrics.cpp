@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "daemon/results/signal_filters.hpp"
+
 namespace hilstation::daemon {
 namespace {
 
@@ -195,6 +197,32 @@ std::optional<double> fault_onset_s(std::span<const RwaTelemetry> records, int f
                           [bit](const RwaTelemetry& r) { return (r.fault_flags & bit) != 0; });
 }
 
+double chatter_index(std::span<const RwaTelemetry> records, std::optional<double> settling_time_s) {
+  if (records.size() < 3) return kNaN;
+  const double rate_Hz = static_cast<double>(records.size() - 1) /
+                         (records.back().t_s - records.front().t_s);
+  const double to_s = settling_time_s.value_or(records.back().t_s);
+  std::vector<double> high_sq(records.size(), 0.0);  // |torque above the cutoff|^2
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    std::vector<double> torque;
+    torque.reserve(records.size());
+    for (const auto& r : records) torque.push_back(r.torque_B_Nm[axis]);
+    const std::vector<double> high = above_cutoff(torque, rate_Hz, kChatterCutoff_Hz);
+    if (high.empty()) return kNaN;
+    for (std::size_t i = 0; i < high.size(); ++i) high_sq[i] += high[i] * high[i];
+  }
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    if (records[i].t_s < kChatterFrom_s || records[i].t_s > to_s) continue;
+    sum += high_sq[i];
+    ++n;
+  }
+  const double peak_Nm = max_abs_body_torque_Nm(records);
+  if (n == 0 || !(peak_Nm > 0.0)) return kNaN;
+  return std::sqrt(sum / static_cast<double>(3 * n)) / peak_Nm;
+}
+
 RwaRunMetrics compute_rwa_metrics(std::span<const RwaTelemetry> records, double band_deg,
                                   double tail_s) {
   RwaRunMetrics m;
@@ -233,6 +261,7 @@ RwaRunMetrics compute_rwa_metrics(std::span<const RwaTelemetry> records, double 
   m.max_abs_voltage_V = max_abs_voltage_V(records);
   m.max_abs_reaction_torque_Nm = max_abs_reaction_torque_Nm(records);
   m.max_abs_body_torque_Nm = max_abs_body_torque_Nm(records);
+  m.chatter_index = chatter_index(records, m.settling_time_s);
   m.time_at_voltage_limit_s = time_at_voltage_limit_s(records);
   m.time_at_speed_limit_s = time_with_status_s(records, rwa_status::kSpeedLimited);
   m.time_report_stale_s = time_with_status_s(records, rwa_status::kReportStale);
@@ -272,6 +301,7 @@ void to_json(nlohmann::json& j, const RwaRunMetrics& m) {
       {"max_abs_voltage_V", m.max_abs_voltage_V},
       {"max_abs_reaction_torque_Nm", m.max_abs_reaction_torque_Nm},
       {"max_abs_body_torque_Nm", m.max_abs_body_torque_Nm},
+      {"chatter_index", number_or_null(m.chatter_index)},
       {"time_at_voltage_limit_s", m.time_at_voltage_limit_s},
       {"time_at_speed_limit_s", m.time_at_speed_limit_s},
       {"time_report_stale_s", m.time_report_stale_s},

@@ -221,6 +221,8 @@ void RwaSession::write_summary(const SessionOutcome& outcome, const drivers::Lin
       {"settling_time_s", optional_json(metrics.settling_time_s)},
       {"max_abs_euler_deg_tail", metrics.max_abs_euler_tail_deg},
       {"rms_euler_deg_tail", metrics.rms_euler_tail_deg},
+      {"chatter_index", std::isfinite(metrics.chatter_index) ? ordered_json(metrics.chatter_index)
+                                                             : ordered_json(nullptr)},
   };
   summary["loop"] = loop_summary_json(outcome.loop, cfg_.rate_Hz, cfg_.overrun, outcome.realtime,
                                       simulate(), stale_cycles_);
@@ -257,9 +259,11 @@ void RwaSession::write_summary(const SessionOutcome& outcome, const drivers::Lin
 
   std::fprintf(stderr, "run directory: %s\n", dir_.string().c_str());
   const auto& settling = metrics.settling_time_s;
-  std::fprintf(stderr, "settling (±%.2f deg): %s, tail max |euler| %.3f deg, safe stop: %s%s\n",
+  std::fprintf(stderr,
+               "settling (±%.2f deg): %s, tail max |euler| %.3f deg, chatter index %.3f, safe stop: "
+               "%s%s\n",
                cfg_.settle_band_deg, settling ? (std::to_string(*settling) + " s").c_str() : "never",
-               metrics.max_abs_euler_tail_deg, outcome.stop_reason.c_str(),
+               metrics.max_abs_euler_tail_deg, metrics.chatter_index, outcome.stop_reason.c_str(),
                outcome.acknowledged ? " (0 V acknowledged)" : "");
   if (worst.rank < 3) {
     const auto& a = worst.uncontrollable_axes_B[0];

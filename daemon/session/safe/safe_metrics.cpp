@@ -60,6 +60,14 @@ SafeRunMetrics compute_safe_metrics(std::span<const SafeTelemetry> records, doub
     }
   }
   for (const double t : m.valve_open_time_s) m.valve_open_time_total_s += t;
+  const double run_s = records.back().t_s - records.front().t_s;
+  for (std::size_t i = 1; i < records.size() && run_s > 0.0; ++i) {
+    const std::uint32_t opened = records[i].valves_applied & ~records[i - 1].valves_applied;
+    for (std::size_t v = 0; v < kSafeValves; ++v) {
+      if ((opened >> v) & 1u) m.valve_openings_per_s[v] += 1.0 / run_s;
+    }
+  }
+  for (const double f : m.valve_openings_per_s) m.valve_openings_per_s_total += f;
   m.pose_age_ms_p50 = percentile(ages, 50.0);
   m.pose_age_ms_p99 = percentile(ages, 99.0);
   m.pose_age_ms_max = ages.empty() ? 0.0 : *std::max_element(ages.begin(), ages.end());

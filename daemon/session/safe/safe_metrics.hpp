@@ -22,6 +22,10 @@ struct SafeRunMetrics {
   // Time each valve was open by the board's reports (each record's mask held for its period).
   std::array<double, kSafeValves> valve_open_time_s{};
   double valve_open_time_total_s = 0.0;
+  // How hard the law works the solenoids, as a thruster engineer counts it (valve life is rated in
+  // cycles): openings of each valve per second of the run, from the board's reports; total = sum.
+  std::array<double, kSafeValves> valve_openings_per_s{};
+  double valve_openings_per_s_total = 0.0;
   double time_safety_hold_s = 0.0;  // valves held closed by the session (stale pose, link)
   double pose_age_ms_p50 = 0.0;     // age of the pose the law used, over the cycles with a
   double pose_age_ms_p99 = 0.0;     //   fresh pose

@@ -305,8 +305,12 @@ void SafeSession::write_summary(const SessionOutcome& outcome, const drivers::Li
       {"final_error_m", m.final_error_m}};
   ordered_json per_valve = ordered_json::array();
   for (const double t : m.valve_open_time_s) per_valve.push_back(t);
+  ordered_json openings = ordered_json::array();
+  for (const double f : m.valve_openings_per_s) openings.push_back(f);
   summary["valves"] = {{"open_time_s", per_valve},
                        {"open_time_total_s", m.valve_open_time_total_s},
+                       {"openings_per_s", openings},
+                       {"openings_per_s_total", m.valve_openings_per_s_total},
                        {"safety_hold_s", m.time_safety_hold_s}};
   const vision::CaptureStats capture = camera_stats_;
   summary["vision"] = {

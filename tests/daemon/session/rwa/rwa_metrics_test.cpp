@@ -23,6 +23,41 @@ std::vector<RwaTelemetry> with_angles(const std::vector<double>& angles, double 
   return records;
 }
 
+// 50 Hz records of a body torque: a smooth ramp to `peak_Nm` on every axis, plus a `chatter_Hz`
+// sinusoid of amplitude `chatter_Nm` on every axis.
+std::vector<RwaTelemetry> torque_run(double peak_Nm, double chatter_Nm, double chatter_Hz) {
+  std::vector<RwaTelemetry> records;
+  for (int i = 0; i <= 1000; ++i) {
+    RwaTelemetry r;
+    r.t_s = 0.02 * i;
+    const double smooth = peak_Nm * std::min(1.0, r.t_s / 10.0);
+    const double wobble = chatter_Nm * std::sin(2.0 * M_PI * chatter_Hz * r.t_s);
+    r.torque_B_Nm = {smooth + wobble, smooth + wobble, smooth + wobble};
+    records.push_back(r);
+  }
+  return records;
+}
+
+TEST(RwaMetrics, ChatterIndexIsZeroForASmoothSlewAndTheSineRmsOverThePeakForALimitCycle) {
+  EXPECT_LT(chatter_index(torque_run(2e-3, 0.0, 0.0), std::nullopt), 0.01);
+  // A 3.5 Hz cycle of half the peak: RMS A / sqrt(2) over a peak of about 2 mNm + A.
+  const double ci = chatter_index(torque_run(2e-3, 1e-3, 3.5), std::nullopt);
+  EXPECT_NEAR(ci, 1e-3 / std::sqrt(2.0) / 3e-3, 0.02);
+  // Below the 1 Hz cutoff a slow sway is not chatter.
+  EXPECT_LT(chatter_index(torque_run(2e-3, 1e-3, 0.1), std::nullopt), 0.02);
+}
+
+TEST(RwaMetrics, ChatterIndexLooksFromOneSecondToTheSettlingTime) {
+  auto records = torque_run(2e-3, 0.0, 0.0);
+  for (auto& r : records) {
+    if (r.t_s > 12.0) r.torque_B_Nm[0] += 1e-3 * std::sin(2.0 * M_PI * 4.0 * r.t_s);  // after
+  }
+  EXPECT_LT(chatter_index(records, 10.0), 0.01);    // settled at 10 s: the later wobble is not the slew
+  EXPECT_GT(chatter_index(records, std::nullopt), 0.05);  // never settled: the whole run counts
+  EXPECT_TRUE(std::isnan(chatter_index(torque_run(2e-3, 0.0, 0.0), 0.5)));  // no window
+  EXPECT_TRUE(std::isnan(chatter_index({}, std::nullopt)));
+}
+
 TEST(RwaMetrics, SettlingTimeIsTheFirstRecordAfterTheLastExcursion) {
   // Out of the band at t = 0, 0.5, 1.0 (0.6 > 0.5), in it from t = 1.5 except a bump at 2.5.
   auto records = with_angles({10.0, 3.0, 0.6, 0.4, 0.2, -0.7, 0.3, 0.1, 0.0});

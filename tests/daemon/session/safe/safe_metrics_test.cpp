@@ -45,6 +45,16 @@ TEST(SafeMetrics, ValveOpenTimeHoldsEachReportForItsPeriod) {
   EXPECT_NEAR(m.valve_open_time_total_s, 2.1, 1e-12);
 }
 
+TEST(SafeMetrics, ValveOpeningsAreCountedPerValvePerSecondOfTheRun) {
+  auto records = run(std::vector<double>(11, 0.0), 0);  // 1.0 s of rows
+  for (const std::size_t i : {2U, 3U, 6U, 9U}) records[i].valves_applied = 0b0000'0001;
+  records[3].valves_applied |= 0b0100'0000;
+  const SafeRunMetrics m = compute_safe_metrics(records, 0.02, 1.0);
+  EXPECT_DOUBLE_EQ(m.valve_openings_per_s[0], 3.0);  // opened at rows 2, 6 and 9 (held at 3)
+  EXPECT_DOUBLE_EQ(m.valve_openings_per_s[6], 1.0);
+  EXPECT_DOUBLE_EQ(m.valve_openings_per_s_total, 4.0);
+}
+
 TEST(SafeMetrics, PoseAgePercentilesAreNearestRankOverCyclesWithAPose) {
   auto records = run(std::vector<double>(100, 0.0));  // ages 0 .. 99 ms
   records[0].pose_age_ms = NAN;                         // before the first pose: not counted
