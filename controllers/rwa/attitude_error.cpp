@@ -21,7 +21,8 @@ AttitudeError make_attitude_error(const sim::Quaternion& q_BL,
 bool all_finite(const AttitudeError& error) noexcept {
   return error.q_e_BBd.allFinite() && error.C_e_BBd.allFinite() &&
          error.omega_e_B_rad_s.allFinite() && error.q_BL.allFinite() &&
-         error.omega_BL_B_rad_s.allFinite() && error.omega_BI_B_rad_s.allFinite();
+         error.omega_BL_B_rad_s.allFinite() && error.omega_BI_B_rad_s.allFinite() &&
+         error.feedforward_torque_B_Nm.allFinite();
 }
 
 }  // namespace hilstation::controllers

@@ -17,6 +17,9 @@ struct AttitudeError {
   sim::Quaternion q_BL = sim::quat_identity();
   Eigen::Vector3d omega_BL_B_rad_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d omega_BI_B_rad_s = Eigen::Vector3d::Zero();
+  // Lab (slew guidance): the torque the reference's own acceleration asks for, Js C_e
+  // d(omega_d)/dt, which the laws add to their output; zero for a fixed target (the thesis).
+  Eigen::Vector3d feedforward_torque_B_Nm = Eigen::Vector3d::Zero();
 
   bool operator==(const AttitudeError&) const = default;
 };

@@ -61,14 +61,17 @@ AttitudeControlProfile lab_profile() noexcept {
       .freeze_rho_when_saturated = true,
       .max_dt_s = 0.5,
       .surface_rate_limit_rad_s = 0.15,  // slew at <= 0.15 rad/s: 2.4e-4 Nms, ~25 rad/s of wheel
-      .integral_gain_Nm = 0.04,  // k_i on the integral of sigma: rejects the bias fault's 1.37 mNm
+      // k_i on the integral of sigma: it takes out what the observer leaves of the wheels'
+      // friction and the bias fault's 1.37 mNm; 0.04 left a 0.06 deg tail, 0.2 leaves 0.02 deg,
+      // 0.4 makes the loop ring (docs/performance.md, "Control quality").
+      .integral_gain_Nm = 0.2,
       .integral_limit_Nm = 4e-3,
   };
   p.pd = PdConfig{.profile = GainProfile::lab,
                   .damping_ratio = 0.70,
                   .natural_frequency_rad_s = 0.35,
                   .allocation = Allocation::pseudo_inverse};
-  p.drive_limits = WheelDriveLimits{.torque_limit_Nm = 8.68e-3,  // Table 4.3 maximum torque
+  p.drive_limits = WheelDriveLimits{.torque_limit_Nm = sim::kRatedTorque_Nm,  // Table 4.3
                                     .voltage_limit_V = 5.0};     // Table 4.3 module voltage
   p.dead_zone_compensation = true;
   p.dead_zone_shape = DeadZoneShape::gap;  // as sim/attitude/wheel_motor.hpp models the board

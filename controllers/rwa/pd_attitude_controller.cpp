@@ -72,7 +72,8 @@ AttitudeCommand PdAttitudeController::update(const AttitudeError& error,
       Js_ * w + A_.matrix() * Jw_.cwiseProduct(wheel_speed_rad_s);  // Eq. 4.60 (Js w + A Jw Omega)
   const Eigen::Vector3d u_B = w.cross(H_B_Nms)                            // Eq. 4.60
                               - gains_.damping_Nm_s() * error.omega_e_B_rad_s  // Eq. 4.60 -D w_e
-                              - gains_.stiffness_Nm() * error.q_e_BBd.head<3>();  // Eq. 4.60 -K q_e
+                              - gains_.stiffness_Nm() * error.q_e_BBd.head<3>()  // Eq. 4.60 -K q_e
+                              + error.feedforward_torque_B_Nm;                   // lab: guidance
   WheelVector u_r;
   if (gains_.config().allocation == Allocation::transpose) {
     u_r = A_.matrix().transpose() * u_B;  // Eq. 4.60: A^T [...]

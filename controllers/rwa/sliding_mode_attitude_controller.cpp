@@ -158,7 +158,8 @@ AttitudeCommand SlidingModeAttitudeController::update(const AttitudeError& error
   }
   // Eq. 4.39 with A^T factored out: u_r = A^T (-alpha sigma - (rho + 1) eta sgn(sigma)).
   const Eigen::Vector3d u_B = -g.alpha_Nm_s * sigma - (rho_ + 1.0) * eta * switching  // Eq. 4.39
-                             - g.integral_gain_Nm * sigma_integral_rad_;  // lab: not in the thesis
+                             - g.integral_gain_Nm * sigma_integral_rad_  // lab: not in the thesis
+                             + error.feedforward_torque_B_Nm;           // lab: slew guidance
 
   WheelVector u_r;
   if (g.allocation == Allocation::transpose) {

@@ -56,14 +56,16 @@ void WheelOffsetObserver::predict(double commanded_V, std::uint16_t seq) noexcep
 
 void WheelOffsetObserver::correct(double measured_rad_s, std::uint16_t ack_seq) noexcept {
   if (!enabled_ || !std::isfinite(measured_rad_s)) return;
-  // Commands since ack_seq; age == sent_count_ if it is unknown (then: correct the newest).
+  // Commands since ack_seq; age == sent_count_ if it is not in the history.
   std::size_t age = 0;
   while (age < sent_count_ && sent_[(newest_ + kHistory - age) % kHistory].seq != ack_seq) ++age;
   const bool placed = age < sent_count_;
   double speed = measured_rad_s;
-  if (initialised_) {
-    const double predicted =
-        placed ? sent_[(newest_ + kHistory - age) % kHistory].speed_before_rad_s : speed_hat_rad_s_;
+  // A sample for a command it did not see (sent before it started, or older than the history
+  // after an outage) says nothing about the offset: the voltages that made that speed are not
+  // known. It only re-initialises the prediction, as the first sample does.
+  if (initialised_ && placed) {
+    const double predicted = sent_[(newest_ + kHistory - age) % kHistory].speed_before_rad_s;
     const double innovation = measured_rad_s - predicted;
     offset_V_ = std::clamp(offset_V_ + l2_ * innovation, -limit_V_, limit_V_);
     speed = predicted + l1_ * innovation;

@@ -67,6 +67,19 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
                 " must be below half of loop.rate_hz (" + std::to_string(c.rate_Hz / 2.0) + " Hz)");
   }
 
+  SmcOverrides& k = c.controller;
+  t.optional_number("controller", "alpha_nm_s", k.alpha_Nm_s, 1e-6, 10.0);
+  t.optional_number("controller", "beta_1_s", k.beta_1_s, 1e-3, 100.0);
+  t.optional_number("controller", "boundary_layer_rad_s", k.boundary_layer_rad_s, 1e-6, 10.0);
+  t.optional_number("controller", "integral_gain_nm", k.integral_gain_Nm, 0.0, 10.0);
+  t.optional_number("controller", "surface_rate_limit_rad_s", k.surface_rate_limit_rad_s, 1e-3,
+                    10.0);
+
+  GuidanceOptions& g = c.guidance;
+  t.boolean("guidance", "enabled", g.enabled);
+  t.number("guidance", "slew_rate_rad_s", g.slew_rate_rad_s, 1e-3, 2.0, "rad/s");
+  t.optional_number("guidance", "slew_accel_rad_s2", g.slew_accel_rad_s2, 1e-4, 100.0);
+
   EmulatorOptions& e = c.emulator;
   read_radio_options(t, e, c.rate_Hz, "zero the wheels");
   t.number("emulator", "tach_quantum_rad_s", e.tach_quantum_rad_s, 0.0, 100.0, "rad/s");

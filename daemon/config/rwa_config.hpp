@@ -35,6 +35,25 @@ struct NumericalOptions {
   double diverged_rate_rad_s = 10.0;          // |omega_BL| above this: stop, "diverged"
 };
 
+// [controller]: the sliding-mode gains a lab tunes for its loop (absent: the profile's, as
+// controllers/rwa/gain_profiles.cpp sets them and docs/performance.md measures them).
+struct SmcOverrides {
+  std::optional<double> alpha_Nm_s;
+  std::optional<double> beta_1_s;
+  std::optional<double> boundary_layer_rad_s;
+  std::optional<double> integral_gain_Nm;
+  std::optional<double> surface_rate_limit_rad_s;
+};
+
+// [guidance]: an eigenaxis slew reference for the law to track (controllers/rwa/slew_guidance.hpp)
+// instead of the thesis' step to the target. Off by default: docs/performance.md, "Control
+// quality", measures what it gives (a gentler slew) and what it costs (a larger chatter index).
+struct GuidanceOptions {
+  bool enabled = false;
+  double slew_rate_rad_s = 0.15;          // peak slew rate
+  std::optional<double> slew_accel_rad_s2;  // absent: 10 % of the wheel torque rating over Js
+};
+
 struct RwaConfig {
   std::filesystem::path source;  // the TOML file it came from
   std::string name;              // file stem, e.g. "rwa_orthogonal3"
@@ -61,7 +80,7 @@ struct RwaConfig {
   std::optional<double> disturbance_scale;  // k_d of Eq. 4.13; default from the profile
   bool gravity_gradient = true;
 
-  double speed_filter_Hz = 4.0;       // bandwidth of the tachometer rate estimator
+  double speed_filter_Hz = 12.0;      // tachometer rate estimator (docs/performance.md, "Control quality")
   // Wheel speed bias held during the session (spun up before it starts). Absent: the lab
   // profile biases each wheel where its back-EMF equals its dead band (no torque gap there),
   // the thesis profile runs zero-bias wheels as the thesis' HIL did (L9630).
@@ -72,6 +91,8 @@ struct RwaConfig {
   double overspeed_rad_s = 550.0;     // above the 523.6 rad/s rating -> safe stop
   double settle_band_deg = 0.5;       // summary's settling band
 
+  SmcOverrides controller;
+  GuidanceOptions guidance;
   EmulatorOptions emulator;
   NumericalOptions numerical;  // used when plant = Numerical
   std::vector<std::string> host_faults;   // applied by the daemon (thesis-style)

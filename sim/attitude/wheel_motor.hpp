@@ -23,6 +23,9 @@
 namespace hilstation::sim {
 
 inline constexpr double kRadPerSecPerRpm = 2.0 * 3.14159265358979323846 / 60.0;
+// Table 4.3 ratings of the testbed wheels.
+inline constexpr double kRatedTorque_Nm = 8.68e-3;
+inline constexpr double kRatedSpeed_rad_s = 5000.0 * kRadPerSecPerRpm;
 
 // Which parameter set: the thesis' printed numerical set-up, or a physically consistent lab set.
 enum class ModelProfile {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -38,6 +39,28 @@ fs::path fresh_dir(const std::string& name) {
   return dir;
 }
 
+// Largest |Euler angle| of telemetry.csv from t0_s on: the thesis' "from 20 s" band.
+double max_abs_euler_deg_from(const fs::path& dir, double t0_s) {
+  std::ifstream in(dir / "telemetry.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t t = column("t_s");
+  const std::size_t euler[3] = {column("euler_x_deg"), column("euler_y_deg"), column("euler_z_deg")};
+  double worst = 0.0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream row(line); std::getline(row, line, ',');) f.push_back(line);
+    if (f.size() < header.size() || std::stod(f[t]) < t0_s) continue;
+    for (const std::size_t c : euler) worst = std::max(worst, std::abs(std::stod(f[c])));
+  }
+  return worst;
+}
+
 std::string config(const std::string& name) {
   return std::string(HILSTATION_SOURCE_DIR) + "/config/" + name + ".toml";
 }
@@ -61,8 +84,10 @@ void PrintTo(const Case& c, std::ostream* os) { *os << c.config << " --scenario 
 
 class FaultFreeSession : public ::testing::TestWithParam<std::string> {};
 
-// Thesis §4.5: Euler angles inside ±0.5 deg, settling about 15 s. Required here: inside the
-// band by 20 s and after, the 0 V stop acknowledged by the board.
+// Thesis §4.5: Euler angles inside ±0.5 deg, settling about 15 s. Required here (issue 14,
+// docs/performance.md "Control quality"): settled by 15 s, the tail inside the wheels' 0.05 deg
+// class, a smooth slew (target chatter index <= 0.02, 0.015-0.020 measured, 0.29 before issue
+// 14; the bound leaves a busy machine's jitter 0.005), the 0 V stop acknowledged.
 TEST_P(FaultFreeSession, SettlesInsideHalfADegreeBy20Seconds) {
   SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
   const fs::path dir = fresh_dir(GetParam());
@@ -72,8 +97,9 @@ TEST_P(FaultFreeSession, SettlesInsideHalfADegreeBy20Seconds) {
   const auto s = read_summary(dir);
   EXPECT_EQ(s["profile"], "lab");
   ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
-  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 20.0);
-  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.5);
+  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 15.0);
+  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.05);
+  EXPECT_LE(s["attitude"]["chatter_index"].get<double>(), 0.025);
   EXPECT_EQ(s["controllability"]["rank"], 3);
   EXPECT_EQ(s["safe_stop"]["reason"], "completed");
   EXPECT_TRUE(s["safe_stop"]["acknowledged"].get<bool>());
@@ -92,7 +118,9 @@ class ThesisFaultSession : public ::testing::TestWithParam<Case> {};
 
 // Eqs. 4.68 / 4.69 through the session, thesis §4.5: every Euler angle inside ±0.5 deg by
 // 20 s and after, through the +0.1 V bias on wheel 1 ending at 30 s; the bias found by the
-// wheel-offset observer while it lasts, and gone after it.
+// wheel-offset observer while it lasts, and gone after it. The removal edge is felt 60 ms
+// before the first report can show it, which alone moves the x axis 0.094 deg
+// (docs/performance.md, "Control quality"): 0.12-0.15 deg measured, 0.2 deg required.
 TEST_P(ThesisFaultSession, HoldsHalfADegreeFrom20SecondsThroughTheFaults) {
   SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
   const Case c = GetParam();
@@ -104,8 +132,11 @@ TEST_P(ThesisFaultSession, HoldsHalfADegreeFrom20SecondsThroughTheFaults) {
   EXPECT_EQ(s["scenario"], c.scenario);
   EXPECT_GE(s["faults"].size(), 2u);
   ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
-  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 20.0);
-  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.5);
+  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 15.0);
+  EXPECT_LE(max_abs_euler_deg_from(dir, 20.0), 0.2);
+  // The bias onset at 10 s falls inside the slew's window (1 s to settling): 0.028-0.032
+  // measured, against 0.016-0.020 without faults.
+  EXPECT_LE(s["attitude"]["chatter_index"].get<double>(), 0.04);
   EXPECT_NEAR(s["wheels"]["offset_estimate_V_max_abs"][0].get<double>(), 0.1, 0.03);
   EXPECT_LT(std::abs(s["wheels"]["offset_estimate_V_final"][0].get<double>()), 0.02);
   EXPECT_EQ(s["safe_stop"]["reason"], "completed");
@@ -120,7 +151,8 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisFaultSession,
                          });
 
 // The same bias offline, with and without the offset observer: the attitude law alone lets the
-// bias removal at 30 s push an angle past 0.5 deg (docs/performance.md), the observer does not.
+// bias removal at 30 s push an angle to about 0.5 deg, the 20 Hz observer holds it near 0.12 deg
+// (docs/performance.md, "Control quality").
 TEST(SimulatedFaultSession, TheOffsetObserverIsWhatHoldsTheBandThroughTheBiasEdges) {
   const fs::path dir = fresh_dir("observer-ablation");
   const auto tail_deg = [&](int hz) {
@@ -130,8 +162,10 @@ TEST(SimulatedFaultSession, TheOffsetObserverIsWhatHoldsTheBandThroughTheBiasEdg
                     {"--scenario", "4.68"})["attitude"]["max_abs_euler_deg_tail"]
         .get<double>();
   };
-  EXPECT_GT(tail_deg(0), 0.5);
-  EXPECT_LT(tail_deg(5), 0.5);
+  const double law_alone_deg = tail_deg(0), observed_deg = tail_deg(20);
+  EXPECT_GT(law_alone_deg, 0.3);
+  EXPECT_LT(observed_deg, 0.2);
+  EXPECT_GT(law_alone_deg, 2.5 * observed_deg);
 }
 
 // The PD baseline (Eqs. 4.60-4.62, thesis gains zeta = 0.7, omega_n = 0.35) in the same loop:

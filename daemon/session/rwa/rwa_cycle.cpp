@@ -70,7 +70,12 @@ void RwaSession::read_report(
 CycleResult RwaSession::update(const CycleTick& tick) noexcept {
   check_controllability();
   const Eigen::Vector3d omega_LI_B = sim::orbit_rate_B_rad_s(x_.q_BL, params_.orbit_rate_rad_s);
-  error_ = controllers::make_attitude_error(x_.q_BL, model_.omega_BL_B_rad_s(x_), omega_LI_B);
+  const controllers::SlewReference ref =
+      guidance_ ? guidance_->at(rec_.t_s) : controllers::SlewReference{};
+  error_ = controllers::make_attitude_error(x_.q_BL, model_.omega_BL_B_rad_s(x_), omega_LI_B,
+                                            ref.q_DL, ref.omega_DL_D_rad_s);
+  error_.feedforward_torque_B_Nm =
+      model_.total_inertia_B_kg_m2() * (error_.C_e_BBd * ref.omega_dot_DL_D_rad_s2);
   controllers::WheelVector speeds(n_);
   for (int i = 0; i < n_; ++i) speeds[i] = estimators_[i].value();
   const double dt = std::chrono::duration<double>(tick.period).count();

@@ -197,8 +197,10 @@ std::optional<double> fault_onset_s(std::span<const RwaTelemetry> records, int f
                           [bit](const RwaTelemetry& r) { return (r.fault_flags & bit) != 0; });
 }
 
-double chatter_index(std::span<const RwaTelemetry> records, std::optional<double> settling_time_s) {
-  if (records.size() < 3) return kNaN;
+SlewChatter slew_chatter(std::span<const RwaTelemetry> records,
+                         std::optional<double> settling_time_s) {
+  constexpr SlewChatter kUnknown{.torque_rms_Nm = kNaN, .index = kNaN};
+  if (records.size() < 3) return kUnknown;
   const double rate_Hz = static_cast<double>(records.size() - 1) /
                          (records.back().t_s - records.front().t_s);
   const double to_s = settling_time_s.value_or(records.back().t_s);
@@ -208,7 +210,7 @@ double chatter_index(std::span<const RwaTelemetry> records, std::optional<double
     torque.reserve(records.size());
     for (const auto& r : records) torque.push_back(r.torque_B_Nm[axis]);
     const std::vector<double> high = above_cutoff(torque, rate_Hz, kChatterCutoff_Hz);
-    if (high.empty()) return kNaN;
+    if (high.empty()) return kUnknown;
     for (std::size_t i = 0; i < high.size(); ++i) high_sq[i] += high[i] * high[i];
   }
   double sum = 0.0;
@@ -219,8 +221,9 @@ double chatter_index(std::span<const RwaTelemetry> records, std::optional<double
     ++n;
   }
   const double peak_Nm = max_abs_body_torque_Nm(records);
-  if (n == 0 || !(peak_Nm > 0.0)) return kNaN;
-  return std::sqrt(sum / static_cast<double>(3 * n)) / peak_Nm;
+  if (n == 0 || !(peak_Nm > 0.0)) return kUnknown;
+  const double rms_Nm = std::sqrt(sum / static_cast<double>(3 * n));
+  return {.torque_rms_Nm = rms_Nm, .index = rms_Nm / peak_Nm};
 }
 
 RwaRunMetrics compute_rwa_metrics(std::span<const RwaTelemetry> records, double band_deg,
@@ -261,7 +264,7 @@ RwaRunMetrics compute_rwa_metrics(std::span<const RwaTelemetry> records, double 
   m.max_abs_voltage_V = max_abs_voltage_V(records);
   m.max_abs_reaction_torque_Nm = max_abs_reaction_torque_Nm(records);
   m.max_abs_body_torque_Nm = max_abs_body_torque_Nm(records);
-  m.chatter_index = chatter_index(records, m.settling_time_s);
+  m.chatter = slew_chatter(records, m.settling_time_s);
   m.time_at_voltage_limit_s = time_at_voltage_limit_s(records);
   m.time_at_speed_limit_s = time_with_status_s(records, rwa_status::kSpeedLimited);
   m.time_report_stale_s = time_with_status_s(records, rwa_status::kReportStale);
@@ -301,7 +304,8 @@ void to_json(nlohmann::json& j, const RwaRunMetrics& m) {
       {"max_abs_voltage_V", m.max_abs_voltage_V},
       {"max_abs_reaction_torque_Nm", m.max_abs_reaction_torque_Nm},
       {"max_abs_body_torque_Nm", m.max_abs_body_torque_Nm},
-      {"chatter_index", number_or_null(m.chatter_index)},
+      {"chatter_index", number_or_null(m.chatter.index)},
+      {"chatter_torque_rms_Nm", number_or_null(m.chatter.torque_rms_Nm)},
       {"time_at_voltage_limit_s", m.time_at_voltage_limit_s},
       {"time_at_speed_limit_s", m.time_at_speed_limit_s},
       {"time_report_stale_s", m.time_report_stale_s},

@@ -54,11 +54,16 @@ namespace hilstation::daemon {
 // from kChatterFrom_s to the settling time (the end of the run if it never settled), of the body
 // torque's part above kChatterCutoff_Hz, divided by the run's largest |torque component|. 0 is a
 // smooth slew; a sinusoidal limit cycle as large as the torque itself on every axis gives 0.71.
-// NaN with fewer than 3 records, no window or no torque.
+// NaN with fewer than 3 records, no window or no torque. The RMS itself, in N m, is given too:
+// a gentle slew has a small peak, so the same noise floor is a larger index.
 inline constexpr double kChatterCutoff_Hz = 1.0;
 inline constexpr double kChatterFrom_s = 1.0;
-[[nodiscard]] double chatter_index(std::span<const RwaTelemetry> records,
-                                   std::optional<double> settling_time_s);
+struct SlewChatter {
+  double torque_rms_Nm = 0.0;  // RMS above the cutoff over the window
+  double index = 0.0;          // torque_rms_Nm / the largest |torque component|
+};
+[[nodiscard]] SlewChatter slew_chatter(std::span<const RwaTelemetry> records,
+                                       std::optional<double> settling_time_s);
 
 // Time spent with all bits of `status_mask` set in status_flags.
 [[nodiscard]] double time_with_status_s(std::span<const RwaTelemetry> records,
@@ -91,7 +96,7 @@ struct RwaRunMetrics {
   double max_abs_voltage_V = 0.0;
   double max_abs_reaction_torque_Nm = 0.0;
   double max_abs_body_torque_Nm = 0.0;
-  double chatter_index = 0.0;
+  SlewChatter chatter;
   double time_at_voltage_limit_s = 0.0;
   double time_at_speed_limit_s = 0.0;
   double time_report_stale_s = 0.0;

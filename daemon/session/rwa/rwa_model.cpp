@@ -6,6 +6,20 @@
 
 namespace hilstation::daemon {
 
+controllers::AttitudeControlProfile attitude_control_profile(const RwaConfig& cfg) {
+  controllers::AttitudeControlProfile p = controllers::control_profile(cfg.profile);
+  const SmcOverrides& k = cfg.controller;
+  p.smc.alpha_Nm_s = k.alpha_Nm_s.value_or(p.smc.alpha_Nm_s);
+  p.smc.beta_1_s = k.beta_1_s.value_or(p.smc.beta_1_s);
+  if (k.boundary_layer_rad_s) {
+    p.smc.switching = controllers::SwitchingFunction::boundary_layer;
+    p.smc.boundary_layer_rad_s = *k.boundary_layer_rad_s;
+  }
+  p.smc.integral_gain_Nm = k.integral_gain_Nm.value_or(p.smc.integral_gain_Nm);
+  p.smc.surface_rate_limit_rad_s = k.surface_rate_limit_rad_s.value_or(p.smc.surface_rate_limit_rad_s);
+  return p;
+}
+
 sim::ModelProfile model_profile(controllers::GainProfile profile) noexcept {
   return profile == controllers::GainProfile::lab ? sim::ModelProfile::Lab
                                                   : sim::ModelProfile::Thesis;

@@ -16,6 +16,10 @@ namespace hilstation::daemon {
 using AttitudeLawVariant =
     std::variant<controllers::SlidingModeAttitudeController, controllers::PdAttitudeController>;
 
+// The control set-up of the file: its profile (controllers/rwa/gain_profiles.hpp) with the
+// [controller] overrides applied.
+[[nodiscard]] controllers::AttitudeControlProfile attitude_control_profile(const RwaConfig& cfg);
+
 // The plant data that goes with a gain profile: the printed thesis values, or the lab wheels.
 [[nodiscard]] sim::ModelProfile model_profile(controllers::GainProfile profile) noexcept;
 

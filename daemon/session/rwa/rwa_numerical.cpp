@@ -18,8 +18,6 @@
 namespace hilstation::daemon {
 namespace {
 
-constexpr double kTorqueRating_Nm = 8.68e-3;                           // Table 4.3
-constexpr double kSpeedRating_rad_s = 5000.0 * sim::kRadPerSecPerRpm;  // Table 4.3
 constexpr double kMaxRecordedRows = 1e6;  // the recorder queue holds every row (288 B each)
 
 bool numerical_fault_applies(const FaultSpec& f, int wheels) {
@@ -124,8 +122,8 @@ class NumericalStudy final : public SessionBody {
     const Eigen::Vector3d qv0(q[0], q[1], q[2]);
     x_ = model_.state_held_in_lvlh(
         sim::Quaternion(qv0.x(), qv0.y(), qv0.z(), std::sqrt(1.0 - qv0.squaredNorm())));  // 4.59
-    ratings_.speed_rating_rad_s = kSpeedRating_rad_s;
-    ratings_.torque_rating_Nm = kTorqueRating_Nm;
+    ratings_.speed_rating_rad_s = sim::kRatedSpeed_rad_s;
+    ratings_.torque_rating_Nm = sim::kRatedTorque_Nm;
   }
 
   CycleResult read(const CycleTick& tick) noexcept override;
@@ -187,7 +185,7 @@ CycleResult NumericalStudy::write(const CycleTick& tick) noexcept {
     const Eigen::Vector3d sigma = smc ? smc->status().sigma_B_rad_s : Eigen::Vector3d::Zero();
     const Eigen::Vector3d torque_B = setup_.A.matrix() * tau_rw;
     std::uint32_t status = 0;
-    if (x_.wheel_speed_rad_s.cwiseAbs().maxCoeff() > kSpeedRating_rad_s) {
+    if (x_.wheel_speed_rad_s.cwiseAbs().maxCoeff() > sim::kRatedSpeed_rad_s) {
       status |= rwa_status::kSpeedLimited;
     }
     if (std::visit([](const auto& law) { return law.status().voltage_saturated.any(); }, law_)) {

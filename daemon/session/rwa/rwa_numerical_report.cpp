@@ -30,7 +30,7 @@ std::string describe_params_status(sim::SpacecraftParamsStatus status) {
 NumericalSetup resolve_numerical_setup(const RwaConfig& cfg) {
   const auto A = controllers::WheelDistribution::of(cfg.configuration);
   sim::SpacecraftParams params = spacecraft_params_of(cfg, A);
-  auto profile = controllers::control_profile(cfg.profile);
+  auto profile = attitude_control_profile(cfg);
   for (auto& wheel : params.wheels) {
     if (cfg.numerical.wheel_inertia_kg_m2) {
       wheel.rotor_inertia_kg_m2 = *cfg.numerical.wheel_inertia_kg_m2;

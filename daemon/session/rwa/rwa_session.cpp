@@ -1,5 +1,6 @@
 #include "daemon/session/rwa/rwa_session.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -46,6 +47,13 @@ const RwaRunRequest& checked(const RwaRunRequest& r) {
   return r;
 }
 
+// Lab: 20 Hz, near-deadbeat at the 50 Hz rate, so the bias edges of 4.68 / 4.69 are met within
+// a cycle of the first report that shows them (docs/performance.md, "Control quality": 5 Hz held
+// 0.26 deg, 20 Hz 0.13 deg); at most 0.4 of the loop rate, below the Nyquist check of the key.
+double default_offset_observer_Hz(const RwaConfig& cfg) {
+  return cfg.profile == GainProfile::lab ? std::min(20.0, 0.4 * cfg.rate_Hz) : 0.0;
+}
+
 sim::SpacecraftParams checked_params(const RwaConfig& cfg, const controllers::WheelDistribution& A) {
   const sim::SpacecraftParams params = spacecraft_params_of(cfg, A);
   if (const auto status = sim::check_params(params); status != sim::SpacecraftParamsStatus::Ok) {
@@ -83,14 +91,14 @@ RwaSession::RwaSession(const RwaRunRequest& request)
       motors_(params_.wheels.begin(), params_.wheels.begin() + n_),
       bias_rad_s_(controllers::wheel_bias_rad_s(A_, motors_, cfg_.wheel_bias_rad_s, cfg_.profile)),
       law_([this] {
-        auto profile = controllers::control_profile(cfg_.profile);
+        auto profile = attitude_control_profile(cfg_);
         profile.null_space_target_rad_s = bias_rad_s_;
         return make_attitude_law(cfg_.law, profile, A_, params_, model_);
       }()),
       voltage_limit_V_(motors_[0].voltage_limit_V),
       // Lab: each wheel's voltage offset is estimated from its tachometer and taken off its
       // commands (controllers/rwa/wheel_offset_observer.hpp); thesis: off, the law alone copes.
-      offset_observer_Hz_(cfg_.offset_observer_Hz.value_or(cfg_.profile == GainProfile::lab ? 5.0 : 0.0)),
+      offset_observer_Hz_(cfg_.offset_observer_Hz.value_or(default_offset_observer_Hz(cfg_))),
       substeps_(std::max(1, static_cast<int>(std::ceil(1.0 / cfg_.rate_Hz / 0.002)))) {
   const double period_s = 1.0 / cfg_.rate_Hz;
   for (int i = 0; i < n_; ++i) {
@@ -106,6 +114,14 @@ RwaSession::RwaSession(const RwaRunRequest& request)
   const Eigen::Vector3d qv0(cfg_.q0_vector[0], cfg_.q0_vector[1], cfg_.q0_vector[2]);
   x_ = model_.state_held_in_lvlh(sim::Quaternion(
       qv0.x(), qv0.y(), qv0.z(), std::sqrt(std::max(0.0, 1.0 - qv0.squaredNorm()))));  // Eq. 4.59
+  if (cfg_.guidance.enabled) {
+    // 10 % of the torque rating about the stiffest axis by default: the feedback keeps the rest.
+    const double accel = cfg_.guidance.slew_accel_rad_s2.value_or(
+        0.1 * sim::kRatedTorque_Nm / model_.total_inertia_B_kg_m2().diagonal().maxCoeff());
+    guidance_.emplace(x_.q_BL, sim::quat_identity(),
+                      controllers::SlewLimits{.rate_rad_s = cfg_.guidance.slew_rate_rad_s,
+                                              .accel_rad_s2 = accel});
+  }
   for (int i = 0; i < n_; ++i) believed_healthy_.set(i);
   controllability_ = worst_controllability_ = controllers::analyze_controllability(A_, believed_healthy_);
   events_.write(EventLevel::Info, "session",
@@ -216,13 +232,16 @@ void RwaSession::write_summary(const SessionOutcome& outcome, const drivers::Lin
   summary["mode"] = simulate() ? "simulate" : "hil";
   summary["scenario"] = request_.scenario.empty() ? ordered_json(nullptr) : ordered_json(request_.scenario);
   summary["duration_s"] = records.empty() ? 0.0 : records.back().t_s;
+  const auto finite_or_null = [](double v) {
+    return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr);
+  };
   summary["attitude"] = {
       {"band_deg", cfg_.settle_band_deg},
       {"settling_time_s", optional_json(metrics.settling_time_s)},
       {"max_abs_euler_deg_tail", metrics.max_abs_euler_tail_deg},
       {"rms_euler_deg_tail", metrics.rms_euler_tail_deg},
-      {"chatter_index", std::isfinite(metrics.chatter_index) ? ordered_json(metrics.chatter_index)
-                                                             : ordered_json(nullptr)},
+      {"chatter_index", finite_or_null(metrics.chatter.index)},
+      {"chatter_torque_rms_Nm", finite_or_null(metrics.chatter.torque_rms_Nm)},
   };
   summary["loop"] = loop_summary_json(outcome.loop, cfg_.rate_Hz, cfg_.overrun, outcome.realtime,
                                       simulate(), stale_cycles_);
@@ -263,7 +282,7 @@ void RwaSession::write_summary(const SessionOutcome& outcome, const drivers::Lin
                "settling (±%.2f deg): %s, tail max |euler| %.3f deg, chatter index %.3f, safe stop: "
                "%s%s\n",
                cfg_.settle_band_deg, settling ? (std::to_string(*settling) + " s").c_str() : "never",
-               metrics.max_abs_euler_tail_deg, metrics.chatter_index, outcome.stop_reason.c_str(),
+               metrics.max_abs_euler_tail_deg, metrics.chatter.index, outcome.stop_reason.c_str(),
                outcome.acknowledged ? " (0 V acknowledged)" : "");
   if (worst.rank < 3) {
     const auto& a = worst.uncontrollable_axes_B[0];

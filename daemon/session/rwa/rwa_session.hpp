@@ -28,6 +28,7 @@
 #include "controllers/common/alpha_beta_estimator.hpp"
 #include "controllers/rwa/attitude_command.hpp"
 #include "controllers/rwa/controllability.hpp"
+#include "controllers/rwa/slew_guidance.hpp"
 #include "controllers/rwa/wheel_distribution.hpp"
 #include "controllers/rwa/wheel_offset_observer.hpp"
 #include "daemon/config/rwa_config.hpp"
@@ -101,6 +102,7 @@ class RwaSession final : public BoardSession<RwaTelemetryLayout, WheelPort> {
 
   // Control-thread state.
   sim::SpacecraftState x_;
+  std::optional<controllers::EigenaxisSlew> guidance_;  // from the initial attitude to L
   Eigen::Vector3d omega_dot_prev_ = Eigen::Vector3d::Zero();
   std::array<double, sim::kMaxWheels> held_V_{};  // a stuck wheel's command
   std::array<double, sim::kMaxWheels> last_V_{};

@@ -62,6 +62,19 @@ TEST(PdAttitudeController, CommandIsEq4_60TermByTerm) {
   EXPECT_LT((cmd.wheel_torque_Nm - u_r).norm(), 1e-15);
 }
 
+// Lab slew guidance: the reference's own torque, Js C_e d(omega_d)/dt, adds to Eq. 4.60.
+TEST(PdAttitudeController, AddsTheGuidanceFeedforwardToTheBodyTorque) {
+  const auto A = WheelDistribution::of(WheelConfiguration::orthogonal3);
+  auto plain = make_pd_controller(lab_profile(), A, table_motors(3), kJs, kJs).value();
+  auto guided = plain;
+  AttitudeError e = make_attitude_error(sim::quat_identity(), Eigen::Vector3d(0.01, 0.0, 0.0),
+                                        Eigen::Vector3d::Zero());
+  const Eigen::Vector3d u_plain = plain.update(e, WheelVector::Zero(3), 0.02).torque_request_B_Nm;
+  e.feedforward_torque_B_Nm = Eigen::Vector3d(1e-4, -2e-4, 3e-4);
+  const Eigen::Vector3d u_guided = guided.update(e, WheelVector::Zero(3), 0.02).torque_request_B_Nm;
+  EXPECT_LT((u_guided - u_plain - e.feedforward_torque_B_Nm).norm(), 1e-15);
+}
+
 TEST(PdAttitudeController, NonFiniteInputGivesNaNCommand) {
   const auto A = WheelDistribution::of(WheelConfiguration::orthogonal3);
   auto c = make_pd_controller(thesis_profile(), A, table_motors(3), kJs, kJs).value();

@@ -329,6 +329,17 @@ TEST(SlidingModeAttitudeController, BoundaryLayerEqualsSignLawOutsideTheLayer) {
   EXPECT_LT((ca.wheel_torque_Nm - cb.wheel_torque_Nm).norm(), 1e-15);
 }
 
+// Lab slew guidance: the reference's own torque adds to the bracket of Eq. 4.39, nothing else.
+TEST(SlidingModeAttitudeController, AddsTheGuidanceFeedforwardToTheBodyTorque) {
+  auto plain = make_controller(lab_profile(), WheelConfiguration::orthogonal3);
+  auto guided = plain;
+  AttitudeError e = error_at(thesis_q0(), Eigen::Vector3d(0.01, 0.02, 0.03));
+  const Eigen::Vector3d u_plain = plain.update(e, WheelVector::Zero(3), kDt_s).torque_request_B_Nm;
+  e.feedforward_torque_B_Nm = Eigen::Vector3d(1e-4, -2e-4, 3e-4);
+  const Eigen::Vector3d u_guided = guided.update(e, WheelVector::Zero(3), kDt_s).torque_request_B_Nm;
+  EXPECT_LT((u_guided - u_plain - e.feedforward_torque_B_Nm).norm(), 1e-15);
+}
+
 TEST(SlidingModeAttitudeController, VoltagesFollowEq4_28FromTheWheelTorques) {
   auto c = make_controller(thesis_profile(), WheelConfiguration::skew3p1);
   WheelVector omega(4);

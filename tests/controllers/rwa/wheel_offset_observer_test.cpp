@@ -124,6 +124,24 @@ TEST(WheelOffsetObserver, ALateTachometerOnAnAcceleratingWheelIsNotTakenForAnOff
   EXPECT_NEAR(biased.final_offset_V, 0.1, 1e-3);
 }
 
+// Regression: the session's wheels are spun up to their bias before the observer sees a command;
+// the first answers acknowledge commands it never saw. Compared with its own prediction they read
+// as -0.25 V at 20 Hz (a false "offset" warning in every run); they only place the speed.
+TEST(WheelOffsetObserver, AnswersToCommandsItNeverSawOnlyPlaceTheSpeed) {
+  WheelOffsetObserver obs = observer(20.0);
+  obs.correct(188.3, 43);  // the spin-up's answer: initialises
+  obs.predict(2.3, 45);    // the loop's first command
+  obs.correct(187.9, 44);  // answers the spin-up's last command, which it never saw
+  EXPECT_EQ(obs.offset_V(), 0.0);
+  EXPECT_EQ(obs.predicted_speed_rad_s(), 187.9);
+  for (std::uint16_t seq = 46; seq < 70; ++seq) obs.predict(2.3, seq);
+  obs.correct(150.0, 46);  // after an outage: older than the 16 commands it keeps
+  EXPECT_EQ(obs.offset_V(), 0.0);
+  obs.predict(2.3, 70);
+  obs.correct(160.0, 70);  // a command it sent: the innovation moves the estimate
+  EXPECT_NE(obs.offset_V(), 0.0);
+}
+
 TEST(WheelOffsetObserver, AWheelThatDoesNotRespondDrivesTheEstimateToItsLimitAndNoFurther) {
   WheelOffsetObserver obs = observer();
   obs.correct(100.0, 0);

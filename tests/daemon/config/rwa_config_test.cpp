@@ -63,6 +63,20 @@ TEST(RwaConfig, RefusesOutOfRangeValueWithTheAllowedRange) {
               HasSubstr(":2: wheels.offset_observer_hz = 30.000000 must be below half of loop.rate_hz"));
 }
 
+TEST(RwaConfig, ReadsTheGuidanceAndRefusesABadOne) {
+  const test::ScratchDir dir("rwa_config_test");
+  const auto c = load_rwa_config(
+      dir.write("guided.toml", "[guidance]\nenabled = true\nslew_rate_rad_s = 0.1\n"));
+  EXPECT_TRUE(c.guidance.enabled);
+  EXPECT_EQ(c.guidance.slew_rate_rad_s, 0.1);
+  EXPECT_FALSE(c.guidance.slew_accel_rad_s2.has_value());
+  EXPECT_FALSE(load_rwa_config(dir.write("plain.toml", "")).guidance.enabled);
+  EXPECT_THAT(error_of("[guidance]\nenabled = \"yes\"\n"),
+              HasSubstr(":2: guidance.enabled must be true or false"));
+  EXPECT_THAT(error_of("[controller]\nintegral_gain_nm = -1\n"),
+              HasSubstr(":2: controller.integral_gain_nm = -1 is out of range"));
+}
+
 TEST(RwaConfig, RefusesAWatchdogShorterThanTwoControlPeriods) {
   EXPECT_THAT(error_of("[loop]\nrate_hz = 10\n[emulator]\nwatchdog_ms = 150\n"),
               HasSubstr("emulator.watchdog_ms = 150.000000 is shorter than two control periods "

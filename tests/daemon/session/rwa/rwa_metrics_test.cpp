@@ -38,13 +38,14 @@ std::vector<RwaTelemetry> torque_run(double peak_Nm, double chatter_Nm, double c
   return records;
 }
 
-TEST(RwaMetrics, ChatterIndexIsZeroForASmoothSlewAndTheSineRmsOverThePeakForALimitCycle) {
-  EXPECT_LT(chatter_index(torque_run(2e-3, 0.0, 0.0), std::nullopt), 0.01);
+TEST(RwaMetrics, ChatterIsZeroForASmoothSlewAndTheSineRmsOverThePeakForALimitCycle) {
+  EXPECT_LT(slew_chatter(torque_run(2e-3, 0.0, 0.0), std::nullopt).index, 0.01);
   // A 3.5 Hz cycle of half the peak: RMS A / sqrt(2) over a peak of about 2 mNm + A.
-  const double ci = chatter_index(torque_run(2e-3, 1e-3, 3.5), std::nullopt);
-  EXPECT_NEAR(ci, 1e-3 / std::sqrt(2.0) / 3e-3, 0.02);
+  const SlewChatter cycle = slew_chatter(torque_run(2e-3, 1e-3, 3.5), std::nullopt);
+  EXPECT_NEAR(cycle.torque_rms_Nm, 1e-3 / std::sqrt(2.0), 0.05e-3);
+  EXPECT_NEAR(cycle.index, 1e-3 / std::sqrt(2.0) / 3e-3, 0.02);
   // Below the 1 Hz cutoff a slow sway is not chatter.
-  EXPECT_LT(chatter_index(torque_run(2e-3, 1e-3, 0.1), std::nullopt), 0.02);
+  EXPECT_LT(slew_chatter(torque_run(2e-3, 1e-3, 0.1), std::nullopt).index, 0.02);
 }
 
 TEST(RwaMetrics, ChatterIndexLooksFromOneSecondToTheSettlingTime) {
@@ -52,10 +53,10 @@ TEST(RwaMetrics, ChatterIndexLooksFromOneSecondToTheSettlingTime) {
   for (auto& r : records) {
     if (r.t_s > 12.0) r.torque_B_Nm[0] += 1e-3 * std::sin(2.0 * M_PI * 4.0 * r.t_s);  // after
   }
-  EXPECT_LT(chatter_index(records, 10.0), 0.01);    // settled at 10 s: the later wobble is not the slew
-  EXPECT_GT(chatter_index(records, std::nullopt), 0.05);  // never settled: the whole run counts
-  EXPECT_TRUE(std::isnan(chatter_index(torque_run(2e-3, 0.0, 0.0), 0.5)));  // no window
-  EXPECT_TRUE(std::isnan(chatter_index({}, std::nullopt)));
+  EXPECT_LT(slew_chatter(records, 10.0).index, 0.01);    // settled at 10 s: the later wobble is not the slew
+  EXPECT_GT(slew_chatter(records, std::nullopt).index, 0.05);  // never settled: the whole run counts
+  EXPECT_TRUE(std::isnan(slew_chatter(torque_run(2e-3, 0.0, 0.0), 0.5).index));  // no window
+  EXPECT_TRUE(std::isnan(slew_chatter({}, std::nullopt).index));
 }
 
 TEST(RwaMetrics, SettlingTimeIsTheFirstRecordAfterTheLastExcursion) {
