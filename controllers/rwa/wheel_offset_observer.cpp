@@ -62,15 +62,18 @@ void WheelOffsetObserver::correct(double measured_rad_s, std::uint16_t ack_seq) 
   const bool placed = age < sent_count_;
   double speed = measured_rad_s;
   // A sample for a command it did not see (sent before it started, or older than the history
-  // after an outage) says nothing about the offset: the voltages that made that speed are not
-  // known. It only re-initialises the prediction, as the first sample does.
+  // after an outage) says nothing about the offset: the voltages that made that speed, and the
+  // time it was measured, are not known. It places the speed and leaves the history unaligned,
+  // so that the next sample it can place initialises it, as the first sample does (comparing
+  // that one with a prediction started from the unplaced speed read 0.1 V of offset out of the
+  // pyramid's spin-up).
   if (initialised_ && placed) {
     const double predicted = sent_[(newest_ + kHistory - age) % kHistory].speed_before_rad_s;
     const double innovation = measured_rad_s - predicted;
     offset_V_ = std::clamp(offset_V_ + l2_ * innovation, -limit_V_, limit_V_);
     speed = predicted + l1_ * innovation;
   }
-  initialised_ = true;
+  initialised_ = placed;
   if (placed) {
     for (std::size_t k = age + 1; k-- > 0;) {
       SentCommand& c = sent_[(newest_ + kHistory - k) % kHistory];

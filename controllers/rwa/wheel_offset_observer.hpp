@@ -49,9 +49,10 @@ class WheelOffsetObserver {
   // any fault downstream); advances the prediction by one period.
   void predict(double commanded_V, std::uint16_t seq) noexcept;
   // A fresh tachometer sample, measured when command ack_seq reached the board. The first one
-  // only initialises the predicted speed, and so does one for a command older than the history
-  // or never seen (a wheel spun up before the observer started: comparing it with the newest
-  // prediction read 0.25 V of offset out of the spin-up at 20 Hz).
+  // it can place in its history only initialises the predicted speed. One for a command older
+  // than the history or never seen (a wheel spun up before the observer started) only places
+  // the speed, and the next placed one initialises again: comparing either with a prediction
+  // read 0.1-0.25 V of offset out of the spin-up at 20 Hz.
   void correct(double measured_rad_s, std::uint16_t ack_seq) noexcept;
 
   [[nodiscard]] double offset_V() const noexcept { return offset_V_; }

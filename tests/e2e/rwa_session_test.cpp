@@ -100,6 +100,11 @@ TEST_P(FaultFreeSession, SettlesInsideHalfADegreeBy20Seconds) {
   EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 15.0);
   EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.05);
   EXPECT_LE(s["attitude"]["chatter_index"].get<double>(), 0.025);
+  // No fault, no offset: the estimate stays below the 50 mV that reports one (0.008-0.013 V
+  // measured; the spin-up's answers once read 0.1 V).
+  for (const auto& peak_V : s["wheels"]["offset_estimate_V_max_abs"]) {
+    EXPECT_LT(peak_V.get<double>(), 0.05);
+  }
   EXPECT_EQ(s["controllability"]["rank"], 3);
   EXPECT_EQ(s["safe_stop"]["reason"], "completed");
   EXPECT_TRUE(s["safe_stop"]["acknowledged"].get<bool>());

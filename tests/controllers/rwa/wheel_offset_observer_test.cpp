@@ -138,7 +138,10 @@ TEST(WheelOffsetObserver, AnswersToCommandsItNeverSawOnlyPlaceTheSpeed) {
   obs.correct(150.0, 46);  // after an outage: older than the 16 commands it keeps
   EXPECT_EQ(obs.offset_V(), 0.0);
   obs.predict(2.3, 70);
-  obs.correct(160.0, 70);  // a command it sent: the innovation moves the estimate
+  obs.correct(160.0, 70);  // the first it can place since: initialises, as the first sample does
+  EXPECT_EQ(obs.offset_V(), 0.0);
+  obs.predict(2.3, 71);
+  obs.correct(170.0, 71);  // placed, on an aligned history: the innovation moves the estimate
   EXPECT_NE(obs.offset_V(), 0.0);
 }
 
