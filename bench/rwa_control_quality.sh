@@ -4,12 +4,14 @@
 # (40 s), lab profile, one session at a time, against the emulator (`run --emulate`, default) or
 # in process (`simulate`). Prints one Markdown row per session: settling, largest angle over the
 # last 10 s and from 20 s on, chatter index, torque RMS above 1 Hz over the slew, wheel 1's
-# offset-estimate peak. Extra options go to every session. Reports numbers; never passes or fails.
+# offset-estimate peak. Extra options go to every session; CONFIGS=DIR takes rwa_<layout>.toml
+# from DIR instead of config/ (a variant under study). Reports numbers; never passes or fails.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 mode=${1:-run}
 shift || true
 hilstation=${HILSTATION:-$root/build/daemon/hilstation}
+configs=${CONFIGS:-$root/config}
 out=$(mktemp -d /tmp/rwa-control-quality.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 
@@ -35,7 +37,7 @@ for case in "orthogonal3 25 -" "standard4 25 -" "pyramid4 25 -" "orthogonal3 40 
             "standard4 40 4.69"; do
   read -r layout duration scenario <<<"$case"
   dir=$out/$layout-$scenario
-  args=("$mode" "$root/config/rwa_$layout.toml" --duration "$duration" --out "$dir" --quiet)
+  args=("$mode" "$configs/rwa_$layout.toml" --duration "$duration" --out "$dir" --quiet)
   [[ $mode == run ]] && args+=(--emulate)
   [[ $scenario != - ]] && args+=(--scenario "$scenario")
   "$hilstation" "${args[@]}" "$@" >"$dir.log" 2>&1 || { cat "$dir.log" >&2; exit 1; }

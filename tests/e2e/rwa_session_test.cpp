@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -39,8 +40,8 @@ fs::path fresh_dir(const std::string& name) {
   return dir;
 }
 
-// Largest |Euler angle| of telemetry.csv from t0_s on: the thesis' "from 20 s" band.
-double max_abs_euler_deg_from(const fs::path& dir, double t0_s) {
+// Largest |value| over the columns of telemetry.csv from t0_s on (the thesis' "from 20 s" band).
+double max_abs_from(const fs::path& dir, std::initializer_list<const char*> columns, double t0_s) {
   std::ifstream in(dir / "telemetry.csv");
   std::string line;
   std::getline(in, line);
@@ -50,15 +51,20 @@ double max_abs_euler_deg_from(const fs::path& dir, double t0_s) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
   const std::size_t t = column("t_s");
-  const std::size_t euler[3] = {column("euler_x_deg"), column("euler_y_deg"), column("euler_z_deg")};
+  std::vector<std::size_t> wanted;
+  for (const char* name : columns) wanted.push_back(column(name));
   double worst = 0.0;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
     for (std::stringstream row(line); std::getline(row, line, ',');) f.push_back(line);
     if (f.size() < header.size() || std::stod(f[t]) < t0_s) continue;
-    for (const std::size_t c : euler) worst = std::max(worst, std::abs(std::stod(f[c])));
+    for (const std::size_t c : wanted) worst = std::max(worst, std::abs(std::stod(f[c])));
   }
   return worst;
+}
+
+double max_abs_euler_deg_from(const fs::path& dir, double t0_s) {
+  return max_abs_from(dir, {"euler_x_deg", "euler_y_deg", "euler_z_deg"}, t0_s);
 }
 
 std::string config(const std::string& name) {
@@ -124,7 +130,7 @@ class ThesisFaultSession : public ::testing::TestWithParam<Case> {};
 // Eqs. 4.68 / 4.69 through the session, thesis §4.5: every Euler angle inside ±0.5 deg by
 // 20 s and after, through the +0.1 V bias on wheel 1 ending at 30 s; the bias found by the
 // wheel-offset observer while it lasts, and gone after it. The removal edge is felt 60 ms
-// before the first report can show it, which alone moves the x axis 0.094 deg
+// before the first report can show it, which alone turns the x axis 0.076 deg
 // (docs/performance.md, "Control quality"): 0.12-0.15 deg measured, 0.2 deg required.
 TEST_P(ThesisFaultSession, HoldsHalfADegreeFrom20SecondsThroughTheFaults) {
   SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
@@ -171,6 +177,24 @@ TEST(SimulatedFaultSession, TheOffsetObserverIsWhatHoldsTheBandThroughTheBiasEdg
   EXPECT_GT(law_alone_deg, 0.3);
   EXPECT_LT(observed_deg, 0.2);
   EXPECT_GT(law_alone_deg, 2.5 * observed_deg);
+}
+
+// The optional eigenaxis slew reference ([guidance], controllers/rwa/slew_guidance.hpp) with its
+// feedforward: the same band and tail as the step to the target, with a gentler peak torque.
+TEST(SimulatedGuidedSlew, SettlesAsTheStepDoesWithALowerPeakTorque) {
+  const fs::path dir = fresh_dir("guided-slew");
+  const auto peak_torque_Nm = [&](const std::string& name) {
+    return max_abs_from(dir / ("run-" + name), {"torque_B_x_Nm", "torque_B_y_Nm", "torque_B_z_Nm"},
+                        0.0);
+  };
+  const std::string session = "[session]\nconfiguration = \"orthogonal3\"\nduration_s = 25\n";
+  const auto step = simulate(dir, "step", session);
+  const auto guided = simulate(dir, "guided", session + "[guidance]\nenabled = true\n");
+  ASSERT_FALSE(guided["attitude"]["settling_time_s"].is_null());
+  EXPECT_LE(guided["attitude"]["settling_time_s"].get<double>(),
+            step["attitude"]["settling_time_s"].get<double>());
+  EXPECT_LE(guided["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.05);
+  EXPECT_LT(peak_torque_Nm("guided"), 0.8 * peak_torque_Nm("step"));
 }
 
 // The PD baseline (Eqs. 4.60-4.62, thesis gains zeta = 0.7, omega_n = 0.35) in the same loop:
