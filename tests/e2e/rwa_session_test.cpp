@@ -21,6 +21,7 @@
 
 #include "support/daemon_process.hpp"
 #include "support/summary_checks.hpp"
+#include "support/telemetry_csv.hpp"
 
 namespace {
 
@@ -29,7 +30,9 @@ namespace fs = std::filesystem;
 using hilstation::test::DaemonProcess;
 using hilstation::test::last_telemetry_time_s;
 using hilstation::test::read_summary;
+using hilstation::test::read_telemetry_csv;
 using hilstation::test::run_session;
+using hilstation::test::TelemetryCsv;
 using hilstation::test::wait_for_telemetry;
 using hilstation::test::write_session_file;
 
@@ -42,23 +45,12 @@ fs::path fresh_dir(const std::string& name) {
 
 // Largest |value| over the columns of telemetry.csv from t0_s on (the thesis' "from 20 s" band).
 double max_abs_from(const fs::path& dir, std::initializer_list<const char*> columns, double t0_s) {
-  std::ifstream in(dir / "telemetry.csv");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
-  const auto column = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const std::size_t t = column("t_s");
-  std::vector<std::size_t> wanted;
-  for (const char* name : columns) wanted.push_back(column(name));
+  const TelemetryCsv csv = read_telemetry_csv(dir);
+  const std::size_t t = csv.column("t_s");
   double worst = 0.0;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    for (std::stringstream row(line); std::getline(row, line, ',');) f.push_back(line);
-    if (f.size() < header.size() || std::stod(f[t]) < t0_s) continue;
-    for (const std::size_t c : wanted) worst = std::max(worst, std::abs(std::stod(f[c])));
+  for (const auto& row : csv.rows) {
+    if (row[t] < t0_s) continue;
+    for (const char* name : columns) worst = std::max(worst, std::abs(row[csv.column(name)]));
   }
   return worst;
 }

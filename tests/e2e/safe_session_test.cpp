@@ -21,6 +21,7 @@
 #include "support/safe_truth.hpp"
 #include "support/scratch_dir.hpp"
 #include "support/summary_checks.hpp"
+#include "support/telemetry_csv.hpp"
 
 namespace hilstation::test {
 namespace {
@@ -49,23 +50,13 @@ struct Row {
 };
 
 std::vector<Row> read_telemetry(const fs::path& dir) {
-  std::ifstream in(dir / "telemetry.csv");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
-  const auto column = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  const std::size_t t = column("t_s"), age = column("pose_age_ms"),
-                    cmd = column("valves_commanded"), status = column("status_flags");
+  const hilstation::test::TelemetryCsv csv = hilstation::test::read_telemetry_csv(dir);
+  const std::size_t t = csv.column("t_s"), age = csv.column("pose_age_ms"),
+                    cmd = csv.column("valves_commanded"), status = csv.column("status_flags");
   std::vector<Row> rows;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    for (std::stringstream s(line); std::getline(s, line, ',');) f.push_back(line);
-    if (f.size() < header.size()) continue;
-    rows.push_back({std::stod(f[t]), std::stod(f[age]), static_cast<std::uint32_t>(std::stoul(f[cmd])),
-                    static_cast<std::uint32_t>(std::stoul(f[status]))});
+  for (const auto& f : csv.rows) {
+    rows.push_back({f[t], f[age], static_cast<std::uint32_t>(f[cmd]),
+                    static_cast<std::uint32_t>(f[status])});
   }
   return rows;
 }
