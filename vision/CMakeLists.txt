@@ -1,2 +1,2 @@
 # LED tracker, table calibration, camera capture, synthetic frames (OpenCV stays inside here).
-hilstation_library(vision ${OpenCV_LIBS})
+hilstation_library(vision hilstation_timing ${OpenCV_LIBS})

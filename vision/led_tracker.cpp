@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 #include <opencv2/imgproc.hpp>
 
@@ -69,23 +70,46 @@ class AssignmentSearch {
   std::array<std::size_t, kMaxLeds> assignment_{};
 };
 
-// Intensity-weighted centroid of the background-subtracted image over a component's box,
-// padded so that the blob's faint rim counts too.
-cv::Point2d weighted_centroid(const cv::Mat& foreground, const int* box) noexcept {
-  const int u0 = std::max(0, box[cv::CC_STAT_LEFT] - kCentroidPad_px);
-  const int v0 = std::max(0, box[cv::CC_STAT_TOP] - kCentroidPad_px);
-  const int u1 = std::min(foreground.cols, box[cv::CC_STAT_LEFT] + box[cv::CC_STAT_WIDTH] + kCentroidPad_px);
-  const int v1 = std::min(foreground.rows, box[cv::CC_STAT_TOP] + box[cv::CC_STAT_HEIGHT] + kCentroidPad_px);
+// A component's box padded so that the blob's faint rim counts too, clipped to the frame; frame
+// coordinates (the component's stats are the region's).
+cv::Rect centroid_box(const int* stats, cv::Point region_origin, cv::Size frame) noexcept {
+  const cv::Rect box(stats[cv::CC_STAT_LEFT] + region_origin.x - kCentroidPad_px,
+                     stats[cv::CC_STAT_TOP] + region_origin.y - kCentroidPad_px,
+                     stats[cv::CC_STAT_WIDTH] + 2 * kCentroidPad_px,
+                     stats[cv::CC_STAT_HEIGHT] + 2 * kCentroidPad_px);
+  return box & cv::Rect(cv::Point(0, 0), frame);
+}
+
+// Intensity-weighted centroid of the background-subtracted image (of the region at
+// region_origin) over a box in frame coordinates. Summed in frame coordinates, so that every
+// region holding the box gives the same bits.
+cv::Point2d weighted_centroid(const cv::Mat& foreground, cv::Point region_origin,
+                              cv::Rect box) noexcept {
   double sum = 0.0, sum_u = 0.0, sum_v = 0.0;
-  for (int v = v0; v < v1; ++v) {
-    const auto* row = foreground.ptr<std::uint8_t>(v);
-    for (int u = u0; u < u1; ++u) {
-      sum += row[u];
-      sum_u += static_cast<double>(row[u]) * u;
-      sum_v += static_cast<double>(row[u]) * v;
+  for (int v = box.y; v < box.y + box.height; ++v) {
+    const auto* row = foreground.ptr<std::uint8_t>(v - region_origin.y);
+    for (int u = box.x; u < box.x + box.width; ++u) {
+      const std::uint8_t value = row[u - region_origin.x];
+      sum += value;
+      sum_u += static_cast<double>(value) * u;
+      sum_v += static_cast<double>(value) * v;
     }
   }
   return {sum_u / sum, sum_v / sum};  // sum > 0: the component's pixels are above threshold
+}
+
+bool usable(const cv::Mat& frame, int cell_px) noexcept {
+  return frame.type() == CV_8UC1 && frame.cols >= cell_px && frame.rows >= cell_px;
+}
+
+template <class Search>
+TrackResult timed(const cv::Mat& frame, int cell_px, Search&& search) noexcept {
+  const auto start = std::chrono::steady_clock::now();
+  TrackResult result;
+  if (usable(frame, cell_px)) result = search();
+  result.elapsed_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
 }
 
 }  // namespace
@@ -104,24 +128,38 @@ std::string_view track_status_text(TrackStatus status) noexcept {
 
 LedTracker::LedTracker(TableCalibration calibration, LedMarker marker, TrackerOptions options)
     : calibration_(std::move(calibration)), marker_(std::move(marker)), options_(options) {
+  options_.background_cell_px = std::max(1, options_.background_cell_px);
   options_.max_blobs = std::min<std::size_t>(options_.max_blobs, 64);  // assignment bitmask
   blobs_.reserve(options_.max_blobs + 1);
   candidate_table_m_.reserve(options_.max_blobs + 1);
 }
 
-// Mean over cells, a 5x5 median over cells (LED spots are a cell or two, so they drop out),
-// bilinear back to full size.
-void LedTracker::estimate_background(const cv::Mat& frame) {
-  const int cell = std::max(1, options_.background_cell_px);
-  const cv::Size small_size(std::max(1, frame.cols / cell), std::max(1, frame.rows / cell));
-  cv::resize(frame, small_, small_size, 0, 0, cv::INTER_AREA);
-  cv::medianBlur(small_, small_median_, 5);
-  cv::resize(small_median_, background_, frame.size(), 0, 0, cv::INTER_LINEAR);
-  cv::subtract(frame, background_, foreground_);  // saturating: below background is 0
+// Background over `region`: mean over cells, a 5x5 median over cells (LED spots are a cell or
+// two, so they drop out), bilinear from the cell centres to the pixels. Only the cells the region
+// needs are computed: the bilinear reads one cell beyond the region's (the grid's edge cells
+// repeated outward, as clamping would), the median two beyond those (its own border repeats the
+// grid's edge, so the grid's edge gives the same median in every region). With the bit-exact
+// bilinear, a pixel gets the same background in every region that holds it.
+void LedTracker::estimate_background(const cv::Mat& frame, cv::Rect region) {
+  const int cell = options_.background_cell_px;
+  const cv::Rect grid(0, 0, frame.cols / cell, frame.rows / cell);  // whole cells
+  const cv::Rect taps(cv::Point(region.x / cell - 1, region.y / cell - 1),
+                      cv::Point((region.br().x - 1) / cell + 2, (region.br().y - 1) / cell + 2));
+  const cv::Rect inside = taps & grid;
+  const cv::Rect medianed = cv::Rect(inside.x - 2, inside.y - 2, inside.width + 4,
+                                     inside.height + 4) & grid;
+  cv::resize(frame(cv::Rect(medianed.tl() * cell, medianed.size() * cell)), means_,
+             medianed.size(), 0, 0, cv::INTER_AREA);
+  cv::medianBlur(means_, medians_, 5);
+  cv::copyMakeBorder(medians_(inside - medianed.tl()), cells_, inside.y - taps.y,
+                     taps.br().y - inside.br().y, inside.x - taps.x, taps.br().x - inside.br().x,
+                     cv::BORDER_REPLICATE);
+  cv::resize(cells_, background_, cells_.size() * cell, 0, 0, cv::INTER_LINEAR_EXACT);
+  cv::subtract(frame(region), background_(region - taps.tl() * cell), foreground_);  // saturating
 }
 
-void LedTracker::find_blobs(const cv::Mat& frame) {
-  estimate_background(frame);
+void LedTracker::find_blobs(const cv::Mat& frame, cv::Rect region) {
+  estimate_background(frame, region);
   cv::threshold(foreground_, mask_, options_.threshold_DN, 255, cv::THRESH_BINARY);
   const int count = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
   blobs_.clear();
@@ -129,7 +167,11 @@ void LedTracker::find_blobs(const cv::Mat& frame) {
     const auto* s = stats_.ptr<int>(label);
     const double area = s[cv::CC_STAT_AREA];
     if (area < options_.min_area_px || area > options_.max_area_px) continue;
-    const cv::Point2d centroid = weighted_centroid(foreground_, s);
+    // A component the region's edge cuts is not the whole frame's: not a candidate (a cut LED
+    // sends the frame to the whole-frame search).
+    const cv::Rect box = centroid_box(s, region.tl(), frame.size());
+    if ((box & region) != box) continue;
+    const cv::Point2d centroid = weighted_centroid(foreground_, region.tl(), box);
     blobs_.push_back({centroid, calibration_.to_table_m(centroid), area});
     if (blobs_.size() > options_.max_blobs) return;  // one over the limit is enough to refuse
   }
@@ -157,25 +199,92 @@ void LedTracker::match(TrackResult& result) {
   result.blob_of_led = search.best_assignment;
 }
 
-TrackResult LedTracker::track(const cv::Mat& frame) noexcept {
-  const auto start = std::chrono::steady_clock::now();
+TrackResult LedTracker::search(const cv::Mat& frame, cv::Rect region) {
   TrackResult result;
-  if (frame.empty() || frame.type() != CV_8UC1) {
-    result.status = TrackStatus::bad_frame;
+  find_blobs(frame, region);
+  result.blobs = blobs_.size();
+  if (blobs_.size() < marker_.size()) {
+    result.status = TrackStatus::too_few_leds;
+  } else if (blobs_.size() > options_.max_blobs) {
+    result.status = TrackStatus::too_many_blobs;
   } else {
-    find_blobs(frame);
-    result.blobs = blobs_.size();
-    if (blobs_.size() < marker_.size()) {
-      result.status = TrackStatus::too_few_leds;
-    } else if (blobs_.size() > options_.max_blobs) {
-      result.status = TrackStatus::too_many_blobs;
-    } else {
-      match(result);
+    match(result);
+  }
+  return result;
+}
+
+// Every LED of the pose predicted at `exposure` (constant velocity and spin from the last two
+// poses), each within the prediction bound of TrackerOptions and with room for the largest blob
+// the area limit accepts and its centroid pad. Nothing without a prediction or when the window
+// would be the whole frame.
+std::optional<cv::Rect> LedTracker::search_window(cv::Size frame, timing::TimePoint exposure) const {
+  if (!previous_ || !latest_) return std::nullopt;
+  const double dt_s = timing::to_s(latest_->exposure - previous_->exposure);
+  const double h_s = timing::to_s(exposure - latest_->exposure);
+  if (!(dt_s > 0.0 && h_s > 0.0)) return std::nullopt;
+  const PlanarPose& p0 = previous_->pose;
+  const PlanarPose& p1 = latest_->pose;
+  const double ahead = h_s / dt_s;
+  const PlanarPose predicted{
+      p1.x_m + ahead * (p1.x_m - p0.x_m), p1.y_m + ahead * (p1.y_m - p0.y_m),
+      p1.theta_rad + ahead * std::remainder(p1.theta_rad - p0.theta_rad, 2.0 * std::numbers::pi)};
+  const double bound_m =
+      options_.window_margin_m + options_.window_accel_m_s2 * h_s * (dt_s + 0.5 * h_s);
+  cv::Point2d lo(INFINITY, INFINITY), hi(-INFINITY, -INFINITY);
+  for (const cv::Point2d& led : marker_.leds_body_m()) {
+    const cv::Point2d at = predicted.apply(led);
+    for (const cv::Point2d corner : {cv::Point2d(-1, -1), cv::Point2d(1, -1), cv::Point2d(1, 1),
+                                     cv::Point2d(-1, 1)}) {
+      const cv::Point2d px = calibration_.to_pixel(at + bound_m * corner);
+      lo = {std::min(lo.x, px.x), std::min(lo.y, px.y)};
+      hi = {std::max(hi.x, px.x), std::max(hi.y, px.y)};
     }
   }
-  result.elapsed_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (!(lo.x <= hi.x && lo.y <= hi.y)) return std::nullopt;  // not finite
+  const double blob_px = std::sqrt(options_.max_area_px / std::numbers::pi) + kCentroidPad_px;
+  const auto clamped = [](double px, int limit) {
+    return static_cast<int>(std::clamp(px, 0.0, static_cast<double>(limit)));
+  };
+  const cv::Rect window(
+      cv::Point(clamped(std::floor(lo.x - blob_px), frame.width),
+                clamped(std::floor(lo.y - blob_px), frame.height)),
+      cv::Point(clamped(std::ceil(hi.x + blob_px) + 1, frame.width),
+                clamped(std::ceil(hi.y + blob_px) + 1, frame.height)));
+  if (window.empty() || window.size() == frame) return std::nullopt;
+  return window;
+}
+
+TrackResult LedTracker::track(const cv::Mat& frame) noexcept {
+  return timed(frame, options_.background_cell_px,
+               [&] { return search(frame, cv::Rect(cv::Point(0, 0), frame.size())); });
+}
+
+TrackResult LedTracker::track(const cv::Mat& frame, timing::TimePoint exposure) noexcept {
+  TrackResult result = timed(frame, options_.background_cell_px, [&] {
+    const std::optional<cv::Rect> window = search_window(frame.size(), exposure);
+    TrackResult r;
+    if (window) {
+      r = search(frame, *window);
+      r.search = TrackSearch::window;
+    }
+    if (!r.ok()) {
+      r = search(frame, cv::Rect(cv::Point(0, 0), frame.size()));
+      r.search = window ? TrackSearch::fallback : TrackSearch::full_frame;
+    }
+    return r;
+  });
+  if (result.ok()) {
+    previous_ = latest_;
+    latest_ = Sighting{result.pose, exposure};
+  } else {
+    reset();
+  }
   return result;
+}
+
+void LedTracker::reset() noexcept {
+  previous_.reset();
+  latest_.reset();
 }
 
 }  // namespace hilstation::vision

@@ -1,5 +1,6 @@
 // The tracker on synthetic 1280x960 frames with known poses: accuracy under noise, blur and an
-// uneven background, and a refusal with the reason whenever the pose cannot be trusted.
+// uneven background, a refusal with the reason whenever the pose cannot be trusted, and in a
+// sequence the window around the predicted LEDs, which gives the whole frame's pose or falls back.
 
 #include "vision/led_tracker.hpp"
 
@@ -16,6 +17,12 @@ namespace hilstation::vision {
 namespace {
 
 double wrap(double angle_rad) { return std::remainder(angle_rad, 2.0 * M_PI); }
+
+timing::TimePoint at_s(double t_s) { return timing::TimePoint{timing::from_s(t_s)}; }
+
+// 20 Hz frames of a platform gliding at 0.1 m/s and spinning at 0.5 rad/s (SAFE speeds).
+constexpr double kFramePeriod_s = 0.05;
+PlanarPose gliding(double t_s) { return {-0.4 + 0.08 * t_s, 0.1 - 0.06 * t_s, 0.3 + 0.5 * t_s}; }
 
 SyntheticScene hard_scene(std::uint64_t seed) {
   SyntheticScene scene;  // default gradient 30 DN and 30 % vignetting
@@ -131,6 +138,130 @@ TEST(LedTracker, TooManyBlobsIsRefused) {
   const TrackResult r = tracker.track(frame);
   EXPECT_EQ(r.status, TrackStatus::too_many_blobs);
   EXPECT_GE(r.elapsed_ms, 0.0);
+}
+
+TEST(LedTracker, ASequenceSearchesItsFirstTwoFramesWholeThenTheWindowAndAStillFrameLeavesItAlone) {
+  const TableCalibration calibration = test::tilted_calibration();
+  LedTracker tracker(calibration, default_led_marker());
+  cv::Mat frame;
+  std::vector<TrackSearch> searches;
+  for (int k = 0; k < 4; ++k) {
+    if (k == 3) {  // a still image in between: searched whole, the sequence's history untouched
+      render_leds(calibration, default_led_marker(), {1.0, -0.6, 2.0}, hard_scene(9), frame);
+      const TrackResult still = tracker.track(frame);
+      ASSERT_TRUE(still.ok());
+      EXPECT_EQ(still.search, TrackSearch::full_frame);
+    }
+    render_leds(calibration, default_led_marker(), gliding(kFramePeriod_s * k), hard_scene(k + 1), frame);
+    const TrackResult r = tracker.track(frame, at_s(kFramePeriod_s * k));
+    ASSERT_TRUE(r.ok()) << "frame " << k << ": " << track_status_text(r.status);
+    searches.push_back(r.search);
+  }
+  EXPECT_EQ(searches, (std::vector{TrackSearch::full_frame, TrackSearch::full_frame,
+                                   TrackSearch::window, TrackSearch::window}));
+}
+
+TEST(LedTracker, TheWindowGivesTheWholeFramesPoseOnTheSameFrame) {
+  const TableCalibration calibration = test::tilted_calibration();
+  const LedMarker marker = default_led_marker();
+  LedTracker sequence(calibration, marker), whole(calibration, marker);
+  cv::Mat frame;
+  for (int k = 0; k < 12; ++k) {
+    const double t_s = kFramePeriod_s * k;
+    SyntheticScene scene = hard_scene(k + 1);
+    if (k == 8) scene.reflection_table_m = gliding(t_s).apply({0.0, 0.0});  // amid the LEDs
+    render_leds(calibration, marker, gliding(t_s), scene, frame);
+    const TrackResult w = sequence.track(frame, at_s(t_s));
+    const TrackResult f = whole.track(frame);
+    ASSERT_TRUE(w.ok() && f.ok()) << "frame " << k;
+    EXPECT_EQ(w.search, k < 2 ? TrackSearch::full_frame : TrackSearch::window) << "frame " << k;
+    EXPECT_EQ(w.blobs, k == 8 ? 4U : 3U) << "frame " << k;
+    EXPECT_EQ(w.blobs, f.blobs) << "frame " << k;
+    EXPECT_NEAR(w.pose.x_m, f.pose.x_m, 1e-9) << "frame " << k;
+    EXPECT_NEAR(w.pose.y_m, f.pose.y_m, 1e-9) << "frame " << k;
+    EXPECT_NEAR(w.pose.theta_rad, f.pose.theta_rad, 1e-9) << "frame " << k;
+    EXPECT_NEAR(w.residual_m, f.residual_m, 1e-9) << "frame " << k;
+  }
+}
+
+TEST(LedTracker, TheWindowFollowsAGlidingSpinningPlatformAcrossDroppedFrames) {
+  const TableCalibration calibration = nominal_safe_calibration();
+  LedTracker tracker(calibration, default_led_marker());
+  cv::Mat frame;
+  double worst_m = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    if (k >= 20 && k < 24) continue;  // four frames the capture lost
+    const double t_s = kFramePeriod_s * k;
+    render_leds(calibration, default_led_marker(), gliding(t_s), hard_scene(k + 1), frame);
+    const TrackResult r = tracker.track(frame, at_s(t_s));
+    ASSERT_TRUE(r.ok()) << "frame " << k << ": " << track_status_text(r.status);
+    if (k >= 2) {
+      EXPECT_EQ(r.search, TrackSearch::window) << "frame " << k;
+    }
+    worst_m = std::max(worst_m, std::hypot(r.pose.x_m - gliding(t_s).x_m, r.pose.y_m - gliding(t_s).y_m));
+  }
+  EXPECT_LT(worst_m, 5e-4);
+}
+
+TEST(LedTracker, AJumpLargerThanTheWindowFallsBackToTheWholeFrameAndKeepsTracking) {
+  const TableCalibration calibration = nominal_safe_calibration();
+  LedTracker tracker(calibration, default_led_marker());
+  cv::Mat frame;
+  std::vector<TrackSearch> searches;
+  for (int k = 0; k < 8; ++k) {
+    const PlanarPose pose = k < 4 ? PlanarPose{0.2, 0.1, 0.5} : PlanarPose{0.5, -0.1, 0.9};
+    render_leds(calibration, default_led_marker(), pose, hard_scene(k + 1), frame);
+    const TrackResult r = tracker.track(frame, at_s(kFramePeriod_s * k));
+    ASSERT_TRUE(r.ok()) << "frame " << k << ": " << track_status_text(r.status);
+    EXPECT_NEAR(r.pose.x_m, pose.x_m, 5e-4) << "frame " << k;
+    EXPECT_NEAR(r.pose.y_m, pose.y_m, 5e-4) << "frame " << k;
+    searches.push_back(r.search);
+  }
+  // The jump itself, then the prediction that carries the jump on as a velocity, fall back.
+  EXPECT_EQ(searches, (std::vector{TrackSearch::full_frame, TrackSearch::full_frame,
+                                   TrackSearch::window, TrackSearch::window, TrackSearch::fallback,
+                                   TrackSearch::fallback, TrackSearch::window, TrackSearch::window}));
+}
+
+TEST(LedTracker, ABlobTheWindowsEdgeCutsIsNoCandidateAndTheWholeFrameFindsIt) {
+  const TableCalibration calibration = nominal_safe_calibration();  // 2.4 mm/px, X along +u
+  TrackerOptions options;
+  options.window_margin_m = 0.0;  // the window: the LEDs at rest plus the largest blob, 18 px
+  options.window_accel_m_s2 = 0.0;
+  LedTracker tracker(calibration, default_led_marker(), options);
+  LedTracker whole(calibration, default_led_marker());
+  cv::Mat frame;
+  for (int k = 0; k < 3; ++k) {
+    render_leds(calibration, default_led_marker(), {0.2, 0.1, 0.0}, hard_scene(k + 1), frame);
+    ASSERT_TRUE(tracker.track(frame, at_s(kFramePeriod_s * k)).ok());
+  }
+  // 17.5 px along +u: the apex LED's spot straddles the window's edge.
+  render_leds(calibration, default_led_marker(), {0.242, 0.1, 0.0}, hard_scene(4), frame);
+  const TrackResult r = tracker.track(frame, at_s(0.15));
+  const TrackResult f = whole.track(frame);
+  ASSERT_TRUE(r.ok() && f.ok());
+  EXPECT_EQ(r.search, TrackSearch::fallback);
+  EXPECT_NEAR(r.pose.x_m, f.pose.x_m, 1e-9);
+  EXPECT_NEAR(r.pose.theta_rad, f.pose.theta_rad, 1e-9);
+}
+
+TEST(LedTracker, ALostMarkerIsSearchedForInTheWholeFrameAndFoundOnTheNextNormalFrame) {
+  const TableCalibration calibration = nominal_safe_calibration();
+  LedTracker tracker(calibration, default_led_marker());
+  cv::Mat frame;
+  for (int k = 0; k < 3; ++k) {
+    render_leds(calibration, default_led_marker(), gliding(kFramePeriod_s * k), hard_scene(k + 1), frame);
+    ASSERT_TRUE(tracker.track(frame, at_s(kFramePeriod_s * k)).ok());
+  }
+  const TrackResult lost = tracker.track(cv::Mat(960, 1280, CV_8UC1, cv::Scalar::all(40)), at_s(0.15));
+  EXPECT_EQ(lost.status, TrackStatus::too_few_leds);
+  EXPECT_EQ(lost.search, TrackSearch::fallback);
+  render_leds(calibration, default_led_marker(), gliding(0.2), hard_scene(5), frame);
+  const TrackResult found = tracker.track(frame, at_s(0.2));
+  ASSERT_TRUE(found.ok()) << track_status_text(found.status);
+  EXPECT_EQ(found.search, TrackSearch::full_frame);  // the loss forgot the history
+  EXPECT_NEAR(found.pose.x_m, gliding(0.2).x_m, 5e-4);
+  EXPECT_NEAR(found.pose.y_m, gliding(0.2).y_m, 5e-4);
 }
 
 }  // namespace
