@@ -3,7 +3,7 @@
 // determination"; the algorithm is not in the thesis, spec G15): background estimate, threshold,
 // connected components, sub-pixel centroids, pixels -> table metres, match to the LED pattern by
 // geometry, least-squares rigid fit. No exceptions and, after the first frame of a size, no
-// allocation on the hot path.
+// allocation in the whole-frame search (a window's buffers follow the window's size).
 //
 // In a sequence of frames the steps run in a window around the LEDs predicted from the last two
 // poses, and on the whole frame only without a prediction or when the window fails. A pixel's

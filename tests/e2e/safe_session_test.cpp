@@ -150,6 +150,9 @@ TEST(SafeSession, FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedH
     EXPECT_LT(a->truth_tail_max_m, 0.02);                                // and so says the truth
     EXPECT_LT(a->tracking_rms_m, 0.003);  // estimate vs truth, latency compensated
     EXPECT_GT(s["vision"]["frames"].get<double>(), 0.9 * 20 * s["duration_s"].get<double>());
+    // The tracker follows the platform in its window; the whole frame only when that fails.
+    EXPECT_LT(s["vision"]["tracker_fallbacks"].get<double>(),
+              0.02 * s["vision"]["frames"].get<double>());
     EXPECT_GT(s["vision"]["latency_ms"]["p50"].get<double>(), 30.0);  // the camera's 30 ms, at least
     EXPECT_LT(s["vision"]["latency_ms"]["p99"].get<double>(), 250.0);
     EXPECT_GT(s["valves"]["open_time_total_s"].get<double>(), 0.0);
@@ -244,6 +247,7 @@ TEST(SafeSimulate, FullyActuatedAcquiresTheTargetOfflineThroughTheSameCycle) {
   ASSERT_FALSE(s["position"]["settling_time_s"].is_null()) << s.dump(2);
   EXPECT_LT(s["position"]["max_error_m_tail"].get<double>(), 0.02);
   EXPECT_EQ(s["loop"]["cycles"].get<int>(), 200);  // 20 s at 10 Hz
+  EXPECT_EQ(s["vision"]["tracker_fallbacks"].get<int>(), 0);  // lock-step: every window holds
   hilstation::test::expect_phase_timing(s["loop"]);
 }
 

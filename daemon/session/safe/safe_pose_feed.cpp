@@ -48,8 +48,9 @@ void SafePoseFeed::on_frame(const cv::Mat& frame, timing::TimePoint arrived_at) 
     state_.frames_missing += static_cast<std::uint64_t>(missing);
   }
   last_frame_ = captured_at;
-  const vision::TrackResult result = tracker_.track(frame);
+  const vision::TrackResult result = tracker_.track(frame, captured_at);
   ++state_.frames;
+  if (result.search == vision::TrackSearch::fallback) ++state_.tracker_fallbacks;
   state_.frame_time_ns = ns_of(captured_at);
   state_.status = result.status;
   state_.leds = result.leds;

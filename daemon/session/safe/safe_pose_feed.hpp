@@ -2,7 +2,8 @@
 // From camera frames to the pose the SAFE law uses (thesis §3.3.1 "vision-based position
 // determination"): each frame is tracked (vision::LedTracker) and fed to the alpha-beta pose
 // tracker (controllers::SafePoseEstimator) at the camera rate; the control thread takes the
-// newest estimate, lock-free, and extrapolates it to its own cycle time.
+// newest estimate, lock-free, and extrapolates it to its own cycle time. The tracker gets each
+// frame's exposure time, to search a window around where the last poses put the LEDs.
 //
 // A frame without a pose (an LED hidden, a reflection that breaks the match) and every frame the
 // capture lost in between only advance the estimator's prediction: it is never corrected with a
@@ -38,6 +39,7 @@ struct PoseEstimate {
   double track_ms = 0.0;
   std::uint64_t frames = 0;           // frames tracked
   std::uint64_t frames_without_pose = 0;
+  std::uint64_t tracker_fallbacks = 0;  // the tracker's window failed, the whole frame searched
   std::uint64_t frames_ignored = 0;   // arrived while set_ignoring(true) (host camera:drop)
   std::uint64_t frames_missing = 0;   // camera periods with no frame, between two frames
   std::uint64_t restarts = 0;         // estimator restarted after a gap

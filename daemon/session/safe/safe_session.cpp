@@ -317,6 +317,7 @@ void SafeSession::write_summary(const SessionOutcome& outcome, const drivers::Li
       {"source", camera_name_},
       {"frames", e.frames},
       {"frames_without_pose", e.frames_without_pose},
+      {"tracker_fallbacks", e.tracker_fallbacks},
       {"frames_ignored", e.frames_ignored},
       {"frames_unreadable", camera_frame_errors_},
       {"estimator_restarts", e.restarts},

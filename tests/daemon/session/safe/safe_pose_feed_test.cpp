@@ -59,6 +59,18 @@ TEST(SafePoseFeed, AFrameWithoutAPoseNeverCorrectsTheEstimateAndKeepsThePoseTime
   EXPECT_EQ(e->value.frames_without_pose, 1U);
 }
 
+TEST(SafePoseFeed, TheTrackerKeepsToItsWindowAtRestAndAJumpCountsAFallbackToTheWholeFrame) {
+  Feed f;
+  for (int k = 0; k < 10; ++k) f.show({0.1, 0.2, 0.0}, at_s(0.05 * k));
+  ASSERT_EQ(f.feed.latest()->value.tracker_fallbacks, 0U);
+  f.show({0.4, 0.2, 0.0}, at_s(0.5));  // 0.3 m in one frame: outside the window
+  const auto e = f.feed.latest();
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->value.status, vision::TrackStatus::ok);
+  EXPECT_EQ(e->value.tracker_fallbacks, 1U);
+  EXPECT_NEAR(e->value.measured[0], 0.4, 1e-3);
+}
+
 TEST(SafePoseFeed, LostFramesAreCountedAndPredictedThroughIgnoredOnesAreNotTracked) {
   Feed f;
   f.show({0.0, 0.0, 0.0}, at_s(0.0));
