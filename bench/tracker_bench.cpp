@@ -4,9 +4,9 @@
 // 0.94 rad/s (the window path); BM_TrackFrame jumps to a random pose over the 3 m x 2 m table
 // every frame, so the prediction always misses: the whole frame, after a failed window where
 // the prediction lands inside the frame (fallbacks, the slowest path). Time per frame (median
-// and worst, wall and process CPU, which counts OpenCV's worker threads), which search ran, and
-// position / heading RMS error against the rendered poses as counters. Reports numbers; never
-// passes or fails.
+// and worst, wall and process CPU, which counts OpenCV's worker threads; worst of the window
+// path alone), which search ran, and position / heading RMS error against the rendered poses
+// as counters. Reports numbers; never passes or fails.
 //   tracker_bench [--benchmark_repetitions=5 --benchmark_report_aggregates_only=true] ...
 
 #include <benchmark/benchmark.h>
@@ -89,7 +89,7 @@ void track_sequence(benchmark::State& state, const Scenes& scenes) {
   LedTracker tracker(nominal_safe_calibration(), default_led_marker());
   tracker.track(scenes.frames.back());  // the first frame of a size allocates the buffers
   std::vector<double> wall_ms, cpu_ms;
-  double position2 = 0.0, heading2 = 0.0;
+  double position2 = 0.0, heading2 = 0.0, window_worst_ms = 0.0;
   std::size_t i = 0, frame = 0, tracked = 0, failed = 0, windows = 0, fallbacks = 0;
   for (auto _ : state) {
     const double cpu_start_ms = process_cpu_ms();
@@ -106,7 +106,10 @@ void track_sequence(benchmark::State& state, const Scenes& scenes) {
     } else {
       ++failed;
     }
-    windows += r.search == TrackSearch::window;
+    if (r.search == TrackSearch::window) {
+      ++windows;
+      window_worst_ms = std::max(window_worst_ms, r.elapsed_ms);
+    }
     fallbacks += r.search == TrackSearch::fallback;
     i = (i + 1) % scenes.frames.size();
     ++frame;
@@ -118,6 +121,9 @@ void track_sequence(benchmark::State& state, const Scenes& scenes) {
   state.counters["worst_ms"] = *std::max_element(wall_ms.begin(), wall_ms.end());
   state.counters["cpu_median_ms"] = median(cpu_ms);
   state.counters["cpu_worst_ms"] = *std::max_element(cpu_ms.begin(), cpu_ms.end());
+  // The worst frame above is one of the sequence's first two, searched whole; this one is the
+  // window path's own.
+  state.counters["window_worst_ms"] = window_worst_ms;
   state.counters["frames"] = static_cast<double>(frame);
   state.counters["windows"] = static_cast<double>(windows);
   state.counters["fallbacks"] = static_cast<double>(fallbacks);
