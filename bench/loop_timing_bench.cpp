@@ -2,10 +2,14 @@
 // try_realtime() (SCHED_FIFO, mlockall, 1 ns timer slack), each cycle doing what a control cycle
 // does with data (read a LatestValue, a little arithmetic, push a telemetry record into the SPSC
 // queue that a logger thread drains). Prints wake latency, execution time, overruns, slips and
-// drift. It reports numbers; it never passes or fails (design.md §9).
+// drift, the control thread's CPU use and the load average at the start of each rate. It reports
+// numbers; it never passes or fails (design.md §9).
 //
-//   loop_timing_bench [--seconds N] [--priority P] [--no-realtime] [--relative-baseline]
+//   loop_timing_bench [--seconds N] [--priority P] [--no-realtime] [--spin-margin-us N]
+//                     [--relative-baseline]
 //
+// --spin-margin-us makes the wait hybrid (LoopTiming::spin_margin: sleep to N µs before each
+// deadline, then spin), clamped to 0-999 µs so that it stays below the 1 ms period.
 // --relative-baseline also runs a NASA 42-style loop (work, then a relative 10 ms sleep) for the
 // same duration, to show the drift that absolute deadlines avoid.
 
@@ -13,6 +17,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -47,6 +52,7 @@ struct Options {
   int priority = 80;
   bool realtime = true;
   bool relative_baseline = false;
+  std::chrono::microseconds spin_margin{0};
 };
 
 struct WheelSample {  // stands in for the I/O thread's latest wheel speeds
@@ -65,11 +71,27 @@ void print_summary_row(const char* name, const TimingSummary& s) {
               s.p50_us, s.p99_us, s.p999_us, s.max_us, s.mean_us);
 }
 
-void run_scheduler(std::chrono::nanoseconds period, int seconds, SpscQueue<TelemetryRecord>& queue,
-                   const LatestValue<WheelSample>& wheels) {
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one, five, fifteen;
+  in >> one >> five >> fifteen;
+  return one + " " + five + " " + fifteen;
+}
+
+std::chrono::nanoseconds thread_cpu_time() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return std::chrono::seconds{ts.tv_sec} + std::chrono::nanoseconds{ts.tv_nsec};
+}
+
+void run_scheduler(std::chrono::nanoseconds period, const Options& options,
+                   SpscQueue<TelemetryRecord>& queue, const LatestValue<WheelSample>& wheels) {
+  const std::string load = load_average();
+  const auto cpu_before = thread_cpu_time();
   SteadyClock clock;
-  Scheduler scheduler(clock,
-                      LoopTiming{.period = period, .max_duration = std::chrono::seconds{seconds}});
+  Scheduler scheduler(clock, LoopTiming{.period = period,
+                                        .max_duration = std::chrono::seconds{options.seconds},
+                                        .spin_margin = options.spin_margin});
   double state = 0.0;
   std::uint64_t stale = 0;
   std::uint64_t last_generation = 0;
@@ -92,12 +114,15 @@ void run_scheduler(std::chrono::nanoseconds period, int seconds, SpscQueue<Telem
         queue.try_push(record);
         return CycleResult::Ok;
       });
+  const auto cpu = thread_cpu_time() - cpu_before;
 
   const double rate_Hz = 1e9 / static_cast<double>(period.count());
-  std::printf("\n%.0f Hz (period %.3f ms) for %d s, policy %s, stop %s\n", rate_Hz,
-              static_cast<double>(period.count()) / 1e6, seconds,
+  std::printf("\n%.0f Hz (period %.3f ms) for %d s, spin margin %lld us, policy %s, stop %s\n",
+              rate_Hz, static_cast<double>(period.count()) / 1e6, options.seconds,
+              static_cast<long long>(options.spin_margin.count()),
               std::string(hilstation::daemon::to_string(snapshot.overrun_policy)).c_str(),
               std::string(hilstation::daemon::to_string(snapshot.stop_reason)).c_str());
+  std::printf("  load average at start %s\n", load.c_str());
   print_summary_row("wake latency", snapshot.wake_latency);
   print_summary_row("execution", snapshot.execution);
   std::printf("  cycles %llu  overruns %llu  slips %llu  max consecutive overruns %llu\n",
@@ -109,6 +134,9 @@ void run_scheduler(std::chrono::nanoseconds period, int seconds, SpscQueue<Telem
       "  elapsed %.6f s  drift %.3f ms  (telemetry dropped %llu, stale wheel samples %llu)\n",
       snapshot.elapsed_s, snapshot.drift_ms, static_cast<unsigned long long>(queue.dropped()),
       static_cast<unsigned long long>(stale));
+  const double cpu_s = hilstation::timing::to_s(cpu);
+  std::printf("  control thread CPU %.3f s = %.2f %% of one core\n", cpu_s,
+              100.0 * cpu_s / options.seconds);
   std::fflush(stdout);
 }
 
@@ -161,9 +189,12 @@ Options parse(int argc, char** argv) {
       o.realtime = false;
     } else if (arg == "--relative-baseline") {
       o.relative_baseline = true;
+    } else if (arg == "--spin-margin-us" && i + 1 < argc) {
+      o.spin_margin = std::chrono::microseconds{std::clamp(std::atoi(argv[++i]), 0, 999)};
     } else {
       std::fprintf(stderr,
-                   "usage: %s [--seconds N] [--priority P] [--no-realtime] [--relative-baseline]\n",
+                   "usage: %s [--seconds N] [--priority P] [--no-realtime] [--spin-margin-us N] "
+                   "[--relative-baseline]\n",
                    argv[0]);
       std::exit(arg == "--help" || arg == "-h" ? 0 : 2);
     }
@@ -225,8 +256,8 @@ int main(int argc, char** argv) {
   std::printf("sched_fifo: %s\n", fifo ? "yes" : "no");
   std::fflush(stdout);
 
-  run_scheduler(10ms, options.seconds, queue, wheels);
-  run_scheduler(1ms, options.seconds, queue, wheels);
+  run_scheduler(10ms, options, queue, wheels);
+  run_scheduler(1ms, options, queue, wheels);
   if (options.relative_baseline) {
     run_relative_baseline(10ms, options.seconds);
   }

@@ -33,6 +33,14 @@ void monotonic_sleep_until_ns(Clock::rep deadline_ns) noexcept {
   } while (rc == EINTR);
 }
 
+// Tells the core it is in a spin loop (x86 PAUSE), so that the spin takes less power and less of
+// the pipeline from a sibling hyperthread; elsewhere the spin only reads the clock.
+void cpu_relax() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
 }  // namespace
 
 Clock::time_point SteadyClock::now() const noexcept {
@@ -41,6 +49,11 @@ Clock::time_point SteadyClock::now() const noexcept {
 
 void SteadyClock::sleep_until(time_point deadline) noexcept {
   monotonic_sleep_until_ns(deadline.time_since_epoch().count());
+}
+
+void SteadyClock::wait_until(time_point deadline, duration spin_margin) noexcept {
+  sleep_until(deadline - spin_margin);
+  while (now() < deadline) cpu_relax();
 }
 
 void ManualClock::advance(duration d) noexcept {

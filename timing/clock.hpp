@@ -35,6 +35,15 @@ class Clock {
   // cut the sleep short (callers check their stop flag after it returns).
   virtual void sleep_until(time_point deadline) noexcept = 0;
 
+  // sleep_until for the control thread's hybrid wait (LoopTiming::spin_margin): a clock on real
+  // time may sleep to `deadline - spin_margin` and spin on now() from there, so that the wake-up
+  // latency of the sleep falls inside the margin instead of after the deadline. Only SteadyClock
+  // spins: ManualClock time never passes by itself, and a ScaledClock runs tests and sessions
+  // faster than real time, where a spin only takes a core from the emulator.
+  virtual void wait_until(time_point deadline, duration /*spin_margin*/) noexcept {
+    sleep_until(deadline);
+  }
+
   // True when time passes on its own (SteadyClock, ScaledClock); false for ManualClock.
   [[nodiscard]] virtual bool is_wall_clock() const noexcept = 0;
 };
@@ -42,11 +51,13 @@ class Clock {
 using TimePoint = Clock::time_point;
 
 // CLOCK_MONOTONIC; sleep_until() is clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME), EINTR-safe.
-// Never system_clock: wall-clock steps (NTP, DST) must not move deadlines.
+// Never system_clock: wall-clock steps (NTP, DST) must not move deadlines. wait_until() sleeps to
+// the margin before the deadline, then spins with a CPU pause between reads of the clock.
 class SteadyClock final : public Clock {
  public:
   [[nodiscard]] time_point now() const noexcept override;
   void sleep_until(time_point deadline) noexcept override;
+  void wait_until(time_point deadline, duration spin_margin) noexcept override;
   [[nodiscard]] bool is_wall_clock() const noexcept override { return true; }
 };
 

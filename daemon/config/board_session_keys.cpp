@@ -20,6 +20,15 @@ void read_radio_options(TomlChecker& t, RadioOptions& e, double rate_Hz,
               " between commands");
 }
 
+void read_spin_margin(TomlChecker& t, int& spin_margin_us, double rate_Hz) {
+  t.number("loop", "spin_margin_us", spin_margin_us, 0, 999999, "us");
+  const double period_us = 1e6 / rate_Hz;
+  t.check(spin_margin_us < period_us, "loop", "spin_margin_us",
+          "loop.spin_margin_us = " + std::to_string(spin_margin_us) +
+              " is not shorter than the control period (" + std::to_string(period_us) +
+              " us at loop.rate_hz): the loop would spin through whole cycles");
+}
+
 void check_report_timeout(TomlChecker& t, double report_timeout_s, double rate_Hz) {
   const double period_ms = 1000.0 / rate_Hz;
   t.check(report_timeout_s * 1000.0 >= 3.0 * period_ms, "link", "report_timeout_s",

@@ -1,7 +1,7 @@
 #pragma once
-// The keys every board session file has (RWA and SAFE): [loop] rate, overrun policy and
-// real-time priority, [link] device, baud, board id and timeouts, and [emulator] the radio and
-// the command watchdog of the emulated board (daemon/emulator/radio_options.hpp).
+// The keys every board session file has (RWA and SAFE): [loop] rate, overrun policy, real-time
+// priority and spin margin, [link] device, baud, board id and timeouts, and [emulator] the radio
+// and the command watchdog of the emulated board (daemon/emulator/radio_options.hpp).
 
 #include <string>
 #include <string_view>
@@ -12,9 +12,13 @@
 
 namespace hilstation::daemon {
 
+// Reads loop.spin_margin_us (a whole number of µs, 0 up to 1 s) and refuses one that is not
+// shorter than the control period at `rate_Hz`: the thread would spin through whole cycles.
+void read_spin_margin(TomlChecker& t, int& spin_margin_us, double rate_Hz);
+
 // [loop] and [link] into the fields of the same names of an RwaConfig or SafeConfig (rate_Hz up to
-// max_rate_Hz, overrun, realtime_priority, link, baud_Bd, board_id, report_timeout_s,
-// handshake_timeout_s).
+// max_rate_Hz, overrun, realtime_priority, spin_margin_us, link, baud_Bd, board_id,
+// report_timeout_s, handshake_timeout_s).
 template <class Config>
 void read_loop_and_link(TomlChecker& t, Config& c, double max_rate_Hz) {
   t.number("loop", "rate_hz", c.rate_Hz, 1.0, max_rate_Hz, "Hz");
@@ -22,6 +26,7 @@ void read_loop_and_link(TomlChecker& t, Config& c, double max_rate_Hz) {
                           {{"skip_missed", OverrunPolicy::SkipMissed},
                            {"catch_up", OverrunPolicy::CatchUp}});
   t.number("loop", "realtime_priority", c.realtime_priority, 0, 99);
+  read_spin_margin(t, c.spin_margin_us, c.rate_Hz);
   t.string("link", "device", c.link);
   t.number("link", "baud", c.baud_Bd, 1200, 4000000, "Bd");
   t.number("link", "board_id", c.board_id, 1, 254);

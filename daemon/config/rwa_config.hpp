@@ -67,6 +67,7 @@ struct RwaConfig {
   double rate_Hz = 50.0;
   OverrunPolicy overrun = OverrunPolicy::SkipMissed;
   int realtime_priority = 80;  // SCHED_FIFO priority tried at start; 0 = do not try
+  int spin_margin_us = 0;       // hybrid wait: sleep to this before each deadline, then spin
 
   std::string link = "emulate";  // "emulate" or a link spec (serial:, pty:, ...)
   std::uint32_t baud_Bd = 57600;

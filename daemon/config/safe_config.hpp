@@ -46,6 +46,7 @@ struct SafeConfig {
   double rate_Hz = 10.0;         // control law (thesis: 10 Hz, spec G7)
   OverrunPolicy overrun = OverrunPolicy::SkipMissed;
   int realtime_priority = 80;
+  int spin_margin_us = 0;       // hybrid wait: sleep to this before each deadline, then spin
 
   std::string link = "emulate";  // "emulate" or a link spec (serial:, pty:, ...)
   std::uint32_t baud_Bd = 57600;

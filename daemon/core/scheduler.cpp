@@ -53,6 +53,8 @@ Scheduler::Scheduler(timing::Clock& clock, LoopTiming timing,
       timing_(timing),
       external_stop_(external_stop) {
   assert(timing_.period.count() > 0 && "LoopTiming::period must be positive");
+  assert(timing_.spin_margin.count() >= 0 && timing_.spin_margin < timing_.period &&
+         "LoopTiming::spin_margin must be in [0, period)");
 }
 
 bool Scheduler::stop_requested() const noexcept {
@@ -65,6 +67,7 @@ TimingSnapshot Scheduler::make_snapshot() const noexcept {
   const auto nominal = timing_.period * static_cast<std::int64_t>(last_index_);
   return TimingSnapshot{
       .period = timing_.period,
+      .spin_margin = timing_.spin_margin,
       .overrun_policy = timing_.overrun,
       .stop_reason = stop_reason_,
       .cycles = cycles_,
@@ -159,7 +162,7 @@ TimingSnapshot Scheduler::run(CyclePhases& phases) noexcept {
       stop_reason_ = StopReason::StopRequested;
       break;
     }
-    clock_.sleep_until(deadline);
+    clock_.wait_until(deadline, timing_.spin_margin);
     if (stop_requested()) {  // requested while we slept: do not start another cycle
       stop_reason_ = StopReason::StopRequested;
       break;

@@ -4,7 +4,8 @@
 //
 // Every cycle has an absolute deadline `start + index * period`; the scheduler sleeps to it with
 // the injected Clock (never a relative sleep after the work, which drifts: NASA 42, anchors §1.2),
-// runs read -> update -> write, and measures:
+// optionally as a hybrid wait (sleep to `spin_margin` before it, then spin: Clock::wait_until,
+// which only SteadyClock spins), runs read -> update -> write, and measures:
 //   * wake latency   = time the cycle started - its deadline (>= 0 on a real clock; 0 on a
 //                      ManualClock, where sleep_until jumps to the deadline);
 //   * execution time = time spent in read + update + write, and per phase (on the stopwatch);
@@ -58,6 +59,9 @@ struct LoopTiming {
   std::chrono::nanoseconds max_duration{0};  // no cycle whose deadline is >= start + this; 0 = none
   std::uint64_t max_consecutive_overruns = 0;  // stop (TooManyOverruns) after this many; 0 = never
   std::uint64_t publish_every_cycles = 0;  // publish a live TimingSnapshot every N cycles; 0 = off
+  // Hybrid wait: sleep to this before each deadline, then spin to it (Clock::wait_until); 0 = sleep
+  // to the deadline. Must be below the period: on a SteadyClock it is CPU the thread burns.
+  std::chrono::nanoseconds spin_margin{0};
 
   friend bool operator==(const LoopTiming&, const LoopTiming&) = default;
 };
@@ -109,6 +113,7 @@ class CyclePhases {
 // Statistics of a run so far. Trivially copyable (fits a LatestValue).
 struct TimingSnapshot {
   std::chrono::nanoseconds period{0};
+  std::chrono::nanoseconds spin_margin{0};
   OverrunPolicy overrun_policy = OverrunPolicy::SkipMissed;
   StopReason stop_reason = StopReason::NotStarted;
   std::uint64_t cycles = 0;                    // executed cycles
@@ -131,7 +136,7 @@ class Scheduler {
   // (e.g. a flag a SIGINT handler sets); it must outlive run(). `stopwatch`, if given, times the
   // phases and the execution instead of `clock` (a manual-clock run passes a SteadyClock, so that
   // its summary says what each phase costs the CPU; deadlines, wake latency and overruns stay on
-  // `clock`). Precondition: timing.period > 0.
+  // `clock`). Preconditions: timing.period > 0, 0 <= timing.spin_margin < timing.period.
   Scheduler(timing::Clock& clock, LoopTiming timing,
             const std::atomic<bool>* external_stop = nullptr,
             const timing::Clock* stopwatch = nullptr) noexcept;

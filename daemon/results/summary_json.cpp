@@ -27,6 +27,7 @@ ordered_json loop_summary_json(const TimingSnapshot& loop, double rate_Hz, Overr
       {"overruns", loop.overruns},
       {"slips", loop.slips},
       {"overrun_policy", to_string(policy)},
+      {"spin_margin_us", timing::to_us(loop.spin_margin)},
       {"wake_latency_us", timing_json(loop.wake_latency)},
       {"execution_us", timing_json(loop.execution)},
       {"phases_us", phases_json(loop)},

@@ -24,8 +24,8 @@ namespace hilstation::daemon {
 // "phases_us": {"read", "update", "write"}, each timing_json (design.md §4).
 [[nodiscard]] nlohmann::ordered_json phases_json(const TimingSnapshot& loop);
 
-// summary.json "loop" of a session: rate, cycles, overruns, slips, wake latency, execution, the
-// phases, drift, real time.
+// summary.json "loop" of a session: rate, cycles, overruns, slips, the spin margin, wake latency,
+// execution, the phases, drift, real time.
 [[nodiscard]] nlohmann::ordered_json loop_summary_json(const TimingSnapshot& loop, double rate_Hz,
                                                        OverrunPolicy policy,
                                                        const RealtimeSetup& rt, bool manual_clock,

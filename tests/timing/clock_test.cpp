@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <initializer_list>
 #include <thread>
 
 namespace hilstation::timing {
@@ -56,6 +57,35 @@ TEST(ScaledClock, RunsFasterThanRealTimeAndNeverWakesEarly) {
   EXPECT_GE(start, TimePoint{100s});
   const TimePoint deadline = start + 250ms;  // 5 ms of real time
   clock.sleep_until(deadline);
+  EXPECT_GE(clock.now(), deadline);
+}
+
+// The hybrid wait sleeps to the margin and spins the rest: it may cost CPU, never an early wake.
+TEST(SteadyClock, WaitUntilWithASpinMarginNeverReturnsBeforeTheDeadline) {
+  SteadyClock clock;
+  using Durations = std::initializer_list<Clock::duration>;
+  for (const auto margin : Durations{0ns, 50us, 900us, 3ms}) {
+    for (const auto ahead : Durations{-1ms, 0ns, 200us, 2ms}) {
+      const TimePoint deadline = clock.now() + ahead;
+      clock.wait_until(deadline, margin);
+      EXPECT_GE(clock.now(), deadline)
+          << "margin " << margin.count() << " ns, ahead " << ahead.count() << " ns";
+    }
+  }
+}
+
+// Simulated clocks take the margin as a plain sleep: a manual clock lands on the deadline itself
+// (a wait that stopped at the margin would leave it short), a scaled one never wakes early.
+TEST(ManualClock, WaitUntilIgnoresTheSpinMargin) {
+  ManualClock clock(TimePoint{1s});
+  clock.wait_until(TimePoint{2s}, 900us);
+  EXPECT_EQ(clock.now(), TimePoint{2s});
+}
+
+TEST(ScaledClock, WaitUntilIgnoresTheSpinMargin) {
+  ScaledClock clock(50.0);
+  const TimePoint deadline = clock.now() + 250ms;
+  clock.wait_until(deadline, 200ms);
   EXPECT_GE(clock.now(), deadline);
 }
 

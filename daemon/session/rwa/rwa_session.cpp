@@ -137,7 +137,8 @@ int RwaSession::run() {
   return execute({.period = period_,
                   .overrun = cfg_.overrun,
                   .max_duration = std::chrono::nanoseconds(static_cast<long>(cfg_.duration_s * 1e9)),
-                  .publish_every_cycles = static_cast<std::uint64_t>(cfg_.rate_Hz)},
+                  .publish_every_cycles = static_cast<std::uint64_t>(cfg_.rate_Hz),
+                  .spin_margin = std::chrono::microseconds{cfg_.spin_margin_us}},
                  cfg_.realtime_priority, request_.progress);
 }
 

@@ -152,7 +152,8 @@ int SafeSession::run() {
   return execute({.period = period_,
                   .overrun = cfg_.overrun,
                   .max_duration = timing::from_s(cfg_.duration_s),
-                  .publish_every_cycles = static_cast<std::uint64_t>(cfg_.rate_Hz)},
+                  .publish_every_cycles = static_cast<std::uint64_t>(cfg_.rate_Hz),
+                  .spin_margin = std::chrono::microseconds{cfg_.spin_margin_us}},
                  cfg_.realtime_priority, request_.progress);
 }
 

@@ -84,6 +84,27 @@ TEST(RwaConfig, RefusesAWatchdogShorterThanTwoControlPeriods) {
                         "between commands"));
 }
 
+TEST(RwaConfig, ReadsTheSpinMarginOfTheHybridWait) {
+  const test::ScratchDir dir("rwa_config_test");
+  EXPECT_EQ(load_rwa_config(dir.write("plain.toml", "")).spin_margin_us, 0);
+  EXPECT_EQ(
+      load_rwa_config(dir.write("hybrid.toml", "[loop]\nrate_hz = 1000\nspin_margin_us = 200\n"))
+          .spin_margin_us,
+      200);
+}
+
+TEST(RwaConfig, RefusesASpinMarginThatIsNegativeOrNotShorterThanThePeriod) {
+  EXPECT_THAT(error_of("[loop]\nspin_margin_us = -1\n"),
+              HasSubstr("bad_config.toml:2: loop.spin_margin_us = -1 is out of range (allowed 0 to "
+                        "999999 us)"));
+  EXPECT_THAT(error_of("[loop]\nspin_margin_us = 50.5\n"),
+              HasSubstr("bad_config.toml:2: loop.spin_margin_us must be an integer"));
+  EXPECT_THAT(error_of("[loop]\nrate_hz = 1000\nspin_margin_us = 1000\n"),
+              HasSubstr("bad_config.toml:3: loop.spin_margin_us = 1000 is not shorter than the "
+                        "control period (1000.000000 us at loop.rate_hz)"));
+  EXPECT_EQ(error_of("[loop]\nrate_hz = 1000\nspin_margin_us = 999\n"), "no error");
+}
+
 TEST(RwaConfig, ReportsEveryProblemAtOnce) {
   const auto error = error_of("[loop]\nrate_hz = -1\n[link]\nbaud = 3\ntypo = 1\n");
   EXPECT_THAT(error, HasSubstr(":2:"));

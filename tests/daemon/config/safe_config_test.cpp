@@ -63,6 +63,12 @@ TEST(SafeConfig, RefusesEveryProblemAtOnceWithFileAndLine) {
   EXPECT_THAT(error, HasSubstr(":7: unknown key camera.lens"));
 }
 
+TEST(SafeConfig, RefusesASpinMarginNotShorterThanThePeriod) {
+  EXPECT_THAT(error_of("[loop]\nspin_margin_us = 100000\n"),
+              HasSubstr("bad_safe.toml:2: loop.spin_margin_us = 100000 is not shorter than the "
+                        "control period (100000.000000 us at loop.rate_hz)"));
+}
+
 TEST(SafeConfig, RefusesTimeoutsThatCannotWork) {
   EXPECT_THAT(error_of("[emulator]\nwatchdog_ms = 150\n"),
               HasSubstr("emulator.watchdog_ms = 150.000000 is shorter than two control periods "

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cstdint>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "timing/clock.hpp"
@@ -22,6 +23,7 @@ struct Seen {
   timing::TimePoint now;
   std::chrono::nanoseconds period;
   std::uint64_t index;
+  friend bool operator==(const Seen&, const Seen&) = default;
 };
 
 TEST(Scheduler, ManualClockRunsExactlyNCyclesOnAbsoluteDeadlines) {
@@ -126,6 +128,53 @@ TEST(Scheduler, SkipsMissedCyclesAndCountsSlips) {
   EXPECT_EQ(stats.wake_latency.max_us, 0.0);  // resumed exactly on the grid
   EXPECT_DOUBLE_EQ(stats.execution.max_us, 35000.0);
   EXPECT_DOUBLE_EQ(stats.drift_ms, 0.0);
+}
+
+// simulate and the tests run on a manual clock: a spin margin there must change nothing (a wait
+// that stopped at the margin would wake every cycle early; one that spun would never return).
+TEST(Scheduler, ASpinMarginOnTheManualClockRunsExactlyAsWithout) {
+  const auto run_with = [](std::chrono::nanoseconds margin) {
+    timing::ManualClock clock;
+    Scheduler scheduler(clock, LoopTiming{.period = 1ms, .max_cycles = 20, .spin_margin = margin});
+    std::vector<Seen> seen;
+    seen.reserve(20);
+    const auto stats =
+        scheduler.run([&](timing::TimePoint now, std::chrono::nanoseconds period, std::uint64_t index) {
+          seen.push_back({now, period, index});
+          clock.advance(index == 5 ? 2500us : 300us);  // one overrun, two slots skipped
+          return CycleResult::Ok;
+        });
+    return std::pair{seen, stats};
+  };
+  const auto [plain_seen, plain] = run_with(0ns);
+  const auto [hybrid_seen, hybrid] = run_with(900us);
+  EXPECT_EQ(hybrid_seen, plain_seen);
+  EXPECT_EQ(hybrid.cycles, plain.cycles);
+  EXPECT_EQ(hybrid.overruns, 1U);
+  EXPECT_EQ(hybrid.slips, plain.slips);
+  EXPECT_EQ(hybrid.last_index, plain.last_index);
+  EXPECT_EQ(hybrid.wake_latency, plain.wake_latency);
+  EXPECT_EQ(hybrid.execution, plain.execution);
+  EXPECT_EQ(hybrid.drift_ms, plain.drift_ms);
+  EXPECT_EQ(hybrid.spin_margin, 900us);  // reported as configured
+}
+
+// On the steady clock the margin is spent spinning: a cycle may start on time, never before its
+// deadline (the wake latency histogram clamps at 0, so the ticks are checked themselves).
+TEST(Scheduler, HybridWaitOnTheSteadyClockNeverStartsACycleBeforeItsDeadline) {
+  struct CountEarly final : CyclePhases {
+    CycleResult update(const CycleTick& tick) noexcept override {
+      if (tick.now < tick.deadline) ++early;
+      return CycleResult::Ok;
+    }
+    int early = 0;
+  } phases;
+  timing::SteadyClock clock;
+  Scheduler scheduler(clock,
+                      LoopTiming{.period = 2ms, .max_duration = 40ms, .spin_margin = 1500us});
+  const auto stats = scheduler.run(phases);
+  EXPECT_GE(stats.cycles, 1U);
+  EXPECT_EQ(phases.early, 0);
 }
 
 TEST(Scheduler, SkipMissedRunsASlotWhoseDeadlineIsExactlyNow) {
