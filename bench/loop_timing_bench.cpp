@@ -9,7 +9,7 @@
 //                     [--relative-baseline]
 //
 // --spin-margin-us makes the wait hybrid (LoopTiming::spin_margin: sleep to N µs before each
-// deadline, then spin), clamped to 0-999 µs so that it stays below the 1 ms period.
+// deadline, then spin), 0-999 µs so that it stays below the 1 ms period (refused otherwise).
 // --relative-baseline also runs a NASA 42-style loop (work, then a relative 10 ms sleep) for the
 // same duration, to show the drift that absolute deadlines avoid.
 
@@ -190,7 +190,13 @@ Options parse(int argc, char** argv) {
     } else if (arg == "--relative-baseline") {
       o.relative_baseline = true;
     } else if (arg == "--spin-margin-us" && i + 1 < argc) {
-      o.spin_margin = std::chrono::microseconds{std::clamp(std::atoi(argv[++i]), 0, 999)};
+      const int margin_us = std::atoi(argv[++i]);
+      if (margin_us < 0 || margin_us > 999) {
+        std::fprintf(stderr, "--spin-margin-us %d: must be 0-999 (below the 1 ms period)\n",
+                     margin_us);
+        std::exit(2);
+      }
+      o.spin_margin = std::chrono::microseconds{margin_us};
     } else {
       std::fprintf(stderr,
                    "usage: %s [--seconds N] [--priority P] [--no-realtime] [--spin-margin-us N] "

@@ -1,5 +1,7 @@
 #include "daemon/results/summary_json.hpp"
 
+#include <chrono>
+
 namespace hilstation::daemon {
 
 using nlohmann::ordered_json;
@@ -27,7 +29,8 @@ ordered_json loop_summary_json(const TimingSnapshot& loop, double rate_Hz, Overr
       {"overruns", loop.overruns},
       {"slips", loop.slips},
       {"overrun_policy", to_string(policy)},
-      {"spin_margin_us", timing::to_us(loop.spin_margin)},
+      {"spin_margin_us",
+       std::chrono::duration_cast<std::chrono::microseconds>(loop.spin_margin).count()},
       {"wake_latency_us", timing_json(loop.wake_latency)},
       {"execution_us", timing_json(loop.execution)},
       {"phases_us", phases_json(loop)},
