@@ -35,17 +35,26 @@ SafeControlProfile safe_profile() noexcept;
 // thesis: safe_profile(). lab: what the testbed runs with the vision tracker's 0.03 mm pose
 // noise instead of the thesis' 25 mm camera (docs/thesis-deviations.md, "SAFE controllers"):
 //   * the pose tracker at 2 Hz (0.3 Hz is for a 25 mm camera) and a dead band of 1 mm/s;
-//   * underactuated: the printed design on a time scale kSafeLabTimeScale faster, so that an
-//     acquisition fits a one-minute session: the platform spins k times faster (0.198 rad/s, a
-//     turn in 32 s), P1 and P2 [1/s] are k times larger, P3 is unchanged, so every eigenvalue
-//     of the sliding dynamics (Eq. 3.72) is k times the printed one (the slowest mode takes 17 s
-//     instead of 17 min). The fully actuated law keeps the printed spin: its surfaces
+//   * underactuated: the printed design on a time scale kSafeLabTimeScale faster: the platform
+//     spins k times faster (0.33 rad/s, a turn in 19 s), P1 and P2 [1/s] are k times larger,
+//     P3 is unchanged, so every eigenvalue of the sliding dynamics (Eq. 3.72) is k times the
+//     printed one (the slowest mode takes 10.2 s instead of 17 min). k also sets the hold band:
+//     a platform at rest at r from the target, seen from the body spinning at w, has
+//     x~' = w y~, y~' = -w x~, so Eq. 3.70 reads S_xy = (P1 - w) x~ + (P2 + P3 w) y~, a sinusoid
+//     of amplitude k |(0.0051 - 0.0033, -0.0014 + 1.4702 * 0.0033)| r = k * 0.003893 r [1/s].
+//     While that stays inside delta no valve fires, so the platform may come to rest anywhere
+//     within r = delta / (k * 0.003893) of the target: 4.3 mm at k = 60 (the earlier choice,
+//     whose 17 s mode had not even reached that by the end of a one-minute session), 2.57 mm at
+//     k = 100. A larger k costs robustness: at rest the sliding mode needs
+//     |U_eq| = m_s sqrt(1 + P3^2) w^2 r within the 0.1 N of a valve pair, r <= 43 mm at k = 100,
+//     25 mm at k = 130 (whose band, 1.98 mm, meets 2 mm, but which diverged in the 2 of 4 HIL
+//     runs made while the unit suite loaded the machine; docs/performance.md, "SAFE
+//     underactuated hold"). The fully actuated law keeps the printed spin: its surfaces
 //     (Eq. 3.65, c = 0.1-0.2 1/s) would read a fast spin as error rate and chase it;
 //   * fully actuated: c1, c2 three times the printed 0.1, 0.2 1/s. At rest a surface
 //     S = c x~ inside the dead band fires nothing, so the law holds |x~| <= delta / c: 10 mm with
-//     the printed c and 1 mm/s, 3.3 mm with 0.3 1/s (the underactuated law's P1 = 0.306 1/s
-//     gives it the same band along x).
-inline constexpr double kSafeLabTimeScale = 60.0;
+//     the printed c and 1 mm/s, 3.3 mm with 0.3 1/s.
+inline constexpr double kSafeLabTimeScale = 100.0;
 inline constexpr double kSafeLabSurfaceScale = 3.0;
 SafeControlProfile safe_profile(GainProfile profile, SafeConfiguration configuration) noexcept;
 

@@ -126,12 +126,13 @@ Acquisition judge(const fs::path& dir) {
   return a;
 }
 
-TEST(SafeSession, FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedHoldsCloser) {
+TEST(SafeSession, FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedSettlesFirst) {
   SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
   const ScratchDir dir("hilstation-e2e-safe");
-  // The underactuated law closes in with the slowest mode of Eq. 3.72 (17 s in the lab
-  // profile): 60 s puts its last 10 s some 5 mm from the target; the fully actuated one settles
-  // in 5 s. Both at once: each process pair needs well under a core (20 frames/s each way).
+  // The underactuated law closes in with the slowest mode of Eq. 3.72 (10.2 s in the lab
+  // profile) and then rests inside its 2.57 mm dead-band disk (safe_gains.hpp); the fully
+  // actuated one settles in 5 s. Both at once: each process pair needs well under a core (20
+  // frames/s each way).
   DaemonProcess full(session_args("safe_full", dir / "full", 40.0));
   DaemonProcess under(session_args("safe_underactuated", dir / "under", 60.0));
   ASSERT_EQ(full.wait(90s), 0);
@@ -162,11 +163,16 @@ TEST(SafeSession, FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedH
   }
   expect_no_fire_on_stale_pose(read_telemetry(dir / "full"));
   expect_no_fire_on_stale_pose(read_telemetry(dir / "under"));
+  // Underactuated hold (issue 14), measured HIL on the loaded 2-core VM: settling 9.9-13.3 s,
+  // truth tail max 0.9-2.4 mm (was 25.6 s, 4.4 mm). The tail bound is the dead-band disk,
+  // 2.57 mm (safe_gains.hpp), plus 0.4 mm for a busy machine.
+  EXPECT_LT(ua.summary["position"]["settling_time_s"].get<double>(), 16.0);
+  EXPECT_LT(ua.summary["position"]["max_error_m_tail"].get<double>(), 0.003);
+  EXPECT_LT(ua.truth_tail_max_m, 0.003);
   // Underactuated: no thrust along body x, so the L and R valves (1-4) never open.
   for (int v = 0; v < 4; ++v) EXPECT_EQ(ua.summary["valves"]["open_time_s"][v].get<double>(), 0.0);
-  // §3.3.3: the fully actuated law reaches and holds the target with less error.
-  EXPECT_LT(fa.summary["position"]["rms_error_m_tail"].get<double>(),
-            ua.summary["position"]["rms_error_m_tail"].get<double>());
+  // §3.3.3: the fully actuated law settles first. Its hold is no longer the closer one: both
+  // come to rest about 1 mm out (docs/thesis-deviations.md, "Lab profile").
   EXPECT_LT(fa.summary["position"]["settling_time_s"].get<double>(),
             ua.summary["position"]["settling_time_s"].get<double>());
   RecordProperty("fa_truth_tail_max_mm", std::to_string(1e3 * fa.truth_tail_max_m));

@@ -8,6 +8,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "controllers/safe/safe_gains.hpp"
 #include "sim/safe/safe_platform.hpp"
@@ -53,6 +54,35 @@ TEST(SafeSlidingMode, LabProfileIsThePrintedDesignOnAFasterTimeScale) {
   EXPECT_EQ(lab.gains.eta_xy_N, thesis.gains.eta_xy_N);
   EXPECT_EQ(safe_profile(GainProfile::lab, SafeConfiguration::fully_actuated).design_spin_rate_rad_s,
             thesis.design_spin_rate_rad_s);
+}
+
+// The largest |S_xy| (Eq. 3.70) over a full turn of the body, for a platform at rest at distance
+// r from the target in direction phi, seen through Eq. 3.64 from the lab profile's spin.
+double peak_surface_at_rest_m_s(const SafeControlProfile& lab, double r_m, double phi_rad) {
+  double peak = 0.0;
+  for (int i = 0; i < 720; ++i) {
+    const double theta = 2.0 * std::numbers::pi * i / 720.0;
+    const SafePose pose{r_m * std::cos(phi_rad), r_m * std::sin(phi_rad), theta};
+    const SafePoseRate rate{0.0, 0.0, lab.design_spin_rate_rad_s};
+    const SafeBodyError e = body_frame_error(pose, rate, Eigen::Vector2d::Zero());
+    const SafeForceCommand cmd =
+        safe_underactuated_law(e, SafeSpin{rate.theta_rate_rad_s, 0.0}, lab.gains);
+    peak = std::max(peak, std::abs(cmd.surface_x_m_s));
+  }
+  return peak;
+}
+
+TEST(SafeSlidingMode, LabUnderactuatedProfileAtRestFiresNothingWithin2_5mmAndFiresBeyond2_6mm) {
+  // The hold band of the time scale (safe_gains.hpp): at rest S_xy sweeps a sinusoid of
+  // amplitude k * 0.003893 r as the body turns, below delta = 1 mm/s up to r = 2.57 mm.
+  const SafeControlProfile lab = safe_profile(GainProfile::lab, SafeConfiguration::underactuated);
+  const double delta = lab.gains.deadband_m_s;
+  for (const double phi : {0.0, 1.0, 2.5, 4.0}) {
+    EXPECT_LT(peak_surface_at_rest_m_s(lab, 0.0025, phi), delta) << phi;
+    EXPECT_GT(peak_surface_at_rest_m_s(lab, 0.0026, phi), delta) << phi;
+    EXPECT_NEAR(peak_surface_at_rest_m_s(lab, 0.002, phi), kSafeLabTimeScale * 0.003893 * 0.002,
+                1e-3 * delta);
+  }
 }
 
 TEST(SafeSlidingMode, RoundedPOfEq3_72GivesOtherEigenvaluesErratum14) {

@@ -32,8 +32,8 @@ TEST(SafeConfig, LoadsBothShippedSessionsWithTheirConfigurationAndFiles) {
   EXPECT_EQ(full.marker, config / "safe_marker.toml");
   EXPECT_EQ(session_kind(config / "safe_full.toml"), "safe");
   EXPECT_EQ(session_kind(config / "rwa_orthogonal3.toml"), "rwa");
-  // The lab profile: underactuated spins 60x faster than printed, fully actuated does not.
-  EXPECT_DOUBLE_EQ(under.control_profile().design_spin_rate_rad_s, 60.0 * 0.0033);
+  // The lab profile: underactuated spins 100x faster than printed, fully actuated does not.
+  EXPECT_DOUBLE_EQ(under.control_profile().design_spin_rate_rad_s, 100.0 * 0.0033);
   EXPECT_DOUBLE_EQ(full.control_profile().design_spin_rate_rad_s, 0.0033);
 }
 
