@@ -1,6 +1,7 @@
 #include "daemon/results/summary_json.hpp"
 
 #include <chrono>
+#include <cmath>
 
 namespace hilstation::daemon {
 
@@ -12,6 +13,10 @@ ordered_json timing_json(const timing::TimingSummary& s) {
 
 ordered_json optional_json(const std::optional<double>& v) {
   return v ? ordered_json(*v) : ordered_json(nullptr);
+}
+
+ordered_json finite_json(double v) {
+  return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr);
 }
 
 ordered_json phases_json(const TimingSnapshot& loop) {

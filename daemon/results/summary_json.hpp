@@ -20,6 +20,8 @@ namespace hilstation::daemon {
 // {"p50", "p99", "max"} in microseconds.
 [[nodiscard]] nlohmann::ordered_json timing_json(const timing::TimingSummary& s);
 [[nodiscard]] nlohmann::ordered_json optional_json(const std::optional<double>& v);
+// The value, or null for NaN and infinities (which JSON cannot hold).
+[[nodiscard]] nlohmann::ordered_json finite_json(double v);
 
 // "phases_us": {"read", "update", "write"}, each timing_json (design.md §4).
 [[nodiscard]] nlohmann::ordered_json phases_json(const TimingSnapshot& loop);

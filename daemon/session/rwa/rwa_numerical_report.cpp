@@ -155,7 +155,7 @@ ordered_json setup_json(const NumericalSetup& s) {
           {"wheel_inertia_kg_m2", s.params.wheels[0].rotor_inertia_kg_m2},
           {"disturbance_scale", s.params.disturbance.sinusoid_scale},
           {"gravity_gradient", s.params.disturbance.gravity_gradient},
-          {"voltage_limit_V", std::isfinite(clamp) ? ordered_json(clamp) : ordered_json(nullptr)},
+          {"voltage_limit_V", finite_json(clamp)},
           {"switching",
            smc.switching == controllers::SwitchingFunction::sign ? "sgn" : "boundary_layer"},
           {"p0_Nm", smc.p0_Nm},

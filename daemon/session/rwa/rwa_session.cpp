@@ -233,16 +233,13 @@ void RwaSession::write_summary(const SessionOutcome& outcome, const drivers::Lin
   summary["mode"] = simulate() ? "simulate" : "hil";
   summary["scenario"] = request_.scenario.empty() ? ordered_json(nullptr) : ordered_json(request_.scenario);
   summary["duration_s"] = records.empty() ? 0.0 : records.back().t_s;
-  const auto finite_or_null = [](double v) {
-    return std::isfinite(v) ? ordered_json(v) : ordered_json(nullptr);
-  };
   summary["attitude"] = {
       {"band_deg", cfg_.settle_band_deg},
       {"settling_time_s", optional_json(metrics.settling_time_s)},
       {"max_abs_euler_deg_tail", metrics.max_abs_euler_tail_deg},
       {"rms_euler_deg_tail", metrics.rms_euler_tail_deg},
-      {"chatter_index", finite_or_null(metrics.chatter.index)},
-      {"chatter_torque_rms_Nm", finite_or_null(metrics.chatter.torque_rms_Nm)},
+      {"chatter_index", finite_json(metrics.chatter.index)},
+      {"chatter_torque_rms_Nm", finite_json(metrics.chatter.torque_rms_Nm)},
   };
   summary["loop"] = loop_summary_json(outcome.loop, cfg_.rate_Hz, cfg_.overrun, outcome.realtime,
                                       simulate(), stale_cycles_);
