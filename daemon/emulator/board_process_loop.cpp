@@ -23,7 +23,6 @@ volatile std::sig_atomic_t g_stop_signal = 0;  // the only way a signal handler 
 
 void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
 
-
 }  // namespace
 
 std::mt19937_64 emulator_engine(std::uint64_t seed, std::uint64_t stream) {
