@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "daemon/cli/commands.hpp"
+#include "daemon/cli/installed_files.hpp"
 #include "daemon/config/rwa_config.hpp"
 #include "daemon/config/toml_checker.hpp"
 #include "daemon/session/formation/formation_session.hpp"
@@ -34,12 +35,6 @@ struct RunOptions {
   bool emulate = false;
   bool quiet = false;
 };
-
-std::filesystem::path self_binary() {
-  std::error_code ec;
-  const auto path = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return ec ? std::filesystem::path("hilstation") : path;
-}
 
 // session.plant = "numerical": the thesis §4.4 study, offline only, no board.
 int run_numerical(const RwaRunRequest& session, SessionMode mode) {
@@ -160,9 +155,10 @@ CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
                               const char* description, SessionMode mode) {
   auto o = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand(name, description);
-  cmd->add_option("config", o->config_path, "Session file, e.g. config/rwa_orthogonal3.toml")
-      ->required()
-      ->check(CLI::ExistingFile);
+  cmd->add_option("config", o->config_path,
+                  "Session file, e.g. config/rwa_orthogonal3.toml, or the name of an installed "
+                  "one (rwa_orthogonal3)")
+      ->required();
   cmd->add_option("--profile", o->profile, "lab (default: what a real testbed runs) or thesis")
       ->check(CLI::IsMember({"lab", "thesis"}));
   cmd->add_option("--law", o->law, "Attitude law (overrides session.law): smc or pd")
@@ -189,7 +185,10 @@ CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
                   "Start the board emulator (RWA: wheel board; SAFE: valve board, platform and "
                   "camera) and connect to it (same as link.device = \"emulate\")");
   }
-  cmd->callback([o, mode, &exit_code] { exit_code = run(*o, mode); });
+  cmd->callback([o, mode, &exit_code] {
+    o->config_path = resolve_session_file(o->config_path).string();
+    exit_code = run(*o, mode);
+  });
   return cmd;
 }
 

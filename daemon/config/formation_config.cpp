@@ -17,6 +17,7 @@ using controllers::Table3_2Reading;
 
 void read_session(TomlChecker& t, FormationConfig& c) {
   t.session_kind_is("formation", "a formation study");
+  t.session_name(c.name);
   t.string("session", "title", c.title);
   t.choice<FormationLawChoice>("session", "law", c.law,
                                {{"asmc", FormationLawChoice::Asmc},
@@ -40,7 +41,7 @@ void read_session(TomlChecker& t, FormationConfig& c) {
 void read_orbit(TomlChecker& t, FormationConfig& c) {
   sim::LeaderOrbit& orbit = c.scenario.orbit;
   double radius_km = orbit.perigee_radius_m / 1000.0;
-  double inclination_deg = 0.0;
+  double inclination_deg = orbit.inclination_rad * sim::kRadToDeg;
   t.number("orbit", "perigee_radius_km", radius_km, 6478.0, 50000.0, "km");
   t.number("orbit", "eccentricity", orbit.eccentricity, 0.0, 0.9);
   t.number("orbit", "inclination_deg", inclination_deg, 0.0, 180.0, "deg");
@@ -49,13 +50,16 @@ void read_orbit(TomlChecker& t, FormationConfig& c) {
 }
 
 void read_formation(TomlChecker& t, FormationConfig& c) {
-  std::vector<std::string> shapes;  // strings() appends
-  std::vector<double> radii_m = {1000.0};
-  std::vector<double> start_orbits = {0.0};
-  double phase_deg = 0.0;
-  t.strings("formation", "shapes", shapes);
+  std::vector<std::string> shapes;
+  std::vector<double> radii_m;
+  for (const sim::FormationGeometry& g : c.scenario.geometries) {
+    shapes.emplace_back(g.shape == sim::FormationShape::ProjectedCircular ? "pcf" : "cf");
+    radii_m.push_back(g.radius_m);
+  }
+  std::vector<double> start_orbits = c.scenario.start_orbits;
+  double phase_deg = c.scenario.geometries.front().phase_rad * sim::kRadToDeg;
+  t.strings("formation", "shapes", shapes, "each pcf or cf");
   const bool shapes_given = t.find("formation", "shapes") != nullptr;
-  if (!shapes_given) shapes = {"pcf"};
   t.numbers("formation", "radii_m", radii_m, 1.0, 1e6, 1, 16);
   t.numbers("formation", "start_orbits", start_orbits, 0.0, 100.0, 1, 16);
   t.number("formation", "phase_deg", phase_deg, -360.0, 360.0, "deg");
@@ -90,8 +94,9 @@ void read_formation(TomlChecker& t, FormationConfig& c) {
 }
 
 void read_initial_and_plant(TomlChecker& t, FormationConfig& c) {
-  std::array<double, 3> offset_m = {0.0, 0.0, 0.0};
-  bool at_leader = false;
+  std::array<double, 3> offset_m = {c.scenario.initial_offset[0], c.scenario.initial_offset[1],
+                                    c.scenario.initial_offset[2]};
+  bool at_leader = c.scenario.initial_state.has_value();
   t.vector("initial", "offset_m", offset_m, -1e6, 1e6);
   t.boolean("initial", "at_leader", at_leader);
   c.scenario.initial_offset.head<3>() = Eigen::Vector3d(offset_m[0], offset_m[1], offset_m[2]);
@@ -113,8 +118,10 @@ void read_initial_and_plant(TomlChecker& t, FormationConfig& c) {
 }
 
 void read_faults(TomlChecker& t, FormationConfig& c) {
-  std::vector<std::string> texts;
-  t.strings("faults", "thrusters", texts);
+  std::vector<std::string> texts = fault_texts(c.faults);
+  t.strings("faults", "thrusters", texts, "thrusterN:KIND[=VALUE]@START[-END], seconds");
+  if (t.writing()) return;
+  c.faults.clear();
   for (const std::string& text : texts) {
     try {
       const FaultSpec fault = parse_fault_spec(text);
@@ -140,6 +147,19 @@ std::string_view to_string(FormationLawChoice law) noexcept {
   return "unknown";
 }
 
+namespace {
+
+// Every key of a formation study file, read into `c` or written from it (TomlChecker::writer()).
+void formation_keys(TomlChecker& t, FormationConfig& c) {
+  read_session(t, c);
+  read_orbit(t, c);
+  read_formation(t, c);
+  read_initial_and_plant(t, c);
+  read_faults(t, c);
+}
+
+}  // namespace
+
 FormationConfig load_formation_config(const std::filesystem::path& path) {
   const toml::table root = parse_toml_file(path);
   FormationConfig c;
@@ -147,14 +167,17 @@ FormationConfig load_formation_config(const std::filesystem::path& path) {
   c.name = path.stem().string();
   c.title = c.name;
   TomlChecker t(path, root);
-  read_session(t, c);
-  read_orbit(t, c);
-  read_formation(t, c);
-  read_initial_and_plant(t, c);
-  read_faults(t, c);
+  formation_keys(t, c);
   t.reject_unknown();
   t.throw_if_errors();
   return c;
+}
+
+std::string formation_config_toml(const FormationConfig& c) {
+  TomlChecker t = TomlChecker::writer();
+  FormationConfig copy = c;
+  formation_keys(t, copy);
+  return t.written_text();
 }
 
 std::vector<controllers::ThrusterFault> thruster_faults(const std::vector<FaultSpec>& faults) {

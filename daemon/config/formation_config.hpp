@@ -56,6 +56,9 @@ struct FormationConfig {
 
 // Throws ConfigError (daemon/config/rwa_config.hpp) listing every problem as FILE:LINE: what.
 [[nodiscard]] FormationConfig load_formation_config(const std::filesystem::path& path);
+// Every key of the file with the value `c` holds, as TOML that load_formation_config reads back
+// (`hilstation config defaults formation`, a run's effective-config.toml).
+[[nodiscard]] std::string formation_config_toml(const FormationConfig& c);
 
 // The thruster faults of the grammar as controllers::ThrusterFault (thrusterN -> axis N - 1).
 // Throws std::invalid_argument for a fault whose target is not a thruster.

@@ -23,14 +23,12 @@ std::string_view configuration_name(WheelConfiguration c) noexcept {
   return "unknown";
 }
 
-RwaConfig load_rwa_config(const std::filesystem::path& path) {
-  const toml::table root = parse_toml_file(path);
-  RwaConfig c;
-  c.source = path;
-  c.name = path.stem().string();
-  TomlChecker t(path, root);
+namespace {
 
+// Every key of an RWA session file, read into `c` or written from it (TomlChecker::writer()).
+void rwa_keys(TomlChecker& t, RwaConfig& c) {
   t.session_kind_is("rwa", "an RWA session");
+  t.session_name(c.name);
   t.choice<WheelConfiguration>("session", "configuration", c.configuration,
                                {{"orthogonal3", WheelConfiguration::orthogonal3},
                                 {"standard4", WheelConfiguration::skew3p1},
@@ -96,13 +94,31 @@ RwaConfig load_rwa_config(const std::filesystem::path& path) {
   t.check(nu.record_interval_s >= nu.step_s, "numerical", "record_interval_s",
           "numerical.record_interval_s must be at least numerical.step_s (one row per step)");
 
-  t.strings("faults", "host", c.host_faults);
-  t.strings("faults", "board", c.board_faults);
+  t.strings("faults", "host", c.host_faults, "TARGET:KIND[=VALUE]@START[-END], as --fault");
+  t.strings("faults", "board", c.board_faults, "as --board-fault");
 
   check_report_timeout(t, c.report_timeout_s, c.rate_Hz);
+}
+
+}  // namespace
+
+RwaConfig load_rwa_config(const std::filesystem::path& path) {
+  const toml::table root = parse_toml_file(path);
+  RwaConfig c;
+  c.source = path;
+  c.name = path.stem().string();
+  TomlChecker t(path, root);
+  rwa_keys(t, c);
   t.reject_unknown();
   t.throw_if_errors();
   return c;
+}
+
+std::string rwa_config_toml(const RwaConfig& c) {
+  TomlChecker t = TomlChecker::writer();
+  RwaConfig copy = c;
+  rwa_keys(t, copy);
+  return t.written_text();
 }
 
 std::optional<FaultScenario> thesis_fault_scenario(std::string_view name) {

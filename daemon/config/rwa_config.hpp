@@ -106,6 +106,9 @@ struct RwaConfig {
 
 // Throws ConfigError. Unknown keys and bad values are refused with file, line and range.
 [[nodiscard]] RwaConfig load_rwa_config(const std::filesystem::path& path);
+// Every key of the file with the value `c` holds, as TOML that load_rwa_config reads back to
+// the same configuration (`hilstation config defaults rwa`, a run's effective-config.toml).
+[[nodiscard]] std::string rwa_config_toml(const RwaConfig& c);
 
 [[nodiscard]] std::string_view configuration_name(controllers::WheelConfiguration c) noexcept;
 

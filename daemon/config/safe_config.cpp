@@ -26,14 +26,9 @@ controllers::SafeControlProfile SafeConfig::control_profile() const {
 
 namespace {
 
-std::filesystem::path beside(const std::filesystem::path& session_file, const std::string& file) {
-  if (file.empty()) return {};
-  const std::filesystem::path p(file);
-  return p.is_absolute() ? p : session_file.parent_path() / p;
-}
-
 void read_session(TomlChecker& t, SafeConfig& c) {
   t.session_kind_is("safe", "a SAFE session");
+  t.session_name(c.name);
   t.choice<SafeConfiguration>("session", "configuration", c.configuration,
                               {{"fully_actuated", SafeConfiguration::fully_actuated},
                                {"underactuated", SafeConfiguration::underactuated}});
@@ -47,12 +42,9 @@ void read_session(TomlChecker& t, SafeConfig& c) {
 }
 
 void read_camera(TomlChecker& t, SafeConfig& c) {
-  t.string("camera", "source", c.camera);
-  std::string calibration, marker;
-  t.string("camera", "calibration", calibration);
-  t.string("camera", "marker", marker);
-  c.calibration = beside(c.source, calibration);
-  c.marker = beside(c.source, marker);
+  t.string("camera", "source", c.camera, "\"emulate\", a device index (\"0\"), a file or a URL");
+  t.path("camera", "calibration", c.calibration, "empty: the nominal camera of config/safe_camera.toml");
+  t.path("camera", "marker", c.marker, "empty: the default three-LED marker");
   t.number("camera", "pose_timeout_s", c.pose_timeout_s, 0.01, 10.0, "s");
   t.number("camera", "lost_s", c.camera_lost_s, 0.1, 600.0, "s");
   t.optional_number("camera", "estimator_bandwidth_hz", c.estimator_bandwidth_Hz, 0.01, 20.0);
@@ -88,6 +80,22 @@ void read_emulator(TomlChecker& t, SafeConfig& c) {
   t.number("emulator", "camera_blur_px", b.camera_blur_px, 0.0, 30.0, "px");
 }
 
+// Every key of a SAFE session file, read into `c` or written from it (TomlChecker::writer()).
+void safe_keys(TomlChecker& t, SafeConfig& c) {
+  read_session(t, c);
+  read_loop_and_link(t, c, 200.0);
+  read_camera(t, c);
+  read_acquisition(t, c);
+  read_emulator(t, c);
+  t.strings("faults", "host", c.host_faults, "TARGET:KIND[=VALUE]@START[-END], as --fault");
+  t.strings("faults", "board", c.board_faults, "as --board-fault");
+
+  check_report_timeout(t, c.report_timeout_s, c.rate_Hz);
+  t.check(c.pose_timeout_s * c.control_profile().camera_rate_Hz >= 2.0, "camera", "pose_timeout_s",
+          "camera.pose_timeout_s must cover at least two camera frames (camera.rate_hz, default "
+          "emulator.camera_hz)");
+}
+
 }  // namespace
 
 SafeConfig load_safe_config(const std::filesystem::path& path) {
@@ -96,21 +104,17 @@ SafeConfig load_safe_config(const std::filesystem::path& path) {
   c.source = path;
   c.name = path.stem().string();
   TomlChecker t(path, root);
-  read_session(t, c);
-  read_loop_and_link(t, c, 200.0);
-  read_camera(t, c);
-  read_acquisition(t, c);
-  read_emulator(t, c);
-  t.strings("faults", "host", c.host_faults);
-  t.strings("faults", "board", c.board_faults);
-
-  check_report_timeout(t, c.report_timeout_s, c.rate_Hz);
-  t.check(c.pose_timeout_s * c.control_profile().camera_rate_Hz >= 2.0, "camera", "pose_timeout_s",
-          "camera.pose_timeout_s must cover at least two camera frames (camera.rate_hz, default "
-          "emulator.camera_hz)");
+  safe_keys(t, c);
   t.reject_unknown();
   t.throw_if_errors();
   return c;
+}
+
+std::string safe_config_toml(const SafeConfig& c) {
+  TomlChecker t = TomlChecker::writer();
+  SafeConfig copy = c;
+  safe_keys(t, copy);
+  return t.written_text();
 }
 
 }  // namespace hilstation::daemon

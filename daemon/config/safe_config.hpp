@@ -85,6 +85,9 @@ struct SafeConfig {
 // Throws ConfigError listing every problem, each "FILE:LINE: what (allowed ...)". Relative
 // calibration and marker paths are taken from the session file's directory.
 [[nodiscard]] SafeConfig load_safe_config(const std::filesystem::path& path);
+// Every key of the file with the value `c` holds, as TOML that load_safe_config reads back to
+// the same configuration (`hilstation config defaults safe`, a run's effective-config.toml).
+[[nodiscard]] std::string safe_config_toml(const SafeConfig& c);
 
 [[nodiscard]] std::string_view configuration_name(controllers::SafeConfiguration c) noexcept;
 

@@ -128,6 +128,13 @@ std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts) 
   return faults;
 }
 
+std::vector<std::string> fault_texts(const std::vector<FaultSpec>& faults) {
+  std::vector<std::string> texts;
+  texts.reserve(faults.size());
+  for (const auto& f : faults) texts.push_back(f.text);
+  return texts;
+}
+
 CameraFaults camera_faults_at(const std::vector<FaultSpec>& faults, double t_s) noexcept {
   CameraFaults c;
   for (const FaultSpec& f : faults) {

@@ -49,6 +49,8 @@ struct FaultSpec {
 // Throws std::invalid_argument with a message quoting the spec and saying what is wrong.
 [[nodiscard]] FaultSpec parse_fault_spec(std::string_view text);
 [[nodiscard]] std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts);
+// The specs as the user wrote them: parse_fault_specs(fault_texts(f)) == f.
+[[nodiscard]] std::vector<std::string> fault_texts(const std::vector<FaultSpec>& faults);
 
 // What the camera faults of a list do at t_s: camera:drop (no frame) and ledN:fail (the first
 // LED off; the synthetic camera hides one at a time).

@@ -35,6 +35,7 @@ struct BoardSessionSetup {
   std::string name;                  // the session file's stem
   std::filesystem::path out_dir;     // empty: runs/<name>-<UTC time>
   std::filesystem::path source;      // the session file, copied into the run directory
+  std::string effective_config;      // TOML of the configuration as it runs (prepare_run_directory)
   SessionMode mode = SessionMode::Hil;
   std::chrono::nanoseconds period{0};  // the control period
   int channel_count = 1;               // the recorder's (RWA: wheels)
@@ -97,7 +98,7 @@ class BoardSession : public SessionBody {
   BoardSession(const BoardSessionSetup& s, const std::vector<FaultSpec>& host_faults)
       : mode_(s.mode),
         period_(s.period),
-        dir_(prepare_run_directory(s.out_dir, s.name, s.source)),
+        dir_(prepare_run_directory(s.out_dir, s.name, s.source, s.effective_config)),
         logger_(make_session_logger(dir_)),
         clock_(simulate() ? static_cast<timing::Clock&>(manual_clock_)
                           : static_cast<timing::Clock&>(steady_clock_)),
@@ -169,7 +170,7 @@ class BoardSession : public SessionBody {
     o.csv_path = dir / "telemetry.csv";
     o.channel_count = channel_count;
     o.events = &events;
-    for (const auto& f : faults) o.fault_labels.push_back(f.text);
+    o.fault_labels = fault_texts(faults);
     return o;
   }
 

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <fstream>
 
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -36,7 +37,8 @@ std::string utc_stamp() {
 
 std::filesystem::path prepare_run_directory(const std::filesystem::path& out_dir,
                                             const std::string& name,
-                                            const std::filesystem::path& source) {
+                                            const std::filesystem::path& source,
+                                            const std::string& effective_config) {
   const std::filesystem::path dir =
       out_dir.empty() ? std::filesystem::path("runs") / (name + "-" + utc_stamp()) : out_dir;
   std::filesystem::create_directories(dir);
@@ -44,6 +46,11 @@ std::filesystem::path prepare_run_directory(const std::filesystem::path& out_dir
     std::filesystem::copy_file(source, dir / "config.toml",
                                std::filesystem::copy_options::overwrite_existing);
   }
+  const std::filesystem::path effective = dir / "effective-config.toml";
+  std::ofstream out(effective);
+  out << "# " << name << " as it ran, every key (run or simulate this file to repeat it)\n"
+      << effective_config;
+  if (!out.flush()) throw std::runtime_error("cannot write " + effective.string());
   return dir;
 }
 

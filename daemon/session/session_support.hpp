@@ -25,10 +25,12 @@ enum class SessionMode {
 };
 
 // out_dir, or runs/<name>-<UTC time> when it is empty; created, with the session file copied
-// in as config.toml.
+// in as config.toml and `effective_config` (every key as the session runs it, after the
+// command line's overrides: `run`/`simulate` take it back) written as effective-config.toml.
 std::filesystem::path prepare_run_directory(const std::filesystem::path& out_dir,
                                             const std::string& name,
-                                            const std::filesystem::path& source);
+                                            const std::filesystem::path& source,
+                                            const std::string& effective_config);
 
 // Warnings and errors on stderr, everything from info up in DIR/daemon.log.
 std::shared_ptr<spdlog::logger> make_session_logger(const std::filesystem::path& dir);

@@ -279,8 +279,7 @@ ordered_json axes_json(const Eigen::Vector3d& v) {
 
 ordered_json summary_json(const FormationConfig& c, const FormationSessionResult& r) {
   const sim::LeaderOrbit& orbit = c.scenario.orbit;
-  ordered_json faults = ordered_json::array();
-  for (const FaultSpec& f : c.faults) faults.push_back(f.text);
+  const ordered_json faults = fault_texts(c.faults);
   ordered_json dv = axes_json(r.run.delta_v_per_orbit_m_s);
   dv["total"] = r.total_delta_v_per_orbit_m_s();
   return {
@@ -323,7 +322,8 @@ FormationSessionResult run_formation(const FormationConfig& config,
   sc.faults = thruster_faults(config.faults);
   FormationSessionResult result;
   if (options.write_outputs) {
-    result.dir = prepare_run_directory(config.out_dir, config.name, config.source);
+    result.dir = prepare_run_directory(config.out_dir, config.name, config.source,
+                                       formation_config_toml(config));
   }
   const double orbit_s = 2.0 * std::numbers::pi / sc.orbit.mean_motion_rad_s();
   StepRecorder recorder(config, orbit_s, result.dir);

@@ -235,13 +235,15 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
   }
 
   NumericalRunResult result;
-  result.dir = prepare_run_directory(cfg.out_dir, cfg.name, cfg.source);
+  RwaConfig as_run = cfg;
+  as_run.host_faults = fault_texts(request.faults);
+  result.dir = prepare_run_directory(cfg.out_dir, cfg.name, cfg.source, rwa_config_toml(as_run));
   RecorderOptions recorder_options;
   recorder_options.csv_path = result.dir / "telemetry.csv";
   recorder_options.channel_count = wheels;
   // Room for every row: the manual clock outruns the recorder thread, nothing may be dropped.
   recorder_options.queue_capacity = static_cast<std::size_t>(rows) + 16;
-  for (const auto& f : request.faults) recorder_options.fault_labels.push_back(f.text);
+  recorder_options.fault_labels = fault_texts(request.faults);
   RwaTelemetryRecorder recorder(recorder_options);
   recorder.start();
 

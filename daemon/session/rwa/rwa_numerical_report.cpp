@@ -174,9 +174,7 @@ void write_numerical_summary(const std::filesystem::path& dir, const NumericalSe
   summary["setup"] = setup_json(s);
   summary["scenario"] =
       request.scenario.empty() ? ordered_json(nullptr) : ordered_json(request.scenario);
-  ordered_json faults = ordered_json::array();
-  for (const auto& f : request.faults) faults.push_back(f.text);
-  summary["faults"] = faults;
+  summary["faults"] = fault_texts(request.faults);
   summary["diverged_at_s"] = optional_json(r.diverged_at_s);
   const double band = qe_settle_band(s.cfg);
   summary["qe_settling"] = {{"band", band},

@@ -67,9 +67,14 @@ sim::SpacecraftParams checked_params(const RwaConfig& cfg, const controllers::Wh
 
 BoardSessionSetup board_session_setup(const RwaRunRequest& r) {
   const RwaConfig& c = r.config;
+  RwaConfig as_run = c;
+  as_run.host_faults = fault_texts(r.host_faults);
+  as_run.board_faults = r.board_faults;
+  if (r.start_emulator) as_run.link = "emulate";
   return {.name = c.name,
           .out_dir = c.out_dir,
           .source = c.source,
+          .effective_config = rwa_config_toml(as_run),
           .mode = r.mode,
           .period = std::chrono::nanoseconds(static_cast<long>(1e9 / c.rate_Hz)),
           .channel_count = c.wheel_count(),

@@ -111,9 +111,14 @@ std::vector<std::string> emulator_arguments(const SafeRunRequest& r,
 
 BoardSessionSetup board_session_setup(const SafeRunRequest& r) {
   const SafeConfig& c = r.config;
+  SafeConfig as_run = c;
+  as_run.host_faults = fault_texts(r.host_faults);
+  as_run.board_faults = r.board_faults;
+  if (r.start_emulator) as_run.link = as_run.camera = "emulate";  // what --emulate does
   return {.name = c.name,
           .out_dir = c.out_dir,
           .source = c.source,
+          .effective_config = safe_config_toml(as_run),
           .mode = r.mode,
           .period = timing::from_s(1.0 / c.rate_Hz),
           .seed = c.emulator.seed,
