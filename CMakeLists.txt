@@ -78,6 +78,7 @@ add_subdirectory(controllers)
 add_subdirectory(vision)
 add_subdirectory(drivers)
 add_subdirectory(daemon)
+add_subdirectory(packaging)
 
 # The link graph between the project's libraries, "folder: linked folders" a line, for the
 # layering test (tests/layering): it holds every include to these links.

@@ -19,3 +19,5 @@ target_compile_definitions(hilstation_daemon_cli PRIVATE HILSTATION_VERSION="${P
 
 add_executable(hilstation cli/main.cpp)
 target_link_libraries(hilstation PRIVATE hilstation_daemon_cli hilstation_warnings)
+include(GNUInstallDirs)
+install(TARGETS hilstation RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

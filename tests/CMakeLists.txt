@@ -37,6 +37,15 @@ add_test(NAME Layering.IncludesFollowTheLinkGraphWithoutCycles
                  ${PROJECT_BINARY_DIR}/layers.txt)
 set_tests_properties(Layering.IncludesFollowTheLinkGraphWithoutCycles PROPERTIES LABELS unit)
 
+# The Debian package builds, holds the lab PC's files and runs from a scratch root. The plain
+# tree only: the sanitizer tree's package would carry an instrumented binary.
+if(NOT HILSTATION_SANITIZE)
+  add_test(NAME Packaging.DebianPackageInstallsAndRunsFromAScratchRoot
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/packaging/package_test.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_VERSION})
+  set_tests_properties(Packaging.DebianPackageInstallsAndRunsFromAScratchRoot PROPERTIES LABELS e2e)
+endif()
+
 # The fuzz target carries its own ASan and UBSan (clang -fsanitize=fuzzer,address,undefined),
 # so the sanitizer tree would only build and run the same binary a second time.
 if(NOT HILSTATION_SANITIZE)
