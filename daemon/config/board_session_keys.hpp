@@ -28,7 +28,7 @@ void read_loop_and_link(TomlChecker& t, Config& c, double max_rate_Hz) {
   t.number("loop", "realtime_priority", c.realtime_priority, 0, 99);
   read_spin_margin(t, c.spin_margin_us, c.rate_Hz);
   t.string("link", "device", c.link,
-           "a serial port (/dev/ttyUSB0), \"emulate\", or a link spec (docs/drivers.md)");
+           "\"emulate\", serial:DEVICE:BAUD, pty:PATH or tcp:HOST:PORT (docs/drivers.md)");
   t.number("link", "baud", c.baud_Bd, 1200, 4000000, "Bd");
   t.number("link", "board_id", c.board_id, 1, 254);
   t.number("link", "report_timeout_s", c.report_timeout_s, 0.01, 60.0, "s");

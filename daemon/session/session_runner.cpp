@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "daemon/core/service_notify.hpp"
 #include "daemon/session/session_support.hpp"
 
 namespace hilstation::daemon {
@@ -58,6 +59,7 @@ SessionOutcome run_session(SessionBody& body, const SessionSetup& setup) {
   }
   const bool prepared = body.prepare();
   if (prepared) {
+    notify_service_manager("READY=1\nSTATUS=running");
     StartingPhases phases(body, scheduler.live(), setup.timing.period);
     outcome.loop = scheduler.run(phases);
   }
@@ -70,6 +72,7 @@ SessionOutcome run_session(SessionBody& body, const SessionSetup& setup) {
     outcome.stop_reason = "signal";
   }
   // The handlers stay until the outputs are safe: a second Ctrl-C does not cut the safe stop short.
+  notify_service_manager("STOPPING=1\nSTATUS=safe stop: " + outcome.stop_reason);
   outcome.acknowledged = body.safe_stop(outcome.stop_reason);
   return outcome;
 }
