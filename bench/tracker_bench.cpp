@@ -3,7 +3,8 @@
 // times: BM_TrackSequence follows a platform gliding at up to 0.1 m/s and spinning at 0.1 to
 // 0.94 rad/s (the window path); BM_TrackFrame jumps to a random pose over the 3 m x 2 m table
 // every frame, so the prediction always misses: the whole frame, after a failed window where
-// the prediction lands inside the frame (fallbacks, the slowest path). Time per frame (median
+// the prediction lands inside the frame (fallbacks, the slowest path), with the whole-frame search
+// screened by cells (screen = 1, the default) or labelling every pixel (0). Time per frame (median
 // and worst, wall and process CPU, which counts OpenCV's worker threads; worst of the window
 // path alone), which search ran, and position / heading RMS error against the rendered poses
 // as counters. Reports numbers; never passes or fails.
@@ -85,8 +86,8 @@ double median(std::vector<double> v) {
 }
 
 // Tracks the scenes in order, over and over, as a sequence at the camera rate.
-void track_sequence(benchmark::State& state, const Scenes& scenes) {
-  LedTracker tracker(nominal_safe_calibration(), default_led_marker());
+void track_sequence(benchmark::State& state, const Scenes& scenes, TrackerOptions options = {}) {
+  LedTracker tracker(nominal_safe_calibration(), default_led_marker(), options);
   tracker.track(scenes.frames.back());  // the first frame of a size allocates the buffers
   std::vector<double> wall_ms, cpu_ms;
   double position2 = 0.0, heading2 = 0.0, window_worst_ms = 0.0;
@@ -140,10 +141,13 @@ BENCHMARK(BM_TrackSequence)->Iterations(4 * kLapFrames)->Unit(benchmark::kMillis
 void BM_TrackFrame(benchmark::State& state) {
   const double noise_DN = static_cast<double>(state.range(0));
   const double blur_px = static_cast<double>(state.range(1));
-  track_sequence(state, render_scenes(noise_DN, blur_px, random_poses(kRandomFrames)));
+  TrackerOptions options;
+  options.screen_cells = state.range(2) != 0;
+  track_sequence(state, render_scenes(noise_DN, blur_px, random_poses(kRandomFrames)), options);
 }
-BENCHMARK(BM_TrackFrame)->ArgNames({"noise_DN", "blur_px"})->Args({0, 0})->Args({3, 3})->Args({8, 6})
-    ->Iterations(4 * kRandomFrames)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrame)->ArgNames({"noise_DN", "blur_px", "screen"})
+    ->Args({0, 0, 1})->Args({3, 3, 1})->Args({8, 6, 1})->Args({0, 0, 0})->Args({3, 3, 0})
+    ->Args({8, 6, 0})->Iterations(4 * kRandomFrames)->Unit(benchmark::kMillisecond);
 
 void BM_RenderFrame(benchmark::State& state) {
   SyntheticScene scene;

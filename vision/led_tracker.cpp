@@ -158,11 +158,11 @@ void LedTracker::estimate_background(const cv::Mat& frame, cv::Rect region) {
   cv::subtract(frame(region), background_(region - taps.tl() * cell), foreground_);  // saturating
 }
 
-void LedTracker::find_blobs(const cv::Mat& frame, cv::Rect region) {
+// The blobs of `region` appended to blobs_ (stopping once there is one more than max_blobs).
+void LedTracker::add_blobs(const cv::Mat& frame, cv::Rect region) {
   estimate_background(frame, region);
   cv::threshold(foreground_, mask_, options_.threshold_DN, 255, cv::THRESH_BINARY);
   const int count = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
-  blobs_.clear();
   for (int label = 1; label < count; ++label) {
     const auto* s = stats_.ptr<int>(label);
     const double area = s[cv::CC_STAT_AREA];
@@ -175,6 +175,85 @@ void LedTracker::find_blobs(const cv::Mat& frame, cv::Rect region) {
     blobs_.push_back({centroid, calibration_.to_table_m(centroid), area});
     if (blobs_.size() > options_.max_blobs) return;  // one over the limit is enough to refuse
   }
+}
+
+// The regions of the whole frame that can hold a pixel above the threshold, into regions_; false
+// when they would cover so much of the frame that labelling all of it is cheaper.
+//
+// A pixel's background is a bilinear of the cell medians around it (estimate_background), so it
+// is at least the smallest median of its cell's 3x3 neighbourhood: a cell whose brightest pixel
+// does not exceed that floor by the threshold holds no blob pixel. The cells that can are grouped
+// 8-connected on the cell grid and each group's box is padded by the centroid pad; boxes that
+// overlap are merged. A component's pixels are all in one group's cells, so it lies whole, with
+// its centroid box, in exactly one region, whose background and centroids are the whole frame's.
+bool LedTracker::screen_regions(const cv::Mat& frame) {
+  const int cell = options_.background_cell_px;
+  const cv::Size grid(frame.cols / cell, frame.rows / cell);
+  // The whole frame's medians, as estimate_background computes them over the whole grid.
+  cv::resize(frame(cv::Rect(cv::Point(0, 0), grid * cell)), means_, grid, 0, 0, cv::INTER_AREA);
+  cv::medianBlur(means_, medians_, 5);
+  cv::erode(medians_, floor_, cv::Mat(), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+  // The brightest pixel per cell; the frame's last partial row and column of cells belong to the
+  // last whole cells, as their background does.
+  row_maxima_.create(grid.height, frame.cols, CV_8UC1);
+  for (int r = 0; r < grid.height; ++r) {
+    const int end = r == grid.height - 1 ? frame.rows : (r + 1) * cell;
+    cv::Mat into = row_maxima_.row(r);
+    frame.row(r * cell).copyTo(into);
+    for (int v = r * cell + 1; v < end; ++v) cv::max(into, frame.row(v), into);
+  }
+  candidates_.create(grid, CV_8UC1);
+  std::size_t candidate_cells = 0;
+  for (int r = 0; r < grid.height; ++r) {
+    const std::uint8_t* maxima = row_maxima_.ptr<std::uint8_t>(r);
+    const std::uint8_t* floor = floor_.ptr<std::uint8_t>(r);
+    std::uint8_t* candidate = candidates_.ptr<std::uint8_t>(r);
+    for (int c = 0; c < grid.width; ++c) {
+      const int end = c == grid.width - 1 ? frame.cols : (c + 1) * cell;
+      const std::uint8_t brightest = *std::max_element(maxima + c * cell, maxima + end);
+      candidate[c] = brightest - floor[c] > options_.threshold_DN ? 255 : 0;
+      candidate_cells += candidate[c] != 0;
+    }
+  }
+  if (8 * candidate_cells > static_cast<std::size_t>(grid.area())) return false;
+  const int groups = cv::connectedComponentsWithStats(candidates_, labels_, stats_, centroids_, 8,
+                                                      CV_32S);
+  regions_.clear();
+  const cv::Rect whole(cv::Point(0, 0), frame.size());
+  for (int label = 1; label < groups; ++label) {
+    const auto* s = stats_.ptr<int>(label);
+    const int x1 = s[cv::CC_STAT_LEFT] + s[cv::CC_STAT_WIDTH];
+    const int y1 = s[cv::CC_STAT_TOP] + s[cv::CC_STAT_HEIGHT];
+    const cv::Point tl(s[cv::CC_STAT_LEFT] * cell - kCentroidPad_px,
+                       s[cv::CC_STAT_TOP] * cell - kCentroidPad_px);
+    const cv::Point br(x1 == grid.width ? frame.cols : x1 * cell + kCentroidPad_px,
+                       y1 == grid.height ? frame.rows : y1 * cell + kCentroidPad_px);
+    cv::Rect region = cv::Rect(tl, br) & whole;
+    // Merge with every region it overlaps, until it overlaps none.
+    for (auto it = regions_.begin(); it != regions_.end();) {
+      if ((*it & region).empty()) {
+        ++it;
+      } else {
+        region |= *it;
+        regions_.erase(it);
+        it = regions_.begin();
+      }
+    }
+    regions_.push_back(region);
+  }
+  return true;
+}
+
+void LedTracker::find_blobs(const cv::Mat& frame, cv::Rect region) {
+  blobs_.clear();
+  if (options_.screen_cells && region.size() == frame.size() && screen_regions(frame)) {
+    for (const cv::Rect& r : regions_) {
+      add_blobs(frame, r);
+      if (blobs_.size() > options_.max_blobs) return;
+    }
+    return;
+  }
+  add_blobs(frame, region);
 }
 
 void LedTracker::match(TrackResult& result) {

@@ -56,6 +56,10 @@ struct TrackerOptions {
   // jitter); 1 m/s² widens the window over frames the capture dropped.
   double window_margin_m = 0.01;
   double window_accel_m_s2 = 1.0;
+  // A whole-frame search labels only the cells that can hold a pixel above the threshold (the
+  // same blobs and pose as labelling every pixel, in a fraction of the time); false labels the
+  // whole frame, the reference the tests hold it to.
+  bool screen_cells = true;
 };
 
 struct Blob {
@@ -101,6 +105,8 @@ class LedTracker {
   [[nodiscard]] std::optional<cv::Rect> search_window(cv::Size frame,
                                                       timing::TimePoint exposure) const;
   void estimate_background(const cv::Mat& frame, cv::Rect region);
+  void add_blobs(const cv::Mat& frame, cv::Rect region);
+  [[nodiscard]] bool screen_regions(const cv::Mat& frame);
   void find_blobs(const cv::Mat& frame, cv::Rect region);
   void match(TrackResult& result);
   TrackResult search(const cv::Mat& frame, cv::Rect region);
@@ -109,6 +115,8 @@ class LedTracker {
   LedMarker marker_;
   TrackerOptions options_;
   cv::Mat means_, medians_, cells_, background_, foreground_, mask_, labels_, stats_, centroids_;
+  cv::Mat row_maxima_, cell_maxima_, floor_, candidates_;
+  std::vector<cv::Rect> regions_;
   std::vector<Blob> blobs_;
   std::vector<cv::Point2d> candidate_table_m_;
   std::optional<Sighting> previous_, latest_;

@@ -9,6 +9,10 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
+#include <tuple>
+#include <vector>
+#include <algorithm>
 
 #include "vision/synthetic_camera.hpp"
 #include "vision_test_support.hpp"
@@ -138,6 +142,74 @@ TEST(LedTracker, TooManyBlobsIsRefused) {
   const TrackResult r = tracker.track(frame);
   EXPECT_EQ(r.status, TrackStatus::too_many_blobs);
   EXPECT_GE(r.elapsed_ms, 0.0);
+}
+
+// The screened whole-frame search (TrackerOptions::screen_cells) against labelling every pixel:
+// the same status, the same blobs to the bit, the same pose, on frames that give a pose and on
+// every kind of refusal, at the nominal and a tilted calibration, and on a frame whose size is
+// not a whole number of background cells.
+TEST(LedTracker, TheScreenedWholeFrameSearchFindsExactlyTheBlobsOfLabellingEveryPixel) {
+  TrackerOptions every_pixel;
+  every_pixel.screen_cells = false;
+  TrackerOptions glare = every_pixel;
+  glare.max_blobs = 4;
+  const auto same = [](LedTracker& screened, LedTracker& reference, const cv::Mat& frame,
+                       const std::string& what) {
+    const TrackResult a = screened.track(frame);
+    const TrackResult b = reference.track(frame);
+    ASSERT_EQ(a.status, b.status) << what;
+    ASSERT_EQ(a.blobs, b.blobs) << what;
+    const auto key = [](const Blob& blob) {
+      return std::tuple(blob.centroid_px.x, blob.centroid_px.y, blob.area_px);
+    };
+    std::vector<std::tuple<double, double, double>> x, y;
+    for (const Blob& blob : screened.blobs()) x.push_back(key(blob));
+    for (const Blob& blob : reference.blobs()) y.push_back(key(blob));
+    std::sort(x.begin(), x.end());
+    std::sort(y.begin(), y.end());
+    EXPECT_EQ(x, y) << what;
+    if (a.ok()) {
+      EXPECT_EQ(a.pose.x_m, b.pose.x_m) << what;
+      EXPECT_EQ(a.pose.y_m, b.pose.y_m) << what;
+      EXPECT_EQ(a.pose.theta_rad, b.pose.theta_rad) << what;
+    }
+  };
+  int screened_ok = 0;
+  for (const TableCalibration& calibration :
+       {nominal_safe_calibration(), test::tilted_calibration()}) {
+    const LedMarker marker = default_led_marker();
+    LedTracker screened(calibration, marker);
+    LedTracker reference(calibration, marker, every_pixel);
+    cv::Mat frame;
+    const auto poses = test::random_poses(40, 23);
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      SyntheticScene scene = hard_scene(i + 1);
+      scene.noise_sigma_DN = i % 4 == 0 ? 8.0 : 3.0 * static_cast<double>(i % 3);
+      if (i % 5 == 1) scene.reflection_table_m = cv::Point2d(0.9 - 0.1 * static_cast<double>(i % 7), -0.5);
+      if (i % 7 == 2) scene.missing_led = i % 3;
+      if (i % 9 == 3) scene.size = {1000, 750};  // 62.5 x 46.875 cells
+      render_leds(calibration, marker, poses[i], scene, frame);
+      same(screened, reference, frame, "pose " + std::to_string(i));
+      screened_ok += screened.track(frame).ok();
+    }
+    cv::Mat a, b, both;  // two platforms: ambiguous
+    render_leds(calibration, marker, {-0.6, 0.0, 0.0}, hard_scene(3), a);
+    render_leds(calibration, marker, {0.6, 0.3, 2.0}, hard_scene(3), b);
+    cv::max(a, b, both);
+    same(screened, reference, both, "two platforms");
+  }
+  EXPECT_GE(screened_ok, 40);
+  // Glare: more blobs than max_blobs, and a frame lit all over (labelled whole at once).
+  TrackerOptions screened_glare = glare;
+  screened_glare.screen_cells = true;
+  LedTracker screened(nominal_safe_calibration(), default_led_marker(), screened_glare);
+  LedTracker reference(nominal_safe_calibration(), default_led_marker(), glare);
+  cv::Mat lamps(960, 1280, CV_8UC1, cv::Scalar::all(40));
+  for (int i = 0; i < 6; ++i) cv::circle(lamps, {100 + 150 * i, 300}, 4, cv::Scalar::all(250), -1);
+  same(screened, reference, lamps, "six lamps");
+  cv::Mat speckle(960, 1280, CV_8UC1);
+  cv::randu(speckle, 0, 256);
+  same(screened, reference, speckle, "speckle");
 }
 
 TEST(LedTracker, ASequenceSearchesItsFirstTwoFramesWholeThenTheWindowAndAStillFrameLeavesItAlone) {
