@@ -161,23 +161,13 @@ void formation_keys(TomlChecker& t, FormationConfig& c) {
 }  // namespace
 
 FormationConfig load_formation_config(const std::filesystem::path& path) {
-  const toml::table root = parse_toml_file(path);
-  FormationConfig c;
-  c.source = path;
-  c.name = path.stem().string();
-  c.title = c.name;
-  TomlChecker t(path, root);
-  formation_keys(t, c);
-  t.reject_unknown();
-  t.throw_if_errors();
-  return c;
+  FormationConfig defaults;
+  defaults.title = path.stem().string();
+  return load_session_file(path, defaults, formation_keys);
 }
 
 std::string formation_config_toml(const FormationConfig& c) {
-  TomlChecker t = TomlChecker::writer();
-  FormationConfig copy = c;
-  formation_keys(t, copy);
-  return t.written_text();
+  return session_file_toml(c, formation_keys);
 }
 
 std::vector<controllers::ThrusterFault> thruster_faults(const std::vector<FaultSpec>& faults) {

@@ -103,23 +103,10 @@ void rwa_keys(TomlChecker& t, RwaConfig& c) {
 }  // namespace
 
 RwaConfig load_rwa_config(const std::filesystem::path& path) {
-  const toml::table root = parse_toml_file(path);
-  RwaConfig c;
-  c.source = path;
-  c.name = path.stem().string();
-  TomlChecker t(path, root);
-  rwa_keys(t, c);
-  t.reject_unknown();
-  t.throw_if_errors();
-  return c;
+  return load_session_file(path, RwaConfig{}, rwa_keys);
 }
 
-std::string rwa_config_toml(const RwaConfig& c) {
-  TomlChecker t = TomlChecker::writer();
-  RwaConfig copy = c;
-  rwa_keys(t, copy);
-  return t.written_text();
-}
+std::string rwa_config_toml(const RwaConfig& c) { return session_file_toml(c, rwa_keys); }
 
 std::optional<FaultScenario> thesis_fault_scenario(std::string_view name) {
   // Eq. 4.68 (HIL Case I), 4.69 (Case II), 4.70 (Case III); "Omega_i = 0.5 Omega_i" is the

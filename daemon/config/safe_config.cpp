@@ -99,22 +99,9 @@ void safe_keys(TomlChecker& t, SafeConfig& c) {
 }  // namespace
 
 SafeConfig load_safe_config(const std::filesystem::path& path) {
-  const toml::table root = parse_toml_file(path);
-  SafeConfig c;
-  c.source = path;
-  c.name = path.stem().string();
-  TomlChecker t(path, root);
-  safe_keys(t, c);
-  t.reject_unknown();
-  t.throw_if_errors();
-  return c;
+  return load_session_file(path, SafeConfig{}, safe_keys);
 }
 
-std::string safe_config_toml(const SafeConfig& c) {
-  TomlChecker t = TomlChecker::writer();
-  SafeConfig copy = c;
-  safe_keys(t, copy);
-  return t.written_text();
-}
+std::string safe_config_toml(const SafeConfig& c) { return session_file_toml(c, safe_keys); }
 
 }  // namespace hilstation::daemon

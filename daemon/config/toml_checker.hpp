@@ -353,5 +353,26 @@ class TomlChecker {
   std::vector<std::string> errors_;
 };
 
+// A session file read through its loader's key table `keys(TomlChecker&, Config&)` into `c`
+// (its defaults), named after the file: every problem at once, unknown tables and keys refused.
+template <class Config, class Keys>
+[[nodiscard]] Config load_session_file(const std::filesystem::path& path, Config c, Keys keys) {
+  const toml::table root = parse_toml_file(path);
+  c.source = path;
+  c.name = path.stem().string();
+  TomlChecker t(path, root);
+  keys(t, c);
+  t.reject_unknown();
+  t.throw_if_errors();
+  return c;
+}
+
+// Every key of the same table with the value `c` holds, as TOML the loader reads back.
+template <class Config, class Keys>
+[[nodiscard]] std::string session_file_toml(Config c, Keys keys) {
+  TomlChecker t = TomlChecker::writer();
+  keys(t, c);
+  return t.written_text();
+}
 
 }  // namespace hilstation::daemon

@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "support/daemon_process.hpp"
@@ -21,13 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-std::string read_all(const fs::path& file) {
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Runs the binary with the arguments, stdout into `out` and stderr into `out`.err; the exit code.
 int hilstation(const std::string& args, const fs::path& out) {
@@ -53,19 +45,19 @@ void expect_rerun_reproduces(const std::string& config, const std::string& overr
                            (dir / "first").string() + "'",
                        dir / "first.log"),
             0)
-      << read_all(dir / "first.log.err");
+      << hilstation::test::read_text(dir / "first.log.err");
   const fs::path effective = dir / "first" / "effective-config.toml";
   ASSERT_TRUE(fs::exists(effective));
   ASSERT_EQ(hilstation("simulate '" + effective.string() + "' --quiet --out '" +
                            (dir / "again").string() + "'",
                        dir / "again.log"),
             0)
-      << read_all(dir / "again.log.err");
+      << hilstation::test::read_text(dir / "again.log.err");
   const auto first = hilstation::test::read_summary(dir / "first");
   const auto again = hilstation::test::read_summary(dir / "again");
   EXPECT_EQ(physics_of(first), physics_of(again)) << config << " " << overrides;
   EXPECT_EQ(again["config"], first["config"]);  // session.name keeps the run's name
-  EXPECT_EQ(read_all(dir / "again" / "effective-config.toml"), read_all(effective));
+  EXPECT_EQ(hilstation::test::read_text(dir / "again" / "effective-config.toml"), hilstation::test::read_text(effective));
 }
 
 TEST(EffectiveConfig, RwaRerunWithTheOverridesOfTheCommandLineGivesTheSameSummary) {
@@ -82,13 +74,13 @@ TEST(EffectiveConfig, DefaultsOfEachKindAreASessionFileTheLoaderTakes) {
   const hilstation::test::ScratchDir dir("effective_config_test");
   for (const std::string kind : {"rwa", "safe", "formation"}) {
     const fs::path file = dir / (kind + ".toml");
-    ASSERT_EQ(hilstation("config defaults " + kind, file), 0) << read_all(file.string() + ".err");
-    EXPECT_THAT(read_all(file), HasSubstr("kind = \"" + kind + "\""));
+    ASSERT_EQ(hilstation("config defaults " + kind, file), 0) << hilstation::test::read_text(file.string() + ".err");
+    EXPECT_THAT(hilstation::test::read_text(file), HasSubstr("kind = \"" + kind + "\""));
     // `config show` of the defaults checks them and prints the same keys and values.
     ASSERT_EQ(hilstation("config show '" + file.string() + "'", dir / (kind + ".shown")), 0)
-        << read_all(dir / (kind + ".shown.err"));
-    const std::string shown = read_all(dir / (kind + ".shown"));
-    const std::string listed = read_all(file);
+        << hilstation::test::read_text(dir / (kind + ".shown.err"));
+    const std::string shown = hilstation::test::read_text(dir / (kind + ".shown"));
+    const std::string listed = hilstation::test::read_text(file);
     EXPECT_EQ(shown.substr(shown.find("\n[session]")), listed.substr(listed.find("\n[session]")));
   }
 }
@@ -96,7 +88,7 @@ TEST(EffectiveConfig, DefaultsOfEachKindAreASessionFileTheLoaderTakes) {
 TEST(EffectiveConfig, AMissingSessionFileIsNamedWithWhereItWasLookedFor) {
   const hilstation::test::ScratchDir dir("effective_config_test");
   EXPECT_EQ(hilstation("simulate no_such_session", dir / "out"), 1);
-  EXPECT_THAT(read_all(dir / "out.err"), HasSubstr("no session file \"no_such_session\""));
+  EXPECT_THAT(hilstation::test::read_text(dir / "out.err"), HasSubstr("no session file \"no_such_session\""));
 }
 
 }  // namespace

@@ -11,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "support/scratch_dir.hpp"
@@ -19,13 +18,6 @@
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_all(const fs::path& file) {
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Runs the binary with the arguments, stderr into `log`; returns the exit code.
 int hilstation(const std::string& args, const fs::path& log) {
@@ -41,12 +33,12 @@ nlohmann::json simulate_two_orbits(const hilstation::test::ScratchDir& dir, cons
   const int code = hilstation("simulate " + config.string() + " --duration 11353.62 --out '" +
                                   out.string() + "' --quiet",
                               dir / (file + ".log"));
-  EXPECT_EQ(code, 0) << read_all(dir / (file + ".log"));
+  EXPECT_EQ(code, 0) << hilstation::test::read_text(dir / (file + ".log"));
   for (const char* f : {"summary.json", "telemetry.csv", "events.log", "errors.png", "thrust.png",
                         "trajectory.png"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
-  return nlohmann::json::parse(read_all(out / "summary.json"));
+  return nlohmann::json::parse(hilstation::test::read_text(out / "summary.json"));
 }
 
 TEST(FormationSimulate, CaseIAndCaseIIRunOfflineAndCaseIIsCheaper) {
@@ -73,7 +65,7 @@ TEST(FormationSimulate, RunRefusesAnOfflineStudy) {
   hilstation::test::ScratchDir dir("hilstation-e2e-formation");
   const fs::path config = fs::path(HILSTATION_SOURCE_DIR) / "config" / "formation_nominal.toml";
   EXPECT_NE(hilstation("run " + config.string() + " --quiet", dir / "run.log"), 0);
-  EXPECT_NE(read_all(dir / "run.log").find("run it with `hilstation simulate`"), std::string::npos);
+  EXPECT_NE(hilstation::test::read_text(dir / "run.log").find("run it with `hilstation simulate`"), std::string::npos);
 }
 
 // The results file in docs/ is what the code computes today: 46 runs, compared byte for byte.
@@ -89,8 +81,8 @@ TEST(FormationReport, RegeneratesTheCommittedResultsFileAndItsFigures) {
                            (source / "config").string() + "'",
                        dir / "report.log"),
             0)
-      << read_all(dir / "report.log");
-  EXPECT_EQ(read_all(out), read_all(source / "docs" / "results-formation.md"))
+      << hilstation::test::read_text(dir / "report.log");
+  EXPECT_EQ(hilstation::test::read_text(out), hilstation::test::read_text(source / "docs" / "results-formation.md"))
       << "docs/results-formation.md is stale: regenerate it with `hilstation report formation`";
   for (const char* figure : {"results-formation-fig3_12.png", "results-formation-fig3_13.png"}) {
     EXPECT_GT(fs::file_size(dir / figure), 10'000u) << figure;
@@ -101,7 +93,7 @@ TEST(FormationReport, AMissingOutputDirectoryIsRefusedBeforeAnyRun) {
   hilstation::test::ScratchDir dir("hilstation-e2e-report");
   const fs::path out = dir / "no-such-dir" / "results.md";
   EXPECT_EQ(hilstation("report formation --out '" + out.string() + "'", dir / "report.log"), 1);
-  const std::string log = read_all(dir / "report.log");
+  const std::string log = hilstation::test::read_text(dir / "report.log");
   EXPECT_NE(log.find("no directory " + (dir / "no-such-dir").string()), std::string::npos) << log;
   EXPECT_EQ(log.find("[ 1]"), std::string::npos) << log;  // refused before the first run
 }

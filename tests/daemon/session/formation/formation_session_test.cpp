@@ -7,7 +7,6 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "support/scratch_dir.hpp"
 #include "support/summary_checks.hpp"
@@ -16,13 +15,6 @@ namespace hilstation::daemon {
 namespace {
 
 using ::testing::HasSubstr;
-
-std::string read_all(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Circular leader, ANTSMC lab, 100 m offset, float on the x thruster for 200-400 s: 0.1 orbit.
 FormationConfig short_study(const test::ScratchDir& dir) {
@@ -47,17 +39,17 @@ TEST(FormationSession, WritesTelemetryEventsSummaryAndPlots) {
     EXPECT_TRUE(std::filesystem::exists(r.dir / file)) << file;
   }
   // One row per 5 s over 0.1 orbit (567.68 s), plus the header.
-  const std::string csv = read_all(r.dir / "telemetry.csv");
+  const std::string csv = test::read_text(r.dir / "telemetry.csv");
   const auto rows = std::count(csv.begin(), csv.end(), '\n');
   EXPECT_EQ(rows, 1 + static_cast<long>(std::ceil(0.1 * r.run.orbit_period_s / 5.0)));
   EXPECT_THAT(csv, HasSubstr("t_s,x_m,y_m,z_m"));
 
-  const std::string events = read_all(r.dir / "events.log");
+  const std::string events = test::read_text(r.dir / "events.log");
   EXPECT_THAT(events, HasSubstr("t=200.000000 WARN fault: thruster1:float@200-400 active"));
   EXPECT_THAT(events, HasSubstr("t=400.000000 WARN fault: thruster1:float@200-400 cleared"));
   EXPECT_THAT(events, HasSubstr("saturation: u_x at the thrust limit"));
 
-  const auto summary = nlohmann::json::parse(read_all(r.dir / "summary.json"));
+  const auto summary = nlohmann::json::parse(test::read_text(r.dir / "summary.json"));
   EXPECT_EQ(summary["kind"], "formation");
   EXPECT_EQ(summary["law"], "antsmc");
   EXPECT_TRUE(summary["finite"].get<bool>());
