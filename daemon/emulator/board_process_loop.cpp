@@ -25,11 +25,6 @@ void on_stop_signal(int signal_number) { g_stop_signal = signal_number; }
 
 }  // namespace
 
-std::mt19937_64 emulator_engine(std::uint64_t seed, std::uint64_t stream) {
-  std::seed_seq sequence{seed & 0xFFFFFFFFu, seed >> 32, stream};
-  return std::mt19937_64(sequence);
-}
-
 FaultClock fault_clock(const ProcessOptions& o) {
   return o.fault_clock == "start" ? FaultClock::Start : FaultClock::Session;
 }
@@ -44,10 +39,7 @@ BoardProcessLoop::BoardProcessLoop(const ProcessOptions& o, const std::vector<Fa
     : o_(o),
       clock_(clock),
       log_(log),
-      h2b_rng_(emulator_engine(o.board.seed, 2)),
-      b2h_rng_(emulator_engine(o.board.seed, 3)),
-      h2b_(radio_link_config(o.board, o.baud_Bd, faults), h2b_rng_),
-      b2h_(radio_link_config(o.board, o.baud_Bd, faults), b2h_rng_) {
+      radio_(radio_link_config(o.board, o.baud_Bd, faults), o.board.seed) {
   if (o.duration_s > 0.0) {
     end_ = clock_.now() +
            timing::from_s(o.duration_s);
@@ -72,7 +64,7 @@ void BoardProcessLoop::install_signals() {
 }
 
 std::string BoardProcessLoop::radio_summary() const {
-  const LinkImpairmentStats &h = h2b_.stats(), &b = b2h_.stats();
+  const LinkImpairmentStats &h = radio_.host_to_board(), &b = radio_.board_to_host();
   return fmt::format(
       "host->board lost {} frames {} outage bytes {} corrupted, board->host lost {} frames {} "
       "outage bytes {} corrupted, radio overflow {}/{} bytes, tx dropped {} bytes",
@@ -80,19 +72,10 @@ std::string BoardProcessLoop::radio_summary() const {
       b.bytes_corrupted, h.bytes_overflow, b.bytes_overflow, tx_dropped_);
 }
 
-// Encodes the board's frames and hands them to the board->host radio at time t.
-void BoardProcessLoop::transmit(timing::TimePoint t) {
-  for (const protocol::Frame& frame : out_) {
-    const auto encoded = protocol::encode(frame);
-    if (encoded) b2h_.push(encoded->view(), t);
-  }
-  out_.clear();
-}
-
-void BoardProcessLoop::write_to_host() {
-  if (due_.empty()) return;
+void BoardProcessLoop::write_to_host(const std::vector<TimedByte>& due) {
+  if (due.empty()) return;
   tx_buffer_.clear();
-  for (const TimedByte& b : due_) tx_buffer_.push_back(b.value);
+  for (const TimedByte& b : due) tx_buffer_.push_back(b.value);
   const ssize_t n = ::write(pty_.master_fd(), tx_buffer_.data(), tx_buffer_.size());
   if (n < 0) {
     // EAGAIN: the host does not read and the pty buffer is full; a radio has no flow control,
@@ -109,8 +92,8 @@ bool BoardProcessLoop::read_from_host() {
   for (;;) {
     const ssize_t n = ::read(pty_.master_fd(), buffer.data(), buffer.size());
     if (n > 0) {
-      h2b_.push(std::span<const std::byte>(buffer.data(), static_cast<std::size_t>(n)),
-                clock_.now());
+      radio_.from_host(std::span<const std::byte>(buffer.data(), static_cast<std::size_t>(n)),
+                       clock_.now());
       if (pty_.holding_slave()) {
         pty_.release_slave();  // the host has the slave open: its close must reach us
         log_.info("host connected on {}", pty_.slave_path());
@@ -135,10 +118,7 @@ std::optional<timing::TimePoint> BoardProcessLoop::next_wake(const EmulatedBoard
   const auto consider = [&next](std::optional<timing::TimePoint> t) {
     if (t && (!next || *t < *next)) next = t;
   };
-  const auto chunk = timing::from_ms(o_.chunk_ms);
-  for (const auto& t : {h2b_.next_delivery(), b2h_.next_delivery()}) {
-    if (t) consider(std::max(*t, woke + chunk));
-  }
+  if (const auto t = radio_.next_delivery()) consider(std::max(*t, woke + timing::from_ms(o_.chunk_ms)));
   consider(board.next_deadline());
   consider(end_);
   return next;
@@ -154,20 +134,7 @@ timespec BoardProcessLoop::poll_timeout(timing::TimePoint wake) const {
 
 // Delivers the due bytes both ways and lets the board catch up to `now`.
 void BoardProcessLoop::serve(EmulatedBoard& board, timing::TimePoint now) {
-  const auto origin = board.fault_origin();
-  h2b_.set_fault_origin(origin);
-  b2h_.set_fault_origin(origin);
-  due_.clear();
-  h2b_.pop_due(now, due_);
-  for (const TimedByte& b : due_) {
-    board.receive(std::span<const std::byte>(&b.value, 1), b.at, out_);
-    transmit(b.at);
-  }
-  board.tick(now, out_);
-  transmit(now);
-  due_.clear();
-  b2h_.pop_due(now, due_);
-  write_to_host();
+  write_to_host(radio_.exchange(board, now));
   board.log_events();
 }
 
@@ -199,8 +166,7 @@ std::string BoardProcessLoop::run(EmulatedBoard& board) {
     board.log_events();
     log_.info("host closed {}: {}", pty_.slave_path(), done);
     if (!o_.stay) return "host closed the pty";
-    h2b_.clear();
-    b2h_.clear();
+    radio_.clear();
     pty_.hold_slave();  // wait for the next host without a hang-up storm
     log_.info("--stay: waiting for the next host on {}", pty_.slave_path());
   }

@@ -21,7 +21,7 @@
 
 #include "daemon/core/fault_spec.hpp"
 #include "daemon/emulator/board_core.hpp"  // FaultClock
-#include "daemon/emulator/link_impairment.hpp"
+#include "daemon/emulator/board_radio.hpp"
 #include "daemon/emulator/pty_endpoint.hpp"
 #include "daemon/emulator/radio_options.hpp"
 #include "protocol/messages.hpp"
@@ -42,10 +42,6 @@ struct ProcessOptions {
   std::string log_file;
   std::string log_level = "info";
 };
-
-// One engine per consumer (board, each radio direction), each its own stream of the seed, so
-// that a run is reproducible from the seed whatever the interleaving of events.
-[[nodiscard]] std::mt19937_64 emulator_engine(std::uint64_t seed, std::uint64_t stream);
 
 [[nodiscard]] FaultClock fault_clock(const ProcessOptions& o);
 [[nodiscard]] std::unique_ptr<timing::Clock> make_emulator_clock(double time_scale);
@@ -69,7 +65,7 @@ class EmulatedBoard {
 
 class BoardProcessLoop {
  public:
-  // Creates the pty and both radio directions (streams 2 and 3 of the seed) and blocks SIGINT
+  // Creates the pty and the radio (BoardRadio) and blocks SIGINT
   // and SIGTERM outside ppoll, so that a signal arriving from now on ends run(). Throws
   // std::runtime_error if the pty cannot be created.
   BoardProcessLoop(const ProcessOptions& o, const std::vector<FaultSpec>& faults, timing::Clock& clock,
@@ -89,8 +85,7 @@ class BoardProcessLoop {
 
  private:
   void install_signals();
-  void transmit(timing::TimePoint t);
-  void write_to_host();
+  void write_to_host(const std::vector<TimedByte>& due);
   bool read_from_host();
   [[nodiscard]] std::optional<timing::TimePoint> next_wake(const EmulatedBoard& board,
                                                    timing::TimePoint woke) const;
@@ -100,15 +95,10 @@ class BoardProcessLoop {
   const ProcessOptions& o_;
   timing::Clock& clock_;
   spdlog::logger& log_;
-  std::mt19937_64 h2b_rng_;
-  std::mt19937_64 b2h_rng_;
   PtyEndpoint pty_;
-  LinkImpairment h2b_;  // host -> board radio
-  LinkImpairment b2h_;  // board -> host radio
+  BoardRadio radio_;
   std::optional<timing::TimePoint> end_;
   sigset_t poll_mask_{};
-  std::vector<protocol::Frame> out_;
-  std::vector<TimedByte> due_;
   std::vector<std::byte> tx_buffer_;
   std::uint64_t tx_dropped_ = 0;
 };

@@ -1,9 +1,9 @@
 #pragma once
 // The emulator's board driven from the control thread on the session's manual clock
 // (`hilstation simulate`): the same board rules and physics as `hilstation emulate`, and the same
-// radio between them: both directions through daemon/emulator/link_impairment (baud pacing,
-// latency and jitter, loss, corruption, the link faults of the board-side fault list), the bytes
-// decoded on each side as the process and the driver decode them. So a simulated session sees
+// radio and exchange between them (daemon/emulator/board_radio.hpp: baud pacing, latency and
+// jitter, loss, corruption, the link faults of the board-side fault list), the bytes decoded on
+// each side as the process and the driver decode them. So a simulated session sees
 // the round trip a HIL session sees, and runs it as fast as the CPU allows, reproducibly from the
 // seed. Commands go in numbered as a host numbers them; the board's reports of type
 // ReportMessage come back as the board client's Report (drivers::report_of), stamped with their
@@ -20,8 +20,7 @@
 #include <variant>
 #include <vector>
 
-#include "daemon/emulator/board_process_loop.hpp"
-#include "daemon/emulator/link_impairment.hpp"
+#include "daemon/emulator/board_radio.hpp"
 #include "drivers/latest_value.hpp"
 #include "drivers/valve_board_client.hpp"
 #include "drivers/wheel_board_client.hpp"
@@ -40,13 +39,7 @@ class InProcessBoard {
   // radio direction draws from its own stream of `seed` (streams 2 and 3, as the process does).
   InProcessBoard(Board& board, std::uint8_t board_id, const LinkImpairmentConfig& radio,
                  std::uint64_t seed, timing::TimePoint now)
-      : board_(board),
-        board_id_(board_id),
-        h2b_rng_(emulator_engine(seed, 2)),
-        b2h_rng_(emulator_engine(seed, 3)),
-        h2b_(radio, h2b_rng_),
-        b2h_(radio, b2h_rng_) {
-    out_.reserve(16);
+      : board_(board), board_id_(board_id), radio_(radio, seed) {
     (void)send(protocol::Hello{.board_kind = protocol::BoardKind::Host}, now);
     (void)send(protocol::Arm{.armed = true}, now);
   }
@@ -58,7 +51,7 @@ class InProcessBoard {
     const std::uint16_t seq = seq_++;
     const auto encoded =
         protocol::encode({.board_id = board_id_, .seq = seq, .message = std::move(message)});
-    if (encoded) h2b_.push(encoded->view(), now);
+    if (encoded) radio_.from_host(encoded->view(), now);
     sent_at_[seq % sent_at_.size()] = {seq, now};
     return seq;
   }
@@ -98,25 +91,11 @@ class InProcessBoard {
     return result;
   }
 
-  // The bytes due on the board's side delivered at their arrival times (its answers go on the
-  // radio at those times), the board caught up to `now`, then the bytes due on the host's side
-  // decoded. Every other call does this first; the SAFE bench's camera calls it before each
-  // frame, so that the platform it renders has seen every command due by then.
+  // The radio's exchange up to `now` (BoardRadio), then the bytes that reached the host decoded.
+  // Every other call does this first; the SAFE bench's camera calls it before each frame, so
+  // that the platform it renders has seen every command due by then.
   void advance(timing::TimePoint now) {
-    const auto origin = board_.fault_origin();
-    h2b_.set_fault_origin(origin);
-    b2h_.set_fault_origin(origin);
-    due_.clear();
-    h2b_.pop_due(now, due_);
-    for (const TimedByte& b : due_) {
-      board_.receive(std::span<const std::byte>(&b.value, 1), b.at, out_);
-      transmit(b.at);
-    }
-    board_.tick(now, out_);
-    transmit(now);
-    due_.clear();
-    b2h_.pop_due(now, due_);
-    for (const TimedByte& b : due_) {
+    for (const TimedByte& b : radio_.exchange(board_, now)) {
       if (decoder_.push(b.value, frame_) != protocol::DecodeStatus::Frame) continue;
       if (const auto* m = std::get_if<ReportMessage>(&frame_.message)) {
         report_ = drivers::report_of(*m, b.at.time_since_epoch().count());
@@ -139,29 +118,17 @@ class InProcessBoard {
   }
   // Frames the radio lost each way (loss and outages; corrupted ones fail the CRC instead).
   [[nodiscard]] std::uint64_t frames_lost() const noexcept {
-    return h2b_.stats().frames_lost + b2h_.stats().frames_lost;
+    return radio_.host_to_board().frames_lost + radio_.board_to_host().frames_lost;
   }
   // Command to acknowledging report, as the board client measures it.
   [[nodiscard]] timing::TimingSummary round_trip() const noexcept { return rtt_.summary(); }
 
  private:
-  void transmit(timing::TimePoint at) {
-    for (const auto& frame : out_) {
-      if (const auto encoded = protocol::encode(frame)) b2h_.push(encoded->view(), at);
-    }
-    out_.clear();
-  }
-
   Board& board_;
   std::uint8_t board_id_;
-  std::mt19937_64 h2b_rng_;
-  std::mt19937_64 b2h_rng_;
-  LinkImpairment h2b_;
-  LinkImpairment b2h_;
+  BoardRadio radio_;
   protocol::FrameDecoder decoder_;
   protocol::Frame frame_;
-  std::vector<protocol::Frame> out_;
-  std::vector<TimedByte> due_;
   struct Sent {
     std::uint16_t seq = 0;
     std::optional<timing::TimePoint> at;
