@@ -14,6 +14,9 @@ packages=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libbenchmark-dev
   clang libclang-rt-14-dev
+  # matlab/load_run.m under test: octave-cli prints figures headless through gnuplot's PNG
+  # terminal (gnuplot-nox, no X server, no Ghostscript); Octave's default font is FreeSans.
+  octave gnuplot-nox fonts-freefont-otf
 )
 
 missing=()
