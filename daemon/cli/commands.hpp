@@ -16,5 +16,7 @@ void add_emulate_safe_command(CLI::App& emulate, int& exit_code);  // under "emu
 void add_track_command(CLI::App& app, int& exit_code);
 void add_calibrate_command(CLI::App& app, int& exit_code);
 void add_report_command(CLI::App& app, int& exit_code);
+void add_runs_command(CLI::App& app, int& exit_code);
+void add_compare_command(CLI::App& app, int& exit_code);
 
 }  // namespace hilstation::daemon

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   hilstation::daemon::add_track_command(app, exit_code);
   hilstation::daemon::add_calibrate_command(app, exit_code);
   hilstation::daemon::add_report_command(app, exit_code);
+  hilstation::daemon::add_runs_command(app, exit_code);
+  hilstation::daemon::add_compare_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

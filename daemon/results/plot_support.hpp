@@ -1,7 +1,10 @@
 #pragma once
 // What every session's figure set does the same way on top of daemon/results/plot.hpp: columns of a
-// record span as series, fault onsets as markers, and one result for all the files written.
+// record span as series, fault onsets and points as markers, and one result for all the files
+// written.
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <span>
@@ -63,6 +66,15 @@ inline Subplot make_subplot(std::string title, std::string y_label, std::vector<
   sp.vlines = std::move(vlines);
   sp.hlines = std::move(hlines);
   return sp;
+}
+
+// A short cross at a point (start, target on an x-y plot), as a series of its own.
+inline Series cross_marker(std::string label, const std::array<double, 2>& at, double size) {
+  Series s;
+  s.label = std::move(label);
+  s.x = {at[0] - size, at[0] + size, NAN, at[0], at[0]};
+  s.y = {at[1], at[1], NAN, at[1] - size, at[1] + size};
+  return s;
 }
 
 inline void write_one(PlotsResult& result, const std::filesystem::path& file, const Figure& figure) {

@@ -12,21 +12,12 @@
 #include <string>
 #include <vector>
 
+#include "support/shell_command.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string run(const std::string& command, int* exit_code = nullptr) {
-  std::FILE* pipe = popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr);
-  std::string out;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
-  const int status = pclose(pipe);
-  if (exit_code != nullptr) *exit_code = WEXITSTATUS(status);
-  return out;
-}
+using hilstation::test::run_shell;
 
 std::vector<nlohmann::json> json_lines(const std::string& text) {
   std::vector<nlohmann::json> lines;
@@ -60,7 +51,7 @@ TEST(FrameTool, EncodeThenDecodeGivesBackTheFieldsThroughGarbage) {
     }
   }
   int code = -1;
-  run(std::string(HILSTATION_BINARY) + " frame encode < " + input.string() + " > " +
+  run_shell(std::string(HILSTATION_BINARY) + " frame encode < " + input.string() + " > " +
           frames.string(),
       &code);
   ASSERT_EQ(code, 0);
@@ -82,7 +73,7 @@ TEST(FrameTool, EncodeThenDecodeGivesBackTheFieldsThroughGarbage) {
   stream += '\0';  // ends any garbage after the last frame, so nothing is left incomplete
   std::ofstream(noisy, std::ios::binary) << stream;
 
-  const auto lines = json_lines(run(std::string(HILSTATION_BINARY) + " frame decode < " +
+  const auto lines = json_lines(run_shell(std::string(HILSTATION_BINARY) + " frame decode < " +
                                     noisy.string(), &code));
   ASSERT_EQ(code, 0);
   ASSERT_EQ(lines.size(), 20 * kFrames.size() + 1);
@@ -110,7 +101,7 @@ TEST(FrameTool, EncodeThenDecodeGivesBackTheFieldsThroughGarbage) {
 
 TEST(FrameTool, HexDecodeAndBadLinesAreReportedWithTheirLineNumber) {
   int code = -1;
-  const auto lines = json_lines(run("echo '00 05 01 02 01 2a 04 40 e2 01 03 60 e4 00' | " +
+  const auto lines = json_lines(run_shell("echo '00 05 01 02 01 2a 04 40 e2 01 03 60 e4 00' | " +
                                     std::string(HILSTATION_BINARY) + " frame decode --hex", &code));
   ASSERT_EQ(code, 0);
   ASSERT_EQ(lines.size(), 2u);
@@ -118,7 +109,7 @@ TEST(FrameTool, HexDecodeAndBadLinesAreReportedWithTheirLineNumber) {
   EXPECT_EQ(lines[0]["uptime_ms"], 123456);
 
   const std::string errors =
-      run("printf '%s\\n' '{\"type\":\"wheel_voltage\",\"board\":1}' 'not json' | " +
+      run_shell("printf '%s\\n' '{\"type\":\"wheel_voltage\",\"board\":1}' 'not json' | " +
               std::string(HILSTATION_BINARY) + " frame encode --hex 2>&1 >/dev/null",
           &code);
   EXPECT_EQ(code, 1);
@@ -128,7 +119,7 @@ TEST(FrameTool, HexDecodeAndBadLinesAreReportedWithTheirLineNumber) {
 
 TEST(FrameTool, PortsListsOrSaysThereAreNone) {
   int code = -1;
-  const std::string out = run(std::string(HILSTATION_BINARY) + " ports", &code);
+  const std::string out = run_shell(std::string(HILSTATION_BINARY) + " ports", &code);
   EXPECT_EQ(code, 0);
   EXPECT_FALSE(out.empty());
 }

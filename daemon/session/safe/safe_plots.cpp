@@ -45,15 +45,6 @@ Figure errors_figure(std::span<const SafeTelemetry> records, const SafePlotOptio
   return f;
 }
 
-// A short cross at a point, as a series of its own.
-Series marker(std::string label, const std::array<double, 2>& at, double size_m) {
-  Series s;
-  s.label = std::move(label);
-  s.x = {at[0] - size_m, at[0] + size_m, NAN, at[0], at[0]};
-  s.y = {at[1], at[1], NAN, at[1] - size_m, at[1] + size_m};
-  return s;
-}
-
 Figure trajectory_figure(std::span<const SafeTelemetry> records, const SafePlotOptions& o) {
   Subplot sp;
   sp.title = "Estimated path on the table";
@@ -65,8 +56,8 @@ Figure trajectory_figure(std::span<const SafeTelemetry> records, const SafePlotO
       column(records, [](const SafeTelemetry& r) { return r.pose_estimate[1]; })));
   const double size_m = 0.1 * std::max(0.01, std::hypot(o.start_m[0] - o.target_m[0],
                                                         o.start_m[1] - o.target_m[1]));
-  sp.series.push_back(marker("start", o.start_m, size_m));
-  sp.series.push_back(marker("target", o.target_m, size_m));
+  sp.series.push_back(cross_marker("start", o.start_m, size_m));
+  sp.series.push_back(cross_marker("target", o.target_m, size_m));
   Figure f;
   f.title = "SAFE trajectory - " + o.title;
   f.width_px = 900;
