@@ -91,7 +91,7 @@ TEST(RunsCommand, ListsEveryDirectoryNewestFirstWithVerdictAndKeyFigures) {
 TEST(CompareCommand, PrintsTheSummariesSideBySideAndDrawsBothRunsOnOneFigure) {
   ScratchDir dir("hilstation-e2e-compare");
   const fs::path a = simulate_run(dir, "rwa_orthogonal3.toml", "a");
-  const fs::path b = simulate_run(dir, "rwa_orthogonal3.toml", "b", "--profile thesis");
+  const fs::path b = simulate_run(dir, "rwa_pyramid4.toml", "b");
   const fs::path png = dir / "a-vs-b.png";
   int code = -1;
   const std::string out = hilstation(
@@ -108,10 +108,10 @@ TEST(CompareCommand, PrintsTheSummariesSideBySideAndDrawsBothRunsOnOneFigure) {
   fields >> shown_a;
   EXPECT_NEAR(shown_a, settling_a, 1e-4 * settling_a) << row;
   for (const auto& line : lines_of(out)) {
-    if (line.rfind("profile ", 0) == 0) row = line;
+    if (line.rfind("config ", 0) == 0) row = line;
   }
-  EXPECT_NE(row.find("lab"), std::string::npos) << out;
-  EXPECT_NE(row.find("thesis"), std::string::npos) << out;
+  EXPECT_NE(row.find("rwa_orthogonal3"), std::string::npos) << out;
+  EXPECT_NE(row.find("rwa_pyramid4"), std::string::npos) << out;
   EXPECT_NE(row.find("differs"), std::string::npos) << out;
   EXPECT_NE(out.find("figure: " + png.string()), std::string::npos) << out;
   ASSERT_TRUE(fs::exists(png));
