@@ -24,7 +24,7 @@ std::string difference_text(const ordered_json& a, const ordered_json& b) {
     std::snprintf(text, sizeof text, "%+.6g", b.get<double>() - a.get<double>());
     return text;
   }
-  return a == b ? "" : "differs";
+  return "differs";
 }
 
 }  // namespace
@@ -34,7 +34,7 @@ std::vector<SharedLeaf> shared_leaves(const ordered_json& a, const ordered_json&
   std::vector<SharedLeaf> leaves;
   for (const auto& [pointer, value] : flat_a.items()) {
     const auto it = flat_b.find(pointer);
-    if (it == flat_b.end()) continue;
+    if (it == flat_b.end() || (!(value.is_number() && it->is_number()) && value == *it)) continue;
     std::string key = pointer.substr(1);
     std::replace(key.begin(), key.end(), '/', '.');
     leaves.push_back({.key = key, .a = value, .b = *it});
