@@ -98,7 +98,7 @@ RunColumns read_run(const OverlaySpec& spec, const ComparedRun& run) {
   return r;
 }
 
-// A's series and B's, in the same two colours on every subplot.
+// A's series and B's, in the same two colours and widths on every subplot.
 std::vector<Series> pair_of(const ComparedRun& a, const ComparedRun& b,
                             const std::vector<double>& xa, std::vector<double> ya,
                             const std::vector<double>& xb, std::vector<double> yb) {
@@ -106,6 +106,8 @@ std::vector<Series> pair_of(const ComparedRun& a, const ComparedRun& b,
                         make_series(b.label, xb, std::move(yb))};
   s[0].color = palette_color(0);
   s[1].color = palette_color(1);
+  s[0].line_width_px = 4;  // A wider than B: where the runs agree, A shows around B
+  s[1].line_width_px = 2;
   return s;
 }
 
@@ -149,7 +151,7 @@ Figure comparison_figure(const std::string& kind, const ComparedRun& a, const Co
     const auto x = summary_number(a.summary, "/position/target_m/0");
     const auto y = summary_number(a.summary, "/position/target_m/1");
     if (x && y) {
-      path.series.push_back(cross_marker("target (A)", {*x, *y}, std::max(0.01, 2.0 * band)));
+      path.series.push_back(cross_marker("target (A)", {*x, *y}, std::max(0.002, band / 4.0)));
       path.series.back().color = Rgb{0, 0, 0};
     }
     f.subplots.push_back(std::move(path));
