@@ -52,7 +52,8 @@ function files = plot_run(run, out_dir)
   files = {};
   for k = 1:size(figures, 1)
     fig = figure('Visible', visible(out_dir), 'Name', figures{k, 1});
-    figures{k, 2}(run);
+    draw = figures{k, 2};
+    draw(run);
     if ~isempty(out_dir)
       files{end + 1} = fullfile(out_dir, [run.name '_' figures{k, 1} '.png']);  %#ok<AGROW>
       write_png(fig, files{end});
