@@ -8,9 +8,7 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/ DESTINATION ${CMAKE_INSTALL_DATA
         FILES_MATCHING PATTERN "*.toml")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
-if(EXISTS ${PROJECT_SOURCE_DIR}/matlab)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/matlab/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/matlab)
-endif()
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/matlab/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/matlab)
 install(FILES 99-hilstation-radio.rules DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/udev)
 
 # The package installs under /usr; the unit names the binary there. Units and PAM limits live
@@ -36,6 +34,7 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 # Depends through dpkg-shlibdeps; adduser is for the maintainer script.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "adduser")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "octave, gnuplot-nox")  # matlab/load_run.m, plot_run.m
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst
     ${CMAKE_CURRENT_SOURCE_DIR}/debian/conffiles)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)

@@ -18,7 +18,7 @@ contents=$(dpkg-deb --contents "$deb")
 for file in ./usr/bin/hilstation ./usr/share/hilstation/config/rwa_orthogonal3.toml \
             ./usr/share/hilstation/config/safe_full.toml ./usr/lib/systemd/system/hilstation@.service \
             ./etc/security/limits.d/hilstation.conf ./usr/share/hilstation/udev/99-hilstation-radio.rules \
-            ./usr/share/doc/hilstation/operator-guide.md; do
+            ./usr/share/doc/hilstation/operator-guide.md ./usr/share/hilstation/matlab/load_run.m; do
   grep -q " $file\$" <<<"$contents" || fail "the package lacks $file"
 done
 depends=$(dpkg-deb --field "$deb" Depends)
