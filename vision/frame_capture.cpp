@@ -12,12 +12,12 @@ std::int64_t steady_ns(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
 }
 
+}  // namespace
+
 bool is_device_index(const std::string& source) {
   return !source.empty() && source.size() <= 3 &&
          std::all_of(source.begin(), source.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
-
-}  // namespace
 
 bool open_video_source(cv::VideoCapture& capture, const std::string& source) {
   if (is_device_index(source)) return capture.open(std::stoi(source), cv::CAP_V4L2);

@@ -36,6 +36,9 @@ struct CaptureStats {
   std::uint64_t dropped = 0;      // overwritten before anyone took them
 };
 
+// A source of 1 to 3 digits is a V4L2 device index: "0" opens /dev/video0.
+[[nodiscard]] bool is_device_index(const std::string& source);
+
 // Opens a device index ("0") through V4L2, anything else (file, URL) through FFmpeg, then
 // OpenCV's own MJPEG reader. Never through every backend: the gphoto2 probe scans USB and leaks.
 bool open_video_source(cv::VideoCapture& capture, const std::string& source);

@@ -9,6 +9,7 @@ namespace hilstation::daemon {
 void add_version_command(CLI::App& app, int& exit_code);
 void add_frame_command(CLI::App& app, int& exit_code);
 void add_ports_command(CLI::App& app, int& exit_code);
+void add_doctor_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);
 void add_simulate_command(CLI::App& app, int& exit_code);
 void add_emulate_command(CLI::App& app, int& exit_code);

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   hilstation::daemon::add_version_command(app, exit_code);
   hilstation::daemon::add_frame_command(app, exit_code);
   hilstation::daemon::add_ports_command(app, exit_code);
+  hilstation::daemon::add_doctor_command(app, exit_code);
   hilstation::daemon::add_emulate_command(app, exit_code);
   hilstation::daemon::add_track_command(app, exit_code);
   hilstation::daemon::add_calibrate_command(app, exit_code);

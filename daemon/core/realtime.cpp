@@ -1,17 +1,37 @@
 #include "daemon/core/realtime.hpp"
 
+#include <linux/capability.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <system_error>
+#include <thread>
 
 namespace hilstation::daemon {
 namespace {
 
 std::string errno_text(int error) { return std::generic_category().message(error); }
+
+// The soft limit; absent when unlimited.
+std::optional<std::uint64_t> soft_limit(int resource) {
+  rlimit limit{};
+  if (getrlimit(resource, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return std::nullopt;
+  return limit.rlim_cur;
+}
+
+// capget(2) directly: glibc has no wrapper and libcap is not worth a dependency for two bits.
+bool has_effective_capability(int capability) {
+  __user_cap_header_struct header{.version = _LINUX_CAPABILITY_VERSION_3, .pid = 0};
+  __user_cap_data_struct data[_LINUX_CAPABILITY_U32S_3]{};
+  if (syscall(SYS_capget, &header, data) != 0) return false;
+  return (data[capability / 32].effective & (1U << (capability % 32))) != 0;
+}
 
 }  // namespace
 
@@ -103,6 +123,23 @@ RealtimeSetup try_realtime(const RealtimeOptions& options) {
 
 RealtimeSetup try_realtime(int priority) {
   return try_realtime(RealtimeOptions{.priority = priority});
+}
+
+RealtimeLimits realtime_limits() {
+  return RealtimeLimits{.rtprio = soft_limit(RLIMIT_RTPRIO),
+                        .memlock_bytes = soft_limit(RLIMIT_MEMLOCK),
+                        .cap_sys_nice = has_effective_capability(CAP_SYS_NICE),
+                        .cap_ipc_lock = has_effective_capability(CAP_IPC_LOCK),
+                        .root = geteuid() == 0};
+}
+
+RealtimeSetup probe_realtime(const RealtimeOptions& options) {
+  RealtimeSetup setup;
+  std::thread([&] {
+    setup = try_realtime(options);
+    if (setup.memory_locked) (void)munlockall();
+  }).join();
+  return setup;
 }
 
 }  // namespace hilstation::daemon

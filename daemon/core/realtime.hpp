@@ -9,6 +9,8 @@
 // pin apply to the calling thread only; mlockall applies to the whole process. Not for the hot
 // path (it builds strings).
 
+#include <cstdint>
+#include <optional>
 #include <string>
 
 namespace hilstation::daemon {
@@ -23,14 +25,14 @@ struct RealtimeOptions {
 struct RealtimeSetup {
   bool sched_fifo = false;  // the calling thread now runs SCHED_FIFO at `priority`
   int priority = 0;
-  std::string sched_fifo_error;  // empty when it succeeded
+  std::string sched_fifo_error{};  // empty when it succeeded
   bool memory_locked = false;
-  std::string memory_lock_error;  // empty when it succeeded or was not requested
+  std::string memory_lock_error{};  // empty when it succeeded or was not requested
   bool timer_slack_1ns = false;
-  std::string timer_slack_error;
+  std::string timer_slack_error{};
   bool cpu_pinned = false;
   int cpu = -1;
-  std::string cpu_pin_error;
+  std::string cpu_pin_error{};
 
   // True when every requested step succeeded.
   [[nodiscard]] bool fully_realtime() const noexcept;
@@ -47,5 +49,23 @@ struct RealtimeSetup {
 [[nodiscard]] RealtimeSetup try_realtime(const RealtimeOptions& options);
 // Shorthand: SCHED_FIFO at `priority`, mlockall, 1 ns timer slack, no CPU pin.
 [[nodiscard]] RealtimeSetup try_realtime(int priority);
+
+// What decides whether try_realtime succeeds for this process (`hilstation doctor` reports it
+// next to the probe): without CAP_SYS_NICE, SCHED_FIFO is allowed up to RLIMIT_RTPRIO; without
+// CAP_IPC_LOCK, mlockall only while the locked pages fit RLIMIT_MEMLOCK.
+struct RealtimeLimits {
+  // Soft limits; absent: unlimited.
+  std::optional<std::uint64_t> rtprio{};       // RLIMIT_RTPRIO: highest SCHED_FIFO priority
+  std::optional<std::uint64_t> memlock_bytes{};  // RLIMIT_MEMLOCK
+  bool cap_sys_nice = false;                   // effective capabilities of this process
+  bool cap_ipc_lock = false;
+  bool root = false;                           // effective uid 0
+};
+[[nodiscard]] RealtimeLimits realtime_limits();
+
+// try_realtime(options) on a short-lived thread, then the memory unlocked again: what a session
+// would get, measured by trying, leaving this process as it was (the scheduling policy and the
+// timer slack die with the thread; mlockall is process-wide, so munlockall undoes it).
+[[nodiscard]] RealtimeSetup probe_realtime(const RealtimeOptions& options);
 
 }  // namespace hilstation::daemon

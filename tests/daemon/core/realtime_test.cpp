@@ -4,7 +4,11 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
+#include <fstream>
+#include <string>
 #include <thread>
 
 namespace hilstation::daemon {
@@ -58,6 +62,38 @@ TEST(TryRealtime, ReportsABadCpuPinInsteadOfFailing) {
   EXPECT_FALSE(setup.cpu_pinned);
   EXPECT_FALSE(setup.cpu_pin_error.empty());
   EXPECT_NE(setup.summary().find("cpu 100000: refused"), std::string::npos) << setup.summary();
+}
+
+// VmLck of /proc/self/status: the bytes this process has locked.
+long locked_kB() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.starts_with("VmLck:")) return std::stol(line.substr(6));
+  }
+  return -1;
+}
+
+// The doctor's probe must leave the process as it found it, whatever the kernel granted: the
+// calling thread is not made SCHED_FIFO and no memory stays locked (mlockall is process-wide).
+TEST(ProbeRealtime, TriesEveryStepAndLeavesTheProcessAsItWas) {
+  ASSERT_EQ(locked_kB(), 0);
+  const RealtimeSetup probe = probe_realtime(RealtimeOptions{.priority = 1});
+  EXPECT_TRUE(probe.requested_memory_lock);
+  EXPECT_TRUE(probe.requested_timer_slack);
+  EXPECT_EQ(probe.memory_locked, probe.memory_lock_error.empty());
+  EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
+  EXPECT_EQ(locked_kB(), 0) << probe.summary();
+}
+
+TEST(RealtimeLimits, ReportsTheSoftLimitsOfThisProcess) {
+  rlimit rtprio{};
+  rlimit memlock{};
+  ASSERT_EQ(getrlimit(RLIMIT_RTPRIO, &rtprio), 0);
+  ASSERT_EQ(getrlimit(RLIMIT_MEMLOCK, &memlock), 0);
+  const RealtimeLimits limits = realtime_limits();
+  EXPECT_EQ(limits.rtprio.value_or(RLIM_INFINITY), rtprio.rlim_cur);
+  EXPECT_EQ(limits.memlock_bytes.value_or(RLIM_INFINITY), memlock.rlim_cur);
+  EXPECT_EQ(limits.root, geteuid() == 0);
 }
 
 }  // namespace
