@@ -8,8 +8,8 @@ namespace hilstation::daemon {
 namespace {
 
 // Installed by the package (issue 15, part 2) for group hilstation.
-constexpr std::string_view kLimitsGrant =
-    "/etc/security/limits.d/hilstation.conf grants the group rtprio 95 and memlock unlimited";
+constexpr std::string_view kLimitsFile = "/etc/security/limits.d/hilstation.conf";
+constexpr std::string_view kLimitsGrant = "grants the group rtprio 95 and memlock unlimited";
 
 std::string limit_text(const std::optional<std::uint64_t>& limit, std::uint64_t unit,
                        const char* unit_name) {
@@ -33,15 +33,18 @@ std::string realtime_rights_fix(const GroupMembership& hilstation, const Realtim
            std::string(capability.substr(4)) + ", or run on the host";
   }
   if (!hilstation.exists) {
-    return "install the hilstation package: it creates group hilstation and " +
-           std::string(kLimitsGrant) + "; then sudo usermod -aG hilstation $USER and log in again";
+    return "install the hilstation package: it creates group hilstation, and its " +
+           std::string(kLimitsFile) + " " + std::string(kLimitsGrant) +
+           "; then sudo usermod -aG hilstation $USER and log in again";
   }
   if (hilstation.active) {
-    return "you are in group hilstation but the limits are not raised: check that "
-           "/etc/security/limits.d/hilstation.conf exists (the package installs it) and log in "
-           "again; a systemd unit sets them with LimitRTPRIO= and LimitMEMLOCK= instead";
+    return "you are in group hilstation but the limits are not raised: check that " +
+           std::string(kLimitsFile) +
+           " exists (the package installs it) and log in again; a systemd unit sets them with "
+           "LimitRTPRIO= and LimitMEMLOCK= instead";
   }
-  return join_group_fix(hilstation) + "; the package's " + std::string(kLimitsGrant);
+  return join_group_fix(hilstation) + "; the package's " + std::string(kLimitsFile) + " " +
+         std::string(kLimitsGrant);
 }
 
 std::string octal_mode(unsigned mode) {

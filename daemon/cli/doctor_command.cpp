@@ -252,10 +252,10 @@ std::map<int, std::string> cpu_governors() {
   return governors;
 }
 
-// Free bytes for an unprivileged writer on the file system that will hold `dir` (its nearest
-// existing ancestor: the run directory is made when the session starts).
+// Free bytes for an unprivileged writer on the file system that will hold the absolute `dir`
+// (its nearest existing ancestor: the run directory is made when the session starts).
 std::uint64_t free_bytes_for(const fs::path& dir) {
-  fs::path existing = fs::absolute(dir);
+  fs::path existing = dir;
   while (!fs::exists(existing) && existing.has_parent_path() &&
          existing != existing.parent_path()) {
     existing = existing.parent_path();
@@ -305,7 +305,8 @@ std::vector<CheckResult> run_checks(const SessionNeeds& needs,
   }
   checks.push_back(link_check(needs));
   checks.push_back(camera_check(needs));
-  checks.push_back(disk_check(needs.runs_dir, free_bytes_for(needs.runs_dir)));
+  const fs::path runs_dir = fs::absolute(needs.runs_dir);
+  checks.push_back(disk_check(runs_dir, free_bytes_for(runs_dir)));
   checks.push_back(installed_files_check(
       installed_files("firmware", "firmware ELFs", "board firmware", ".elf"), needs.firmware));
   checks.push_back(installed_files_check(

@@ -65,7 +65,8 @@ struct RealtimeLimits {
 
 // try_realtime(options) on a short-lived thread, then the memory unlocked again: what a session
 // would get, measured by trying, leaving this process as it was (the scheduling policy and the
-// timer slack die with the thread; mlockall is process-wide, so munlockall undoes it).
+// timer slack die with the thread; mlockall is process-wide, so munlockall undoes it, and with
+// it any lock the process held before: call it where none matters, as the doctor does).
 [[nodiscard]] RealtimeSetup probe_realtime(const RealtimeOptions& options);
 
 }  // namespace hilstation::daemon

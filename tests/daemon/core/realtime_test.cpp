@@ -74,15 +74,16 @@ long locked_kB() {
 }
 
 // The doctor's probe must leave the process as it found it, whatever the kernel granted: the
-// calling thread is not made SCHED_FIFO and no memory stays locked (mlockall is process-wide).
+// calling thread is not made SCHED_FIFO and mlockall (process-wide) leaves no page locked. A
+// library of the test binary locks 16 kB of its own at start, which munlockall may release.
 TEST(ProbeRealtime, TriesEveryStepAndLeavesTheProcessAsItWas) {
-  ASSERT_EQ(locked_kB(), 0);
+  const long locked_before_kB = locked_kB();
   const RealtimeSetup probe = probe_realtime(RealtimeOptions{.priority = 1});
   EXPECT_TRUE(probe.requested_memory_lock);
   EXPECT_TRUE(probe.requested_timer_slack);
   EXPECT_EQ(probe.memory_locked, probe.memory_lock_error.empty());
   EXPECT_EQ(sched_getscheduler(0), SCHED_OTHER);
-  EXPECT_EQ(locked_kB(), 0) << probe.summary();
+  EXPECT_LE(locked_kB(), locked_before_kB) << probe.summary();
 }
 
 TEST(RealtimeLimits, ReportsTheSoftLimitsOfThisProcess) {
