@@ -119,10 +119,13 @@ struct StreamEndpoint {
 };
 [[nodiscard]] std::optional<StreamEndpoint> parse_stream_url(std::string_view url);
 
-// A run directory of the longest session (SAFE, 60 s at the lab rates) measured with `du`:
-// FAIL below room for an hour of sessions, warn below a day's (docs/operator-guide.md).
-inline constexpr std::uint64_t kDiskFailBelowBytes = 1ULL << 30;
-inline constexpr std::uint64_t kDiskWarnBelowBytes = 8ULL << 30;
+// Measured with `du`: the run directory of a 40 s default RWA session (50 Hz) is 1552 KiB,
+// 1.16 MB of it telemetry.csv (582 B a row, 29 kB/s), the rest plots and logs; so a session
+// writes about 100 MiB an hour at 50 Hz, and in proportion at a higher rate. FAIL below 512 MiB:
+// an hour-long session at 250 Hz (or five at 50 Hz) would fill the disk before its end. Warn
+// below 4 GiB: about 40 hours of sessions, a week or two in the lab.
+inline constexpr std::uint64_t kDiskFailBelowBytes = 512ULL << 20;
+inline constexpr std::uint64_t kDiskWarnBelowBytes = 4ULL << 30;
 [[nodiscard]] CheckResult disk_check(const std::filesystem::path& runs_dir,
                                      std::uint64_t free_bytes);
 

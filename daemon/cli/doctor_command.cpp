@@ -26,6 +26,7 @@
 
 #include "daemon/cli/commands.hpp"
 #include "daemon/cli/doctor_checks.hpp"
+#include "daemon/cli/installed_files.hpp"
 #include "daemon/config/formation_config.hpp"
 #include "daemon/config/rwa_config.hpp"
 #include "daemon/config/safe_config.hpp"
@@ -119,45 +120,39 @@ struct LoadedConfig {
 
 fs::path runs_dir_of(const fs::path& out_dir) { return out_dir.empty() ? "runs" : out_dir; }
 
-// CONFIG's needs; a config that does not load is a FAIL with the loader's FILE:LINE messages
-// (and the PC is then checked for the default session).
-LoadedConfig load_config(const fs::path& path) {
-  const std::string file = path.string();
+// CONFIG's needs; a config that does not load is a FAIL whose fix lines are the loader's
+// FILE:LINE messages (and the PC is then checked for the default session).
+LoadedConfig load_config(const std::string& name) {
   try {
+    const fs::path path = resolve_session_file(name);  // a path, or an installed file's name
     const std::string kind = session_kind(path);
+    SessionNeeds needs;
+    std::string what;
     if (kind == "formation") {
       const FormationConfig c = load_formation_config(path);
-      return {
-          {.hil = false, .runs_dir = runs_dir_of(c.out_dir)},
-          CheckResult{"config", CheckStatus::Ok, file + ": loads (formation study, offline)", ""}};
-    }
-    if (kind == "safe") {
+      needs = {.hil = false, .runs_dir = runs_dir_of(c.out_dir)};
+      what = "formation study, offline";
+    } else if (kind == "safe") {
       const SafeConfig c = load_safe_config(path);
-      return {{.realtime_priority = c.realtime_priority,
+      needs = {.realtime_priority = c.realtime_priority,
                .link = c.link,
                .camera = c.camera,
-               .runs_dir = runs_dir_of(c.out_dir)},
-              CheckResult{"config", CheckStatus::Ok,
-                          file + ": loads (SAFE session, " +
-                              std::string(configuration_name(c.configuration)) + ")",
-                          ""}};
+               .runs_dir = runs_dir_of(c.out_dir)};
+      what = "SAFE " + std::string(configuration_name(c.configuration)) + " session";
+    } else {
+      const RwaConfig c = load_rwa_config(path);
+      const bool hil = c.plant == SessionPlant::Hil;
+      needs = {.hil = hil,
+               .realtime_priority = c.realtime_priority,
+               .link = c.link,
+               .runs_dir = runs_dir_of(c.out_dir)};
+      what = "RWA " + std::string(configuration_name(c.configuration)) +
+             (hil ? " session" : " numerical study, offline");
     }
-    const RwaConfig c = load_rwa_config(path);
-    const bool hil = c.plant == SessionPlant::Hil;
-    return {{.hil = hil,
-             .realtime_priority = c.realtime_priority,
-             .link = c.link,
-             .runs_dir = runs_dir_of(c.out_dir)},
-            CheckResult{"config", CheckStatus::Ok,
-                        file + ": loads (RWA " + std::string(configuration_name(c.configuration)) +
-                            (hil ? " session)" : " numerical study, offline)"),
-                        ""}};
+    return {needs,
+            CheckResult{"config", CheckStatus::Ok, path.string() + ": loads (" + what + ")"}};
   } catch (const std::exception& e) {
-    return {{},
-            CheckResult{"config", CheckStatus::Fail, file + ": does not load",
-                        std::string(e.what()) +
-                            "\n(every problem of the file is listed; fix them and run "
-                            "doctor again)"}};
+    return {{}, CheckResult{"config", CheckStatus::Fail, name + ": does not load", e.what()}};
   }
 }
 
@@ -265,21 +260,20 @@ std::uint64_t free_bytes_for(const fs::path& dir) {
   return std::uint64_t(vfs.f_bavail) * vfs.f_frsize;
 }
 
-// The installed share folder (<prefix>/bin/hilstation -> <prefix>/share/hilstation/<kind>)
-// and the build tree (build/daemon/hilstation -> build/<kind>), searched for `extension` files
-// (every file when empty).
+// The installed share folder's <id>/ (daemon/cli/installed_files.hpp), or in a build tree
+// build/<id>/ beside build/daemon/hilstation, searched for `extension` files (all when empty).
 InstalledFiles installed_files(std::string id, std::string what, std::string purpose,
                                const std::string& extension) {
+  const auto share = installed_share_dir();
+  const fs::path dir = share ? *share / id : self_binary().parent_path().parent_path() / id;
+  InstalledFiles files{.id = id,
+                       .what = std::move(what),
+                       .purpose = std::move(purpose),
+                       .searched = {dir.lexically_normal()}};
   std::error_code ec;
-  const fs::path exe_dir = fs::canonical("/proc/self/exe", ec).parent_path();
-  InstalledFiles files{.id = id, .what = std::move(what), .purpose = std::move(purpose)};
-  files.searched = {(exe_dir / ".." / "share" / "hilstation" / id).lexically_normal(),
-                    (exe_dir / ".." / id).lexically_normal()};
-  for (const fs::path& dir : files.searched) {
-    for (const auto& entry : fs::directory_iterator(dir, ec)) {
-      if (entry.is_regular_file() && (extension.empty() || entry.path().extension() == extension)) {
-        files.found.push_back(entry.path());
-      }
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.is_regular_file() && (extension.empty() || entry.path().extension() == extension)) {
+      files.found.push_back(entry.path());
     }
   }
   return files;

@@ -7,11 +7,14 @@
 // 8 MiB) is refused both and must say so. The tests compare the doctor's verdict with their own
 // measurement (a throwaway SCHED_FIFO thread) rather than assume a particular machine.
 
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <grp.h>
+#include <netinet/in.h>
 #include <pthread.h>
 #include <pty.h>
 #include <sched.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -171,6 +174,57 @@ TEST(Doctor, TtyOfGroupDialoutNamesTheGroupToJoin) {
                 " is 0660 root:dialout; add yourself to group dialout: sudo "
                 "usermod -aG dialout $USER, then log in again");
   EXPECT_EQ(as_nobody.check("sched_fifo")["status"], "n/a");  // realtime_priority = 0
+}
+
+// A TCP listener on 127.0.0.1 (an ephemeral port): what a network camera's stream port looks like
+// to a connect.
+class Listener {
+ public:
+  Listener() {
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    socklen_t length = sizeof address;
+    EXPECT_EQ(bind(fd_, reinterpret_cast<sockaddr*>(&address), length), 0);
+    EXPECT_EQ(listen(fd_, 4), 0);
+    EXPECT_EQ(getsockname(fd_, reinterpret_cast<sockaddr*>(&address), &length), 0);
+    port_ = ntohs(address.sin_port);
+  }
+  ~Listener() { close(fd_); }
+  Listener(const Listener&) = delete;
+  Listener& operator=(const Listener&) = delete;
+  int port() const { return port_; }
+
+ private:
+  int fd_ = socket(AF_INET, SOCK_STREAM, 0);
+  int port_ = 0;
+};
+
+std::string safe_with_camera(const std::string& source) {
+  return "[session]\nkind = \"safe\"\n[camera]\nsource = \"" + source + "\"\n";
+}
+
+TEST(Doctor, SafeCameraUrlIsProbedWithATcpConnectAndADeviceMustExist) {
+  ScratchDir dir("hilstation-doctor");
+  int closed_port = 0;
+  {
+    const Listener camera;
+    const std::string url = "http://127.0.0.1:" + std::to_string(camera.port()) + "/stream.mjpg";
+    const Doctor up = doctor(dir.path(), dir.write("up.toml", safe_with_camera(url)).string());
+    EXPECT_EQ(up.check("camera")["status"], "ok") << up.text;
+    EXPECT_THAT(up.check("camera")["detail"].get<std::string>(), HasSubstr("connects"));
+    closed_port = camera.port();
+  }
+  const std::string url = "http://127.0.0.1:" + std::to_string(closed_port) + "/stream.mjpg";
+  const Doctor down = doctor(dir.path(), dir.write("down.toml", safe_with_camera(url)).string());
+  EXPECT_EQ(down.exit_code, 1);
+  EXPECT_EQ(down.check("camera")["status"], "FAIL");
+  EXPECT_THAT(down.check("camera")["detail"].get<std::string>(), HasSubstr("refused"));
+
+  const Doctor missing =
+      doctor(dir.path(), dir.write("video.toml", safe_with_camera("7")).string());
+  EXPECT_EQ(missing.check("camera")["detail"], "camera.source: no such device /dev/video7");
+  EXPECT_THAT(missing.check("camera")["fix"].get<std::string>(), HasSubstr("plug the camera"));
 }
 
 }  // namespace
