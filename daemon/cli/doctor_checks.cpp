@@ -1,6 +1,7 @@
 #include "daemon/cli/doctor_checks.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <sstream>
 
@@ -30,7 +31,7 @@ std::string realtime_rights_fix(const GroupMembership& hilstation, const Realtim
   if (limits.root) {
     return "root without " + std::string(capability) +
            " (a container drops it): start the container with --cap-add=" +
-           std::string(capability.substr(4)) + ", or run on the host";
+           std::string(capability.substr(4)) /* without CAP_ */ + ", or run on the host";
   }
   if (!hilstation.exists) {
     return "install the hilstation package: it creates group hilstation, and its " +
@@ -249,21 +250,19 @@ std::optional<StreamEndpoint> parse_stream_url(std::string_view url) {
     endpoint.host = std::string(authority.substr(0, colon));
     if (colon != std::string_view::npos) port_text = authority.substr(colon + 1);
   }
-  if (endpoint.host.empty()) return std::nullopt;
-  if (port_text.empty()) {
-    const std::map<std::string, std::uint16_t> default_port{
-        {"http", 80}, {"https", 443}, {"rtsp", 554}};
-    const auto known = default_port.find(endpoint.scheme);
-    if (known == default_port.end()) return std::nullopt;
-    endpoint.port = known->second;
-    return endpoint;
-  }
-  unsigned port = 0;
-  for (const char c : port_text) {
-    if (c < '0' || c > '9' || (port = port * 10 + unsigned(c - '0')) > 65535) return std::nullopt;
+  // TCP schemes with their default port (0: none).
+  const std::map<std::string, std::uint16_t> tcp_schemes{
+      {"http", 80}, {"https", 443}, {"rtsp", 554}, {"tcp", 0}};
+  const auto scheme = tcp_schemes.find(endpoint.scheme);
+  if (endpoint.host.empty() || scheme == tcp_schemes.end()) return std::nullopt;
+  std::uint16_t port = scheme->second;
+  if (!port_text.empty()) {
+    const char* end = port_text.data() + port_text.size();
+    const auto [parsed_to, error] = std::from_chars(port_text.data(), end, port);
+    if (error != std::errc{} || parsed_to != end) return std::nullopt;
   }
   if (port == 0) return std::nullopt;
-  endpoint.port = static_cast<std::uint16_t>(port);
+  endpoint.port = port;
   return endpoint;
 }
 

@@ -108,9 +108,9 @@ struct DeviceAccess {
 [[nodiscard]] CheckResult serial_ports_check(const std::vector<DeviceAccess>& ports,
                                              const SessionNeeds& needs);
 
-// Where a stream URL connects: "http://cam:8080/x" -> {http, cam, 8080}; the port defaults by
-// scheme (http 80, https 443, rtsp 554). Absent when it is not SCHEME://HOST... or the port is
-// not known.
+// Where a stream URL over TCP connects: "http://cam:8080/x" -> {http, cam, 8080}, the port
+// defaulting by scheme (http 80, https 443, rtsp 554; tcp has none). Absent when it is not
+// SCHEME://HOST..., has no port, or its scheme is not carried over TCP (udp://, rtp://).
 struct StreamEndpoint {
   std::string scheme{};
   std::string host{};

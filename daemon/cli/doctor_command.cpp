@@ -108,8 +108,9 @@ CheckResult tcp_check(std::string id, const std::string& what, const std::string
                       std::uint16_t port, const std::string& fix) {
   const std::string endpoint = host + ":" + std::to_string(port);
   const std::string error = tcp_connect_error(host, port);
-  if (error.empty())
+  if (error.empty()) {
     return {std::move(id), CheckStatus::Ok, what + ": " + endpoint + " connects", ""};
+  }
   return {std::move(id), CheckStatus::Fail, what + ": " + endpoint + ": " + error, fix};
 }
 
@@ -200,8 +201,9 @@ CheckResult camera_check(const SessionNeeds& needs) {
   if (source == "emulate") {
     return {"camera", CheckStatus::NotApplicable, what + ": the emulator renders the camera", ""};
   }
-  if (vision::is_device_index(source) || source.starts_with("/dev/")) {
-    const fs::path device = vision::is_device_index(source) ? "/dev/video" + source : source;
+  const bool index = vision::is_device_index(source);
+  if (index || source.starts_with("/dev/")) {
+    const fs::path device = index ? "/dev/video" + source : source;
     return device_check("camera", "camera.source", device_access(device), true,
                         "plug the camera (ls /dev/video*), or set camera.source = \"emulate\"");
   }
@@ -209,10 +211,8 @@ CheckResult camera_check(const SessionNeeds& needs) {
     const auto endpoint = parse_stream_url(source);
     if (!endpoint) {
       return {"camera", CheckStatus::Warn,
-              what +
-                  ": not probed (no host, or no port known for "
-                  "the scheme)",
-              "give the URL an explicit host and port, e.g. http://camera:8080/stream.mjpg"};
+              what + ": not probed (no host and port, or not a stream over TCP)",
+              "check by hand that it streams (e.g. ffprobe URL)"};
     }
     return tcp_check("camera", what, endpoint->host, endpoint->port,
                      "check the camera's address and that it is streaming");

@@ -215,14 +215,15 @@ TEST(SerialPortsCheck, ListsEveryPortAndWarnsWithTheFixForOneThisUserCannotOpen)
   EXPECT_THAT(c.fix, HasSubstr("sudo usermod -aG dialout $USER"));
 }
 
-TEST(ParseStreamUrl, FindsHostAndPortWithTheSchemesDefault) {
+TEST(ParseStreamUrl, FindsHostAndPortOfATcpStreamWithTheSchemesDefault) {
   EXPECT_EQ(parse_stream_url("http://127.0.0.1:8080/stream.mjpg"),
             (StreamEndpoint{"http", "127.0.0.1", 8080}));
   EXPECT_EQ(parse_stream_url("rtsp://user:pw@camera.lab/live"),
             (StreamEndpoint{"rtsp", "camera.lab", 554}));
   EXPECT_EQ(parse_stream_url("https://[::1]/x"), (StreamEndpoint{"https", "::1", 443}));
-  EXPECT_EQ(parse_stream_url("udp://camera:5000"), (StreamEndpoint{"udp", "camera", 5000}));
-  EXPECT_EQ(parse_stream_url("udp://camera"), std::nullopt);  // no port known for udp
+  EXPECT_EQ(parse_stream_url("tcp://camera:5000"), (StreamEndpoint{"tcp", "camera", 5000}));
+  EXPECT_EQ(parse_stream_url("tcp://camera"), std::nullopt);       // no default port
+  EXPECT_EQ(parse_stream_url("udp://camera:5000"), std::nullopt);  // not a TCP connect
   EXPECT_EQ(parse_stream_url("http://camera:99999/"), std::nullopt);
   EXPECT_EQ(parse_stream_url("http:///stream"), std::nullopt);
   EXPECT_EQ(parse_stream_url("video.avi"), std::nullopt);
