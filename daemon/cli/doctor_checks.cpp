@@ -98,8 +98,9 @@ std::string format_checklist(const std::vector<CheckResult>& checks, const std::
   return out.str();
 }
 
-nlohmann::json checklist_json(const std::vector<CheckResult>& checks, const std::string& subject) {
-  nlohmann::json list = nlohmann::json::array();
+nlohmann::ordered_json checklist_json(const std::vector<CheckResult>& checks,
+                                      const std::string& subject) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const CheckResult& c : checks) {
     list.push_back(
         {{"id", c.id}, {"status", status_word(c.status)}, {"detail", c.detail}, {"fix", c.fix}});

@@ -38,9 +38,9 @@ struct CheckResult {
 // naming `subject` (the config file, or "this PC").
 [[nodiscard]] std::string format_checklist(const std::vector<CheckResult>& checks,
                                            const std::string& subject);
-// {"subject": ..., "ready": bool, "checks": [{"id", "status", "detail", "fix"}]}.
-[[nodiscard]] nlohmann::json checklist_json(const std::vector<CheckResult>& checks,
-                                            const std::string& subject);
+// {"subject": ..., "ready": bool, "checks": [{"id", "status", "detail", "fix"}]}, in that order.
+[[nodiscard]] nlohmann::ordered_json checklist_json(const std::vector<CheckResult>& checks,
+                                                    const std::string& subject);
 
 // What a session needs from this PC, from its config; without a config, the default session
 // (an RWA session: real time at the default priority, link emulated).
