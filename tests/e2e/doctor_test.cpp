@@ -26,8 +26,8 @@
 #include <string>
 #include <thread>
 
-#include "support/daemon_process.hpp"
 #include "support/scratch_dir.hpp"
+#include "support/shell_command.hpp"
 
 namespace {
 
@@ -62,11 +62,12 @@ struct Doctor {
 
 // Runs `doctor ARGS --json` from `dir` (the disk check looks at its runs/), prefixed by `as`.
 Doctor doctor(const fs::path& dir, const std::string& args, const std::string& as = "") {
-  const auto run = run_shell("cd '" + dir.string() + "' && " + as + HILSTATION_BINARY + " doctor " +
-                             args + " --json");
-  Doctor d{.exit_code = run.exit_code, .text = run.output};
-  d.json = nlohmann::json::parse(run.output, nullptr, false);
-  EXPECT_FALSE(d.json.is_discarded()) << run.output;
+  Doctor d;
+  d.text = run_shell(
+      "cd '" + dir.string() + "' && " + as + HILSTATION_BINARY + " doctor " + args + " --json",
+      &d.exit_code);
+  d.json = nlohmann::json::parse(d.text, nullptr, false);
+  EXPECT_FALSE(d.json.is_discarded()) << d.text;
   return d;
 }
 
@@ -109,13 +110,15 @@ TEST(Doctor, MissingPortFailsAndNamesTheFix) {
   ScratchDir dir("hilstation-doctor");
   const fs::path config =
       dir.write("radio.toml", "[link]\ndevice = \"serial:/dev/ttyHILSTATION9:57600\"\n");
-  const auto run = run_shell("cd '" + dir.path().string() + "' && " HILSTATION_BINARY " doctor " +
-                             config.string());
-  EXPECT_EQ(run.exit_code, 1) << run.output;
-  EXPECT_THAT(run.output, HasSubstr("FAIL  link.device: no such device /dev/ttyHILSTATION9\n"
-                                    "      fix: plug the radio, check `hilstation ports`, or use "
-                                    "--emulate\n"));
-  EXPECT_THAT(run.output, HasSubstr("not ready: "));
+  int exit_code = -1;
+  const std::string text = run_shell(
+      "cd '" + dir.path().string() + "' && " HILSTATION_BINARY " doctor " + config.string(),
+      &exit_code);
+  EXPECT_EQ(exit_code, 1) << text;
+  EXPECT_THAT(text, HasSubstr("FAIL  link.device: no such device /dev/ttyHILSTATION9\n"
+                              "      fix: plug the radio, check `hilstation ports`, or use "
+                              "--emulate\n"));
+  EXPECT_THAT(text, HasSubstr("not ready: "));
 }
 
 TEST(Doctor, MalformedConfigFailsWithTheLoadersFileAndLine) {

@@ -11,7 +11,6 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -106,26 +105,6 @@ inline bool wait_for_telemetry(const fs::path& dir, double t_s, std::chrono::sec
 inline int run_session(const std::vector<std::string>& args, std::chrono::seconds timeout = 120s) {
   DaemonProcess daemon(args);
   return daemon.wait(timeout);
-}
-
-struct ShellResult {
-  int exit_code = -1;
-  std::string output;  // stdout (append 2>&1 to the command for stderr too)
-};
-
-// Runs `command` through /bin/sh and waits for it.
-inline ShellResult run_shell(const std::string& command) {
-  std::FILE* pipe = popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr) << command;
-  if (pipe == nullptr) return {};
-  ShellResult result;
-  char buffer[4096];
-  for (std::size_t n = 0; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) {
-    result.output.append(buffer, n);
-  }
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return result;
 }
 
 // dir/name.toml holding toml (dir created).
