@@ -178,7 +178,7 @@ void LedTracker::add_blobs(const cv::Mat& frame, cv::Rect region) {
 }
 
 // The regions of the whole frame that can hold a pixel above the threshold, into regions_; false
-// when they would cover so much of the frame that labelling all of it is cheaper.
+// when they would cover or read so much of the frame that labelling all of it is cheaper.
 //
 // A pixel's background is a bilinear of the cell medians around it (estimate_background), so it
 // is at least the smallest median of its cell's 3x3 neighbourhood: a cell whose brightest pixel
@@ -241,7 +241,16 @@ bool LedTracker::screen_regions(const cv::Mat& frame) {
     }
     regions_.push_back(region);
   }
-  return true;
+  // Each region's background reads the cells around it too (three more on each side, for the
+  // median and the bilinear) and costs its own few OpenCV calls: scattered noise pixels make
+  // many small regions that together cost more than the frame (8 DN noise against the 30 DN
+  // threshold: docs/performance.md).
+  if (regions_.size() > 2 * options_.max_blobs) return false;
+  std::int64_t read_px = 0;
+  for (const cv::Rect& r : regions_) {
+    read_px += static_cast<std::int64_t>(r.width + 6 * cell) * (r.height + 6 * cell);
+  }
+  return 2 * read_px <= static_cast<std::int64_t>(frame.cols) * frame.rows;
 }
 
 void LedTracker::find_blobs(const cv::Mat& frame, cv::Rect region) {
