@@ -58,6 +58,11 @@ void add_run_options(CLI::App& cmd, ProcessOptions& o) {
                  "SIGINT/SIGTERM)")
       ->check(CLI::Range(0.0, 1e9))
       ->capture_default_str();
+  cmd.add_option("--realtime-priority", o.realtime_priority,
+                 "SCHED_FIFO priority of the board loop, as a board's microcontroller that never "
+                 "stalls (0: normal scheduling; refused without rights, logged)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
   cmd.add_flag("--stay", o.stay, "Keep running when the host closes the pty (wait for the next)");
   cmd.add_option("--log", o.log_file, "Log to this file instead of stderr");
   cmd.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")

@@ -14,6 +14,7 @@
 
 #include <spdlog/fmt/fmt.h>
 
+#include "daemon/core/realtime.hpp"
 #include "protocol/frame_encoder.hpp"
 
 namespace hilstation::daemon {
@@ -139,6 +140,14 @@ void BoardProcessLoop::serve(EmulatedBoard& board, timing::TimePoint now) {
 }
 
 std::string BoardProcessLoop::run(EmulatedBoard& board) {
+  if (o_.realtime_priority > 0) {
+    const RealtimeSetup rt = try_realtime(o_.realtime_priority);
+    if (rt.fully_realtime()) {
+      log_.info("real time: {}", rt.summary());
+    } else {
+      log_.warn("real time: {} (board timing then follows the machine's load)", rt.summary());
+    }
+  }
   for (;;) {
     if (g_stop_signal != 0) return g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM";
     const timing::TimePoint now = clock_.now();

@@ -38,6 +38,11 @@ struct ProcessOptions {
   double time_scale = 1.0;
   double chunk_ms = 1.0;
   double duration_s = 0.0;
+  // SCHED_FIFO priority of the loop's thread, below the daemon's 80: a board's microcontroller
+  // never stalls, and an emulator that the kernel preempts under load delays commands and
+  // reports by tens of ms (a 76 ms round trip on a loaded CI machine), which no real board does.
+  // 0: normal scheduling. Refused (no rights): logged, the emulator runs on.
+  int realtime_priority = 70;
   bool stay = false;
   std::string log_file;
   std::string log_level = "info";
@@ -76,7 +81,8 @@ class BoardProcessLoop {
   [[nodiscard]] const std::string& pty_path() const noexcept { return pty_.slave_path(); }
 
   // Runs until a signal, the end of --duration-s, or the host's hang-up without --stay; returns
-  // the reason ("SIGINT", "SIGTERM", "duration reached", "host closed the pty").
+  // the reason ("SIGINT", "SIGTERM", "duration reached", "host closed the pty"). The calling
+  // thread gets SCHED_FIFO at ProcessOptions::realtime_priority first.
   std::string run(EmulatedBoard& board);
 
   // "host->board lost .. frames .. outage bytes .. corrupted, board->host ..., radio overflow
