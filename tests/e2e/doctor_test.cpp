@@ -144,7 +144,11 @@ TEST(Doctor, UnprivilegedUserIsRefusedSchedFifoAndToldHowToGetIt) {
   EXPECT_EQ(fifo["status"], "FAIL");
   EXPECT_THAT(fifo["detail"].get<std::string>(), HasSubstr("RLIMIT_RTPRIO 0, no CAP_SYS_NICE"));
   EXPECT_THAT(fifo["fix"].get<std::string>(), HasSubstr("sudo usermod -aG hilstation $USER"));
+#if !defined(__SANITIZE_ADDRESS__)
+  // AddressSanitizer intercepts mlockall and returns 0 without locking anything, so under ASan
+  // the probe cannot be refused; the plain suite holds this.
   EXPECT_EQ(d.check("mlockall")["status"], "FAIL");
+#endif
   EXPECT_EQ(d.check("timer_slack")["status"], "ok");  // needs no privilege
 }
 
