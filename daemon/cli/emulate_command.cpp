@@ -206,6 +206,10 @@ void add_rwa_options(CLI::App& cmd, RwaOptions& o) {
                  "Delay from tachometer measurement to report [ms]")
       ->check(CLI::Range(0.0, 10000.0))
       ->capture_default_str();
+  cmd.add_option("--motor-constant-scale", b.motor_constant_scale,
+                 "Torque and back-EMF constants of every wheel times this (1: Table 4.1)")
+      ->check(CLI::Range(0.1, 10.0))
+      ->capture_default_str();
   cmd.add_option("--physics-hz", o.physics_Hz, "Wheel integration rate [Hz]")
       ->check(CLI::Range(10.0, 1e6))
       ->capture_default_str();

@@ -52,6 +52,10 @@ void rwa_keys(TomlChecker& t, RwaConfig& c) {
           "initial.q_vector must have norm <= 1 (it is the vector part of a unit quaternion)");
 
   t.vector("spacecraft", "inertia_kg_m2", c.inertia_kg_m2, 1e-6, 1e6);
+  t.number("spacecraft", "inertia_scale", c.inertia_scale, 0.5, 2.0);
+  t.check(c.plant == SessionPlant::Hil || c.inertia_scale == 1.0, "spacecraft", "inertia_scale",
+          "spacecraft.inertia_scale is for the HIL plant (run, simulate); the numerical study "
+          "designs its law for the body it integrates");
   t.optional_number("spacecraft", "disturbance_scale", c.disturbance_scale, 0.0, 10.0);
   t.boolean("spacecraft", "gravity_gradient", c.gravity_gradient);
 
@@ -83,6 +87,7 @@ void rwa_keys(TomlChecker& t, RwaConfig& c) {
   t.number("emulator", "tach_quantum_rad_s", e.tach_quantum_rad_s, 0.0, 100.0, "rad/s");
   t.number("emulator", "tach_noise_rad_s", e.tach_noise_rad_s, 0.0, 100.0, "rad/s");
   t.number("emulator", "tach_delay_ms", e.tach_delay_ms, 0.0, 5000.0, "ms");
+  t.number("emulator", "motor_constant_scale", e.motor_constant_scale, 0.5, 2.0);
 
   NumericalOptions& nu = c.numerical;
   t.number("numerical", "step_s", nu.step_s, 1e-7, 0.1, "s");

@@ -78,6 +78,9 @@ struct RwaConfig {
 
   std::array<double, 3> q0_vector{0.4, 0.4, 0.4};  // Eq. 4.59; q4 from the unit norm
   std::array<double, 3> inertia_kg_m2{0.0015, 0.0017, 0.0020};  // Table 4.2 principal moments
+  // The simulated body's inertia is inertia_kg_m2 times this; the laws keep inertia_kg_m2, as a
+  // flight law keeps the inertia it was designed with (model uncertainty, varied by campaigns).
+  double inertia_scale = 1.0;
   std::optional<double> disturbance_scale;  // k_d of Eq. 4.13; default from the profile
   bool gravity_gradient = true;
 

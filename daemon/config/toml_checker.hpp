@@ -331,6 +331,8 @@ class TomlChecker {
     }
   }
 
+  [[nodiscard]] std::size_t error_count() const noexcept { return errors_.size(); }
+
   void throw_if_errors() const {
     if (errors_.empty()) return;
     std::string all;

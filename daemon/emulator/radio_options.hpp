@@ -23,6 +23,9 @@ struct EmulatorOptions : RadioOptions {
   double tach_quantum_rad_s = 0.1;  // tachometer resolution (0: none)
   double tach_noise_rad_s = 0.05;   // tachometer Gaussian noise sigma (0: none)
   double tach_delay_ms = 0.0;       // tachometer measurement to report
+  // Kt and Kb of every emulated wheel times this: a plant that is not the wheel the law models
+  // (campaigns vary it; 1 is the datasheet wheel of Table 4.1).
+  double motor_constant_scale = 1.0;
 };
 
 }  // namespace hilstation::daemon

@@ -224,7 +224,12 @@ WheelBoardConfig wheel_board_config(int wheel_count, sim::ModelProfile profile,
                                     const EmulatorOptions& options, std::vector<FaultSpec> faults) {
   WheelBoardConfig c;
   c.wheels.clear();
-  for (int i = 1; i <= wheel_count; ++i) c.wheels.push_back(sim::wheel_motor_params(i, profile));
+  for (int i = 1; i <= wheel_count; ++i) {
+    sim::WheelMotorParams wheel = sim::wheel_motor_params(i, profile);
+    wheel.torque_constant_Nm_A *= options.motor_constant_scale;
+    wheel.back_emf_constant_V_s_rad *= options.motor_constant_scale;
+    c.wheels.push_back(wheel);
+  }
   c.watchdog_timeout = timing::from_ms(options.watchdog_ms);
   c.tach_quantum_rad_s = options.tach_quantum_rad_s;
   c.tach_noise_rad_s = options.tach_noise_rad_s;

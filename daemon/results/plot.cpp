@@ -209,6 +209,9 @@ Mapper axes_of(const Subplot& sp, const cv::Rect& area, const AxisTicks* shared_
     m.x.values = tick_values(m.x.lo, m.x.hi, step);
     m.y.values = tick_values(m.y.lo, m.y.hi, step);
     m.x.decimals = m.y.decimals = decimals_for(step);
+  } else if (!sp.x_categories.empty()) {
+    const auto k = static_cast<double>(sp.x_categories.size());
+    m.x = AxisTicks{.lo = 0.5, .hi = k + 0.5, .step = 1.0, .values = tick_values(1.0, k, 1.0)};
   } else if (shared_x != nullptr) {
     m.x = *shared_x;
   } else {
@@ -219,13 +222,15 @@ Mapper axes_of(const Subplot& sp, const cv::Rect& area, const AxisTicks* shared_
   return m;
 }
 
-void draw_grid(cv::Mat& img, const PlotText& text, const Mapper& m) {
+void draw_grid(cv::Mat& img, const PlotText& text, const Mapper& m,
+               const std::vector<std::string>& x_categories) {
   const cv::Rect& area = m.area;
-  for (const double v : m.x.values) {
+  for (std::size_t i = 0; i < m.x.values.size(); ++i) {
+    const double v = m.x.values[i];
     const double px = m.px(v);
     cv::line(img, cv::Point2d(px, area.y), cv::Point2d(px, area.y + area.height - 1), kGrid, 1);
-    text.put(img, format_tick(v, m.x), {static_cast<int>(std::lround(px)), area.br().y + 11},
-             kTickText, Align::Center, kText);
+    text.put(img, x_categories.empty() ? format_tick(v, m.x) : x_categories.at(i),
+             {static_cast<int>(std::lround(px)), area.br().y + 11}, kTickText, Align::Center, kText);
   }
   for (const double v : m.y.values) {
     const double py = m.py(v);
@@ -256,6 +261,31 @@ void draw_references(cv::Mat& img, const Subplot& sp, const Mapper& m) {
   }
 }
 
+void draw_marker(cv::Mat& img, Marker marker, cv::Point2d at, const cv::Scalar& color) {
+  constexpr double kHalf = 4.0;
+  if (marker == Marker::Circle) {
+    cv::circle(img, fixed_point(at.x, at.y), static_cast<int>(kHalf * kShiftScale), color, 1,
+               cv::LINE_AA, kShift);
+  } else if (marker == Marker::Cross) {
+    for (const double side : {-1.0, 1.0}) {
+      cv::line(img, fixed_point(at.x - kHalf, at.y - side * kHalf),
+               fixed_point(at.x + kHalf, at.y + side * kHalf), color, 1, cv::LINE_AA, kShift);
+    }
+  }
+}
+
+bool draw_markers(cv::Mat& img, const Series& s, const Mapper& m, const cv::Scalar& color) {
+  bool any = false;
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
+      draw_marker(img, s.marker, {m.px(s.x[i]), m.py(s.y[i])}, color);
+      any = true;
+    }
+  }
+  return any;
+}
+
 // The series, clipped to the plot area; false when none has a drawable point.
 bool draw_series(cv::Mat& img, const Subplot& sp, const Mapper& m) {
   cv::Mat clip = img(m.area);
@@ -265,9 +295,11 @@ bool draw_series(cv::Mat& img, const Subplot& sp, const Mapper& m) {
   for (std::size_t k = 0; k < sp.series.size(); ++k) {
     const Series& s = sp.series[k];
     const cv::Scalar color = to_bgr(s.color.value_or(palette_color(k)));
+    if (s.marker != Marker::None && draw_markers(clip, s, local, color)) any_data = true;
+    if (s.line_width_px <= 0) continue;
     for (const auto& line : series_polylines(s, local)) {
       any_data = true;
-      cv::polylines(clip, line, false, color, std::max(1, s.line_width_px), cv::LINE_AA, kShift);
+      cv::polylines(clip, line, false, color, s.line_width_px, cv::LINE_AA, kShift);
     }
   }
   return any_data;
@@ -283,8 +315,11 @@ void draw_legend(cv::Mat& img, const PlotText& text, const Subplot& sp, const La
       continue;
     }
     const cv::Scalar color = to_bgr(s.color.value_or(palette_color(k)));
-    cv::line(img, {layout.legend_x, ly}, {layout.legend_x + 22, ly}, color,
-             std::max(2, s.line_width_px), cv::LINE_AA);
+    if (s.line_width_px > 0) {
+      cv::line(img, {layout.legend_x, ly}, {layout.legend_x + 22, ly}, color,
+               std::max(2, s.line_width_px), cv::LINE_AA);
+    }
+    draw_marker(img, s.marker, {layout.legend_x + 11.0, double(ly)}, color);
     text.put(img, s.label, {layout.legend_x + 28, ly}, kLabelText, Align::Left, kText);
     ly += 20;
   }
@@ -315,7 +350,7 @@ void draw_subplot(cv::Mat& img, const PlotText& text, const Subplot& sp, cv::Rec
   const Mapper m = axes_of(sp, area, shared_x);
   text.put(img, sp.title, {area.x + area.width / 2, slot.y + kTitleBand / 2 + 3}, kSubtitleText,
            Align::Center, kText);
-  draw_grid(img, text, m);
+  draw_grid(img, text, m, sp.x_categories);
   draw_references(img, sp, m);
   if (!draw_series(img, sp, m)) {
     text.put(img, "no data", {area.x + area.width / 2, area.y + area.height / 2}, kLabelText,

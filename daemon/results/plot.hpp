@@ -36,11 +36,15 @@ struct Rgb {
 // The default series colours, in order (matplotlib's tab10).
 [[nodiscard]] Rgb palette_color(std::size_t index) noexcept;
 
+// A mark at every sample (scatter plots: one case of a campaign per point).
+enum class Marker { None, Circle, Cross };
+
 struct Series {
   std::string label;         // legend entry; empty: no legend entry
   std::vector<double> x, y;  // same length (the shorter one bounds the series)
   std::optional<Rgb> color;  // default: palette_color(index in the subplot)
-  int line_width_px = 2;
+  int line_width_px = 2;     // 0: no line (markers only)
+  Marker marker = Marker::None;
 };
 
 struct Subplot {
@@ -54,6 +58,9 @@ struct Subplot {
   std::string vlines_label;    // legend entry for the markers (empty: none)
   std::optional<std::pair<double, double>> y_range;  // fixed y limits instead of auto-scaling
   bool equal_aspect = false;  // x-y plot (trajectory): one scale on both axes, own x range
+  // Categorical x axis: category k (0-based) sits at x = k + 1 and is labelled with its name
+  // (a pass rate per stratum); the series then give x in those positions.
+  std::vector<std::string> x_categories;
 };
 
 struct Figure {

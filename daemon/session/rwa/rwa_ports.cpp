@@ -50,6 +50,7 @@ std::vector<std::string> wheel_emulator_arguments(const RwaConfig& c,
       .add("--tach-quantum-rad-s", e.tach_quantum_rad_s)
       .add("--tach-noise-rad-s", e.tach_noise_rad_s)
       .add("--tach-delay-ms", e.tach_delay_ms)
+      .add("--motor-constant-scale", e.motor_constant_scale)
       .with_faults(board_faults);
 }
 

@@ -55,7 +55,8 @@ double default_offset_observer_Hz(const RwaConfig& cfg) {
 }
 
 sim::SpacecraftParams checked_params(const RwaConfig& cfg, const controllers::WheelDistribution& A) {
-  const sim::SpacecraftParams params = spacecraft_params_of(cfg, A);
+  sim::SpacecraftParams params = spacecraft_params_of(cfg, A);
+  params.inertia_B_kg_m2 *= cfg.inertia_scale;  // the body that turns, not the one designed for
   if (const auto status = sim::check_params(params); status != sim::SpacecraftParamsStatus::Ok) {
     throw std::runtime_error(
         "spacecraft model for " + std::string(configuration_name(cfg.configuration)) + " with the " +
@@ -98,7 +99,9 @@ RwaSession::RwaSession(const RwaRunRequest& request)
       law_([this] {
         auto profile = attitude_control_profile(cfg_);
         profile.null_space_target_rad_s = bias_rad_s_;
-        return make_attitude_law(cfg_.law, profile, A_, params_, model_);
+        // Designed for spacecraft.inertia_kg_m2 whatever spacecraft.inertia_scale makes the plant.
+        const sim::SpacecraftParams nominal = spacecraft_params_of(cfg_, A_);
+        return make_attitude_law(cfg_.law, profile, A_, nominal, sim::SpacecraftModel(nominal));
       }()),
       voltage_limit_V_(motors_[0].voltage_limit_V),
       // Lab: each wheel's voltage offset is estimated from its tachometer and taken off its

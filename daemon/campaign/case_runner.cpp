@@ -1,0 +1,190 @@
+// The case supervisor: posix_spawn (safe in a process whose other threads run cases too), the
+// child in its own process group (a terminal's Ctrl-C reaches the engine, which decides), its
+// end awaited on a pidfd with the timeout as the poll's.
+
+#include "daemon/campaign/case_runner.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/campaign/campaign_case.hpp"
+
+extern char** environ;
+
+namespace hilstation::daemon {
+
+namespace {
+
+using nlohmann::ordered_json;
+constexpr std::size_t kStderrKept = 4096;
+
+void write_file(const std::filesystem::path& file, const std::string& text) {
+  const std::filesystem::path partial = file.string() + ".partial";
+  {
+    std::ofstream out(partial);
+    out << text;
+    if (!out.flush()) throw std::runtime_error("cannot write " + partial.string());
+  }
+  std::filesystem::rename(partial, file);  // a reader sees the whole file or none
+}
+
+std::string tail_of(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  if (s.size() > kStderrKept) s = "..." + s.substr(s.size() - kStderrKept);
+  return s;
+}
+
+std::string signal_name(int sig) {
+  const char* abbrev = sigabbrev_np(sig);
+  return abbrev != nullptr ? std::string("SIG") + abbrev : "signal " + std::to_string(sig);
+}
+
+ordered_json outcome_json(const CaseOutcome& o) {
+  return {{"case", o.index},
+          {"status", o.status},
+          {"exit_code", o.exit_code ? ordered_json(*o.exit_code) : ordered_json(nullptr)},
+          {"signal", o.signal ? ordered_json(*o.signal) : ordered_json(nullptr)},
+          {"stderr", o.stderr_text},
+          {"wall_s", o.wall_s}};
+}
+
+pid_t spawn_simulate(const std::filesystem::path& simulator, const std::filesystem::path& dir) {
+  const std::string bin = simulator.string();
+  const std::string config = (dir / "case.toml").string();
+  const std::string out = dir.string();
+  const std::string err = (dir / "stderr.log").string();
+  std::vector<std::string> args{bin, "simulate", config, "--out", out, "--quiet"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&files, STDERR_FILENO, err.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, bin.c_str(), &files, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  posix_spawnattr_destroy(&attr);
+  if (rc != 0) {
+    throw std::runtime_error("cannot start " + bin + " simulate: " + std::strerror(rc));
+  }
+  return pid;
+}
+
+// Waits for the child: its wait status, or nullopt when the deadline or a stop came first (the
+// child is then killed and reaped). `timed_out` says which.
+std::optional<int> await_child(pid_t pid, std::chrono::steady_clock::time_point deadline,
+                               const std::atomic<bool>* stop, bool& timed_out) {
+  // glibc 2.36's <sys/pidfd.h> declares pidfd_open without C linkage for C++: the system call.
+  const int pidfd = static_cast<int>(syscall(SYS_pidfd_open, pid, 0));
+  if (pidfd < 0) throw std::runtime_error(std::string("pidfd_open: ") + std::strerror(errno));
+  constexpr int kStopCheckMs = 100;
+  timed_out = false;
+  bool ended = false;
+  while (!ended) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    if (stop != nullptr && stop->load()) break;
+    pollfd p{.fd = pidfd, .events = POLLIN, .revents = 0};
+    const int wait_ms = static_cast<int>(std::min<long>(left.count(), kStopCheckMs));
+    if (poll(&p, 1, wait_ms) > 0) ended = true;
+  }
+  close(pidfd);
+  if (!ended) kill(pid, SIGKILL);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!ended) return std::nullopt;
+  return status;
+}
+
+}  // namespace
+
+std::filesystem::path case_directory(const std::filesystem::path& out_dir, int index) {
+  return out_dir / "cases" / case_directory_name(index);
+}
+
+std::optional<CaseOutcome> run_campaign_case(const CampaignConfig& campaign, int index,
+                                             const CaseRunOptions& options) {
+  const std::filesystem::path dir = case_directory(options.out_dir, index);
+  std::filesystem::create_directories(dir);
+  std::filesystem::remove(dir / "outcome.json");
+  std::filesystem::remove(dir / "summary.json");
+  const CampaignCase c = campaign_case(campaign, index);
+  write_file(dir / "case.toml", "# " + campaign.name + " case " + std::to_string(index) +
+                                    " (hilstation simulate this file to rerun it)\n" +
+                                    rwa_config_toml(case_session(campaign, c)));
+
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = spawn_simulate(options.simulator, dir);
+  bool timed_out = false;
+  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(campaign.case_timeout_s));
+  const std::optional<int> status = await_child(pid, deadline, options.stop, timed_out);
+  if (!status && !timed_out) return std::nullopt;  // stopped: no outcome, --resume reruns it
+
+  CaseOutcome o;
+  o.index = index;
+  o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  o.stderr_text = tail_of(dir / "stderr.log");
+  if (!status) {
+    o.status = "timeout";
+  } else if (WIFSIGNALED(*status)) {
+    o.status = "crashed";
+    o.signal = signal_name(WTERMSIG(*status));
+  } else {
+    o.exit_code = WEXITSTATUS(*status);
+    // 0: ran to its end; 2: ended by a safe stop, which the pass criteria judge.
+    const bool summary = std::filesystem::exists(dir / "summary.json");
+    o.status = summary && (*o.exit_code == 0 || *o.exit_code == 2) ? "ok" : "failed";
+  }
+  if (o.stderr_text.empty()) std::filesystem::remove(dir / "stderr.log");
+  write_file(dir / "outcome.json", outcome_json(o).dump(2) + "\n");
+  return o;
+}
+
+std::optional<CaseOutcome> read_case_outcome(const std::filesystem::path& case_dir) {
+  std::ifstream in(case_dir / "outcome.json");
+  if (!in) return std::nullopt;
+  const auto j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return std::nullopt;  // torn by a killed writer: rerun
+  CaseOutcome o;
+  o.index = j.value("case", -1);
+  o.status = j.value("status", "");
+  if (j.contains("exit_code") && j["exit_code"].is_number_integer()) o.exit_code = j["exit_code"].get<int>();
+  if (j.contains("signal") && j["signal"].is_string()) o.signal = j["signal"].get<std::string>();
+  o.stderr_text = j.value("stderr", "");
+  o.wall_s = j.value("wall_s", 0.0);
+  return o;
+}
+
+}  // namespace hilstation::daemon

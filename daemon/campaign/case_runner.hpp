@@ -1,0 +1,48 @@
+#pragma once
+// Running one case: its case.toml written from the campaign, then `hilstation simulate` on it as
+// a child process (a case that crashes takes only itself down), watched against the campaign's
+// timeout, its stderr kept. Every case that ran leaves DIR/cases/NNNNN/outcome.json, written
+// last and atomically: a case directory without one is a case still to run (--resume).
+//
+//   status "ok"       the session ran to its end or to a safe stop: summary.json holds its figures
+//   status "failed"   simulate refused or failed (exit code and message in stderr)
+//   status "crashed"  killed by a signal it did not ask for (SIGSEGV, SIGABRT, ...)
+//   status "timeout"  still running after campaign.case_timeout_s: killed
+
+#include <atomic>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "daemon/campaign/campaign_config.hpp"
+
+namespace hilstation::daemon {
+
+struct CaseOutcome {
+  int index = 0;
+  std::string status;  // ok, failed, crashed, timeout
+  std::optional<int> exit_code;
+  std::optional<std::string> signal;  // "SIGSEGV"
+  std::string stderr_text;            // the last few kB of the case's stderr
+  double wall_s = 0.0;
+};
+
+struct CaseRunOptions {
+  std::filesystem::path out_dir;    // the campaign directory
+  std::filesystem::path simulator;  // the hilstation binary that runs `simulate`
+  // Set by the engine on Ctrl-C: a running case is stopped and records no outcome, so that
+  // --resume runs it again.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+[[nodiscard]] std::filesystem::path case_directory(const std::filesystem::path& out_dir, int index);
+
+// Runs case `index`; nullopt when stopped through options.stop. Throws std::runtime_error when
+// the case directory cannot be written or the child cannot be started.
+std::optional<CaseOutcome> run_campaign_case(const CampaignConfig& campaign, int index,
+                                             const CaseRunOptions& options);
+
+// The outcome.json of a case directory, nullopt when the case has not run.
+[[nodiscard]] std::optional<CaseOutcome> read_case_outcome(const std::filesystem::path& case_dir);
+
+}  // namespace hilstation::daemon

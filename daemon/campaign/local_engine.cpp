@@ -1,0 +1,57 @@
+#include "daemon/campaign/local_engine.hpp"
+
+#include <algorithm>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "daemon/campaign/campaign_progress.hpp"
+#include "daemon/campaign/case_runner.hpp"
+
+namespace hilstation::daemon {
+
+int run_local_campaign(const LocalCampaign& run, const std::atomic<bool>& stop) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> halt{false};  // stop, or a worker's error
+  std::mutex mutex;
+  int done = 0, not_ok = 0;
+  std::exception_ptr error;
+  CampaignProgress progress(run.campaign->name, static_cast<int>(run.cases.size()), run.progress);
+  const CaseRunOptions options{.out_dir = run.out_dir, .simulator = run.simulator, .stop = &halt};
+
+  const auto worker = [&] {
+    for (std::size_t i = next++; i < run.cases.size() && !halt; i = next++) {
+      try {
+        const auto outcome = run_campaign_case(*run.campaign, run.cases[i], options);
+        if (!outcome) continue;
+        const std::lock_guard lock(mutex);
+        ++done;
+        if (outcome->status != "ok") ++not_ok;
+        progress.update(done, not_ok);
+      } catch (...) {
+        const std::lock_guard lock(mutex);
+        if (!error) error = std::current_exception();
+        halt = true;
+      }
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    const int jobs = std::clamp(run.jobs, 1, static_cast<int>(std::max<std::size_t>(1, run.cases.size())));
+    for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+    // The stop flag of the caller reaches the cases through `halt`.
+    std::jthread watcher([&](std::stop_token token) {
+      while (!token.stop_requested() && !halt) {
+        if (stop) halt = true;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    });
+    for (auto& t : pool) t.join();
+    watcher.request_stop();
+  }
+  if (error) std::rethrow_exception(error);
+  progress.finish(done, not_ok);
+  return static_cast<int>(run.cases.size()) - done;
+}
+
+}  // namespace hilstation::daemon
