@@ -52,6 +52,15 @@ double size_of(const CaseResult& r) {
                                                                : static_cast<double>(r.c.fault_wheel);
 }
 
+// A drawn range with room for the markers at its ends: every panel shows the whole range drawn,
+// so two panels compare at a glance.
+std::pair<double, double> padded(const DrawRange& r) {
+  const double pad = r.hi > r.lo ? 0.04 * (r.hi - r.lo) : 0.5;
+  return {r.lo - pad, r.hi + pad};
+}
+
+constexpr double kMaxWheels = 4.0;
+
 std::string size_label(const std::string& kind) {
   if (kind == "scale") return "effectiveness G";
   if (kind == "bias") return "bias [V]";
@@ -106,6 +115,10 @@ std::filesystem::path envelope_figure(const CampaignConfig& campaign, const Camp
       sp.y_label = size_label(kind);
       sp.x_label = "fault onset [s]";
       sp.series = {pass, fail};
+      sp.x_range = padded(campaign.fault.onset_s);
+      sp.y_range = kind == "scale"  ? padded(campaign.fault.scale)
+                   : kind == "bias" ? padded(campaign.fault.bias_V)
+                                    : std::pair{0.5, kMaxWheels + 0.5};
       fig.subplots.push_back(std::move(sp));
     }
   }
@@ -129,7 +142,7 @@ std::filesystem::path pass_rate_figure(const CampaignConfig& campaign, const Cam
     sp.title = dimension == std::string("fault_kind") ? "by fault kind" : "by wheel layout";
     sp.y_label = "pass rate [%]";
     sp.x_label = "";
-    sp.y_range = std::pair{0.0, 100.0};
+    sp.y_range = std::pair{-4.0, 104.0};  // a marker at 0 or 100 % stays whole
     sp.x_categories = categories;
     const double n_laws = static_cast<double>(campaign.laws.size());
     for (std::size_t l = 0; l < campaign.laws.size(); ++l) {
@@ -316,6 +329,16 @@ std::vector<std::filesystem::path> write_campaign_report(const CampaignConfig& c
   if (campaign.laws.size() == 2 && by_law.count(campaign.laws[0]) && by_law.count(campaign.laws[1])) {
     md += comparison_sentence(campaign.laws[0], by_law.at(campaign.laws[0]), campaign.laws[1],
                               by_law.at(campaign.laws[1])) + " " + paired_sentence(campaign, result) + "\n\n";
+  }
+  if (result.strata.count("law/fault_kind")) {
+    for (const std::string& law : campaign.laws) {
+      const auto& kinds_of = result.strata.at("law/fault_kind");
+      if (const auto it = kinds_of.find(law + "/none"); it != kinds_of.end()) {
+        md += "Without a fault, " + law_name(law) + " passes " + std::to_string(it->second.passes) +
+              " of " + std::to_string(it->second.cases) + " cases (" + percent(it->second.rate) + ").\n";
+      }
+    }
+    md += "\n";
   }
   if (!result.strata.empty()) {
     md += strata_table(result, "law", "law") + "\n";

@@ -214,6 +214,9 @@ Mapper axes_of(const Subplot& sp, const cv::Rect& area, const AxisTicks* shared_
     m.x = AxisTicks{.lo = 0.5, .hi = k + 0.5, .step = 1.0, .values = tick_values(1.0, k, 1.0)};
   } else if (shared_x != nullptr) {
     m.x = *shared_x;
+  } else if (sp.x_range) {
+    const auto [lo, hi] = sane_range(sp.x_range->first, sp.x_range->second);
+    m.x = ticks_within(lo, hi, std::max(3, area.width / 90));
   } else {
     const auto [lo, hi] = sane_range(xr.empty() ? 0.0 : xr.lo, xr.empty() ? 1.0 : xr.hi);
     m.x = ticks_within(lo, hi, std::max(3, area.width / 90));

@@ -57,6 +57,7 @@ struct Subplot {
   std::string hlines_label;    // legend entry for the reference lines (empty: none)
   std::string vlines_label;    // legend entry for the markers (empty: none)
   std::optional<std::pair<double, double>> y_range;  // fixed y limits instead of auto-scaling
+  std::optional<std::pair<double, double>> x_range;  // fixed x limits (a subplot of its own x)
   bool equal_aspect = false;  // x-y plot (trajectory): one scale on both axes, own x range
   // Categorical x axis: category k (0-based) sits at x = k + 1 and is labelled with its name
   // (a pass rate per stratum); the series then give x in those positions.
