@@ -151,3 +151,37 @@ TEST(Campaign, ACaseThatCrashesOrHangsIsRecordedWithItsStderr) {
 }
 
 }  // namespace
+
+namespace {
+
+// docs/results-campaign-rwa.md is what the code computes today: its 2,400 cases rerun with the
+// documented command from a folder laid out as the repository (config/, docs/), compared byte
+// for byte. Numerics are judged in the plain suite (under ASan the floating-point code is -O1).
+TEST(CampaignReport, RegeneratesTheCommittedCampaignResults) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the results' numbers are judged in the plain suite";
+#endif
+  const hilstation::test::ScratchDir dir("campaign_report_test");
+  const fs::path source(HILSTATION_SOURCE_DIR);
+  fs::create_directory_symlink(source / "config", dir / "config");
+  fs::create_directory(dir / "docs");
+  const std::string command = "hilstation campaign config/campaign_rwa_wheel_faults.toml --out "
+                              "runs/campaign-rwa --report docs/results-campaign-rwa.md";
+  int code = -1;
+  const std::string out = hilstation::test::run_shell(
+      "cd '" + dir.path().string() + "' && " + std::string(HILSTATION_BINARY) +
+          command.substr(command.find(' ')) + " 2>&1",
+      &code);
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_EQ(hilstation::test::read_text(dir / "docs" / "results-campaign-rwa.md"),
+            hilstation::test::read_text(source / "docs" / "results-campaign-rwa.md"))
+      << "docs/results-campaign-rwa.md is stale: regenerate it with `" << command << "`";
+  for (const auto& figure : fs::directory_iterator(dir / "docs")) {
+    if (figure.path().extension() != ".png") continue;
+    EXPECT_EQ(hilstation::test::read_text(figure.path()),
+              hilstation::test::read_text(source / "docs" / figure.path().filename()))
+        << figure.path().filename() << " is stale";
+  }
+}
+
+}  // namespace
