@@ -59,7 +59,9 @@ std::vector<int> cases_to_run(const CampaignConfig& campaign, const std::filesys
                               bool resume) {
   std::vector<int> cases;
   for (int i = 0; i < campaign.cases; ++i) {
-    if (!resume || !std::filesystem::exists(case_directory(dir, i) / "summary.json")) {
+    // A summary without an "ok" outcome is a case stopped between the two: run it again.
+    const auto outcome = resume ? read_case_outcome(case_directory(dir, i)) : std::nullopt;
+    if (!outcome || outcome->status != "ok") {
       cases.push_back(i);
     }
   }

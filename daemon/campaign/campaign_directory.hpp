@@ -23,7 +23,8 @@ namespace hilstation::daemon {
 void prepare_campaign_directory(const CampaignConfig& campaign, const std::filesystem::path& dir,
                                 bool resume);
 
-// The indices to run: all, or with `resume` the cases that have no summary.json.
+// The indices to run: all, or with `resume` the cases without an "ok" outcome (never run,
+// stopped, failed, crashed or timed out).
 [[nodiscard]] std::vector<int> cases_to_run(const CampaignConfig& campaign,
                                             const std::filesystem::path& dir, bool resume);
 

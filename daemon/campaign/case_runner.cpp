@@ -13,6 +13,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
+#include <cstdio>
 #include <chrono>
 #include <cstring>
 #include <fstream>
@@ -64,6 +66,36 @@ ordered_json outcome_json(const CaseOutcome& o) {
           {"signal", o.signal ? ordered_json(*o.signal) : ordered_json(nullptr)},
           {"stderr", o.stderr_text},
           {"wall_s", o.wall_s}};
+}
+
+// The child's own process group, so that a terminal's Ctrl-C reaches the engine only (it decides
+// what the running cases do); stdin and stdout empty, stderr into the case's stderr.log.
+void become_case_child(const std::filesystem::path& dir) {
+  setpgid(0, 0);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  const int in = open("/dev/null", O_RDONLY);
+  const int out = open("/dev/null", O_WRONLY);
+  const int err = open((dir / "stderr.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  dup2(in, STDIN_FILENO);
+  dup2(out, STDOUT_FILENO);
+  dup2(err, STDERR_FILENO);
+}
+
+pid_t fork_simulate(const SimulateCall& simulate, const std::filesystem::path& dir) {
+  const std::lock_guard lock(campaign_fork_mutex());
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
+  if (pid > 0) return pid;
+  become_case_child(dir);
+  int code = 1;
+  try {
+    code = simulate(dir / "case.toml", dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hilstation: %s\n", e.what());  // as main() words it
+  }
+  std::fflush(nullptr);
+  _exit(code);  // not exit(): the parent's atexit handlers and static objects are not ours
 }
 
 pid_t spawn_simulate(const std::filesystem::path& simulator, const std::filesystem::path& dir) {
@@ -129,6 +161,11 @@ std::optional<int> await_child(pid_t pid, std::chrono::steady_clock::time_point 
 
 }  // namespace
 
+std::mutex& campaign_fork_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 std::filesystem::path case_directory(const std::filesystem::path& out_dir, int index) {
   return out_dir / "cases" / case_directory_name(index);
 }
@@ -145,7 +182,8 @@ std::optional<CaseOutcome> run_campaign_case(const CampaignConfig& campaign, int
                                     rwa_config_toml(case_session(campaign, c)));
 
   const auto start = std::chrono::steady_clock::now();
-  const pid_t pid = spawn_simulate(options.simulator, dir);
+  const pid_t pid = options.simulator.empty() ? fork_simulate(options.simulate, dir)
+                                              : spawn_simulate(options.simulator, dir);
   bool timed_out = false;
   const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                     std::chrono::duration<double>(campaign.case_timeout_s));

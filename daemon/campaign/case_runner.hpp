@@ -1,7 +1,10 @@
 #pragma once
-// Running one case: its case.toml written from the campaign, then `hilstation simulate` on it as
+// Running one case: its case.toml written from the campaign, then `hilstation simulate` on it in
 // a child process (a case that crashes takes only itself down), watched against the campaign's
-// timeout, its stderr kept. Every case that ran leaves DIR/cases/NNNNN/outcome.json, written
+// timeout, its stderr kept. The child is a fork of this process calling the simulate command's
+// code: a fresh hilstation spends 0.18 s loading its 250 shared libraries (mostly OpenCV's
+// codecs), far longer than a 60 s RWA case takes to simulate. With `simulator` set, the child
+// execs that binary's `simulate` instead (another build, or a test's stand-in). Every case that ran leaves DIR/cases/NNNNN/outcome.json, written
 // last and atomically: a case directory without one is a case still to run (--resume).
 //
 //   status "ok"       the session ran to its end or to a safe stop: summary.json holds its figures
@@ -11,6 +14,8 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -27,13 +32,22 @@ struct CaseOutcome {
   double wall_s = 0.0;
 };
 
+// `hilstation simulate CASE_TOML --out DIR --quiet` as a call (the CLI provides it): exit code.
+using SimulateCall =
+    std::function<int(const std::filesystem::path& case_toml, const std::filesystem::path& out_dir)>;
+
 struct CaseRunOptions {
-  std::filesystem::path out_dir;    // the campaign directory
-  std::filesystem::path simulator;  // the hilstation binary that runs `simulate`
+  std::filesystem::path out_dir;  // the campaign directory
+  SimulateCall simulate;          // run in a fork of this process ...
+  std::filesystem::path simulator;  // ... or, when set, exec this hilstation binary
   // Set by the engine on Ctrl-C: a running case is stopped and records no outcome, so that
   // --resume runs it again.
   const std::atomic<bool>* stop = nullptr;
 };
+
+// Held by whatever writes to a stdio stream while cases run (the progress line): a fork taken
+// while another thread holds a stream's lock would leave the child's stream locked for ever.
+[[nodiscard]] std::mutex& campaign_fork_mutex();
 
 [[nodiscard]] std::filesystem::path case_directory(const std::filesystem::path& out_dir, int index);
 

@@ -17,7 +17,8 @@ int run_local_campaign(const LocalCampaign& run, const std::atomic<bool>& stop) 
   int done = 0, not_ok = 0;
   std::exception_ptr error;
   CampaignProgress progress(run.campaign->name, static_cast<int>(run.cases.size()), run.progress);
-  const CaseRunOptions options{.out_dir = run.out_dir, .simulator = run.simulator, .stop = &halt};
+  const CaseRunOptions options{
+      .out_dir = run.out_dir, .simulate = run.simulate, .simulator = run.simulator, .stop = &halt};
 
   const auto worker = [&] {
     for (std::size_t i = next++; i < run.cases.size() && !halt; i = next++) {

@@ -7,13 +7,15 @@
 #include <vector>
 
 #include "daemon/campaign/campaign_config.hpp"
+#include "daemon/campaign/case_runner.hpp"
 
 namespace hilstation::daemon {
 
 struct LocalCampaign {
   const CampaignConfig* campaign = nullptr;
   std::filesystem::path out_dir;
-  std::filesystem::path simulator;  // the hilstation binary
+  SimulateCall simulate;            // how a case runs (daemon/campaign/case_runner.hpp) ...
+  std::filesystem::path simulator;  // ... or the binary it execs, when set
   std::vector<int> cases;           // indices to run
   int jobs = 1;
   bool progress = true;

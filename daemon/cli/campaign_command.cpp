@@ -13,7 +13,6 @@
 #include "daemon/campaign/case_runner.hpp"
 #include "daemon/campaign/local_engine.hpp"
 #include "daemon/cli/commands.hpp"
-#include "daemon/cli/installed_files.hpp"
 
 namespace hilstation::daemon {
 
@@ -61,11 +60,12 @@ int run_campaign(const CampaignOptions& o) {
   CampaignConfig campaign = load_campaign_config(o.file);
   if (o.cases > 0) campaign.cases = o.cases;
   const std::filesystem::path dir = std::filesystem::absolute(o.out);
-  const std::filesystem::path simulator = o.simulator.empty() ? self_binary() : std::filesystem::path(o.simulator);
+  const std::filesystem::path simulator = o.simulator;
   if (!o.case_range.empty()) {  // one task of an engine: run the cases, record their outcomes
     const auto [first, last] = case_range(o.case_range, campaign.cases);
     for (int i = first; i <= last; ++i) {
-      (void)run_campaign_case(campaign, i, {.out_dir = dir, .simulator = simulator});
+      (void)run_campaign_case(
+          campaign, i, {.out_dir = dir, .simulate = simulate_session_file, .simulator = simulator});
     }
     return 0;
   }
@@ -89,7 +89,12 @@ int run_campaign(const CampaignOptions& o) {
   sigaction(SIGINT, &action, &old_int);
   sigaction(SIGTERM, &action, &old_term);
   const int not_run = run_local_campaign(
-      {.campaign = &campaign, .out_dir = dir, .simulator = simulator, .cases = cases, .jobs = jobs},
+      {.campaign = &campaign,
+       .out_dir = dir,
+       .simulate = simulate_session_file,
+       .simulator = simulator,
+       .cases = cases,
+       .jobs = jobs},
       g_campaign_stop);
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
@@ -122,7 +127,7 @@ void add_campaign_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--jobs", o->jobs, "Cases at once (local: default the cores; slurm: the "
                                      "array's %K unless slurm.max_parallel)")
       ->check(CLI::Range(1, 4096));
-  cmd->add_flag("--resume", o->resume, "Run only the cases of --out without a summary");
+  cmd->add_flag("--resume", o->resume, "Run only the cases of --out that have not ended \"ok\" (never run, stopped, failed, crashed)");
   cmd->add_option("--cases", o->cases, "Number of cases (overrides campaign.cases)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--case", o->case_range,
@@ -135,7 +140,8 @@ void add_campaign_command(CLI::App& app, int& exit_code) {
                   "Also write the report here, its figures beside it (e.g. "
                   "docs/results-campaign-rwa.md)");
   cmd->add_option("--simulator", o->simulator,
-                  "The hilstation binary that runs the cases (default: this one)");
+                  "Run each case by exec'ing this hilstation binary's simulate (default: a fork "
+                  "of this process, which spares each case the binary's 0.2 s start)");
   cmd->callback([o, &exit_code] {
     if (o->dry_run && o->engine != "slurm") throw std::invalid_argument("--dry-run is for --engine slurm");
     exit_code = run_campaign(*o);

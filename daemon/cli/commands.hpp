@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
+
 namespace hilstation::daemon {
 
 void add_version_command(CLI::App& app, int& exit_code);
@@ -21,5 +23,9 @@ void add_runs_command(CLI::App& app, int& exit_code);
 void add_compare_command(CLI::App& app, int& exit_code);
 void add_config_command(CLI::App& app, int& exit_code);
 void add_campaign_command(CLI::App& app, int& exit_code);
+
+// `hilstation simulate CONFIG --out DIR --quiet` as a call: its exit code; throws as the command
+// does (a campaign runs its cases through it, daemon/campaign/case_runner.hpp).
+int simulate_session_file(const std::filesystem::path& config, const std::filesystem::path& out_dir);
 
 }  // namespace hilstation::daemon

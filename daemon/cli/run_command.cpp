@@ -201,6 +201,14 @@ void add_run_command(CLI::App& app, int& exit_code) {
                       SessionMode::Hil);
 }
 
+int simulate_session_file(const std::filesystem::path& config, const std::filesystem::path& out_dir) {
+  RunOptions o;
+  o.config_path = config.string();
+  o.out_dir = out_dir.string();
+  o.quiet = true;
+  return run(o, SessionMode::Simulate);
+}
+
 void add_simulate_command(CLI::App& app, int& exit_code) {
   add_session_command(app, exit_code, "simulate",
                       "Run the same session offline, faster than real time, board emulated in "
