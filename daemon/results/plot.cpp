@@ -267,12 +267,12 @@ void draw_references(cv::Mat& img, const Subplot& sp, const Mapper& m) {
 void draw_marker(cv::Mat& img, Marker marker, cv::Point2d at, const cv::Scalar& color) {
   constexpr double kHalf = 4.0;
   if (marker == Marker::Circle) {
-    cv::circle(img, fixed_point(at.x, at.y), static_cast<int>(kHalf * kShiftScale), color, 1,
+    cv::circle(img, fixed_point(at.x, at.y), static_cast<int>(kHalf * kShiftScale), color, 2,
                cv::LINE_AA, kShift);
   } else if (marker == Marker::Cross) {
     for (const double side : {-1.0, 1.0}) {
       cv::line(img, fixed_point(at.x - kHalf, at.y - side * kHalf),
-               fixed_point(at.x + kHalf, at.y + side * kHalf), color, 1, cv::LINE_AA, kShift);
+               fixed_point(at.x + kHalf, at.y + side * kHalf), color, 2, cv::LINE_AA, kShift);
     }
   }
 }

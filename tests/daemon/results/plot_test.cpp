@@ -181,6 +181,35 @@ TEST(Plot, DrawsATrajectoryWithEqualAxisScale) {
   EXPECT_NEAR(x1 - x0, y1 - y0, 3);
 }
 
+// Markers without a line (a campaign's envelope): each point is drawn where it lies, nothing in
+// between; a categorical axis spans the categories whatever the data.
+TEST(Plot, DrawsMarkersWithoutALineAndACategoricalAxis) {
+  Subplot sp;
+  sp.title = "scatter";
+  sp.x_categories = {"a", "b", "c"};
+  sp.y_range = std::pair{0.0, 1.0};
+  Series pass;
+  pass.label = "pass";
+  pass.color = Rgb{0, 200, 0};
+  pass.line_width_px = 0;
+  pass.marker = Marker::Circle;
+  pass.x = {1.0, 3.0};
+  pass.y = {0.5, 0.5};
+  sp.series = {pass};
+  Figure fig;
+  fig.subplots = {sp};
+  fig.share_x = false;
+  fig.width_px = 900;
+  fig.height_px = 400;
+  const cv::Mat img = render_figure(fig);
+  ASSERT_FALSE(img.empty());
+  // Two markers, left and right of the middle; nothing of the colour in the middle third.
+  const int w = img.cols - 200;  // leave out the legend
+  EXPECT_GT(count_color(img, Rgb{0, 200, 0}, cv::Rect(0, 0, w / 3, img.rows)), 5);
+  EXPECT_EQ(count_color(img, Rgb{0, 200, 0}, cv::Rect(w / 3 + 20, 0, w / 3 - 40, img.rows)), 0);
+  EXPECT_GT(count_color(img, Rgb{0, 200, 0}, cv::Rect(2 * w / 3, 0, w / 3, img.rows)), 5);
+}
+
 TEST(Plot, ReportsAnUnwritablePath) {
   std::string error;
   Figure fig;
