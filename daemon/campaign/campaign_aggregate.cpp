@@ -102,6 +102,16 @@ PassRate wilson_interval(int passes, int cases, double z) {
   return r;
 }
 
+LawDistributions law_distributions(const CampaignResult& result, const std::string& law) {
+  LawDistributions d;
+  for (const CaseResult& r : result.cases) {
+    if (r.c.law != law || r.status != "ok") continue;
+    if (r.settling_time_s) d.settling_time_s.push_back(*r.settling_time_s);
+    if (r.tail_deg && std::isfinite(*r.tail_deg)) d.tail_deg.push_back(*r.tail_deg);
+  }
+  return d;
+}
+
 double percentile(std::vector<double> values, double p) {
   if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(values.begin(), values.end());
@@ -174,14 +184,9 @@ nlohmann::ordered_json campaign_json(const CampaignConfig& campaign, const Campa
 
   ordered_json settling, tail, verdicts;
   for (const std::string& law : campaign.laws) {
-    std::vector<double> s, t;
-    for (const CaseResult& r : result.cases) {
-      if (r.c.law != law || r.status != "ok") continue;
-      if (r.settling_time_s) s.push_back(*r.settling_time_s);
-      if (r.tail_deg && std::isfinite(*r.tail_deg)) t.push_back(*r.tail_deg);
-    }
-    settling[law] = distribution_json(s);
-    tail[law] = distribution_json(t);
+    const LawDistributions d = law_distributions(result, law);
+    settling[law] = distribution_json(d.settling_time_s);
+    tail[law] = distribution_json(d.tail_deg);
   }
   for (const CaseResult& r : result.cases) {
     auto& v = verdicts[r.c.law][r.verdict];

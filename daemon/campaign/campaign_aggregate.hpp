@@ -52,6 +52,14 @@ struct CampaignResult {
 [[nodiscard]] CampaignResult aggregate_campaign(const CampaignConfig& campaign,
                                                 const std::filesystem::path& out_dir);
 
+// The settling times (of the cases that settled) and the tails of one law's "ok" cases.
+struct LawDistributions {
+  std::vector<double> settling_time_s;
+  std::vector<double> tail_deg;
+};
+[[nodiscard]] LawDistributions law_distributions(const CampaignResult& result,
+                                                 const std::string& law);
+
 // Nearest-rank percentile (the smallest value with at least p % of the values at or below it):
 // always one of the values, so a report's number is a case's number. NaN for none.
 [[nodiscard]] double percentile(std::vector<double> values, double p);

@@ -360,12 +360,9 @@ std::vector<std::filesystem::path> write_campaign_report(const CampaignConfig& c
         "(nearest-rank percentiles):\n\n| law | settled | settling p50 | p90 | max | tail p50 | tail p95 |\n"
         "|---|---:|---:|---:|---:|---:|---:|\n";
   for (const std::string& law : campaign.laws) {
-    std::vector<double> s, t;
-    for (const CaseResult& r : result.cases) {
-      if (r.c.law != law || r.status != "ok") continue;
-      if (r.settling_time_s) s.push_back(*r.settling_time_s);
-      if (r.tail_deg && std::isfinite(*r.tail_deg)) t.push_back(*r.tail_deg);
-    }
+    const LawDistributions spread = law_distributions(result, law);
+    const std::vector<double>& s = spread.settling_time_s;
+    const std::vector<double>& t = spread.tail_deg;
     const auto p = [](const std::vector<double>& v, double q, const char* format) {
       return v.empty() ? std::string("-") : fmt(format, percentile(v, q));
     };
