@@ -1,13 +1,13 @@
-// The case supervisor: posix_spawn (safe in a process whose other threads run cases too), the
-// child in its own process group (a terminal's Ctrl-C reaches the engine, which decides), its
-// end awaited on a pidfd with the timeout as the poll's.
+// The case supervisor: the child forked under the lock every stdio writer of the engine takes
+// (other threads run cases too), in its own process group and dying with the engine; its end
+// awaited on a pidfd with the timeout as the poll's.
 
 #include "daemon/campaign/case_runner.hpp"
 
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,8 +25,6 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon/campaign/campaign_case.hpp"
-
-extern char** environ;
 
 namespace hilstation::daemon {
 
@@ -69,9 +67,13 @@ ordered_json outcome_json(const CaseOutcome& o) {
 }
 
 // The child's own process group, so that a terminal's Ctrl-C reaches the engine only (it decides
-// what the running cases do); stdin and stdout empty, stderr into the case's stderr.log.
-void become_case_child(const std::filesystem::path& dir) {
+// what the running cases do), and its death with the engine's (a killed campaign leaves no case
+// running that a --resume would race); stdin and stdout empty, stderr into the case's stderr.log.
+void become_case_child(const std::filesystem::path& dir, pid_t engine) {
   setpgid(0, 0);
+  prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (getppid() != engine) _exit(1);  // the engine died before the line above
+
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   const int in = open("/dev/null", O_RDONLY);
@@ -82,50 +84,44 @@ void become_case_child(const std::filesystem::path& dir) {
   dup2(err, STDERR_FILENO);
 }
 
-pid_t fork_simulate(const SimulateCall& simulate, const std::filesystem::path& dir) {
+// Forks a case's child and runs `body` in it (which never returns).
+template <class Body>
+pid_t fork_case_child(const std::filesystem::path& dir, const Body& body) {
   const std::lock_guard lock(campaign_fork_mutex());
+  const pid_t engine = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
   if (pid > 0) return pid;
-  become_case_child(dir);
-  int code = 1;
-  try {
-    code = simulate(dir / "case.toml", dir);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hilstation: %s\n", e.what());  // as main() words it
-  }
-  std::fflush(nullptr);
-  _exit(code);  // not exit(): the parent's atexit handlers and static objects are not ours
+  become_case_child(dir, engine);
+  body();
+  _exit(1);
 }
 
-pid_t spawn_simulate(const std::filesystem::path& simulator, const std::filesystem::path& dir) {
-  const std::string bin = simulator.string();
-  const std::string config = (dir / "case.toml").string();
-  const std::string out = dir.string();
-  const std::string err = (dir / "stderr.log").string();
-  std::vector<std::string> args{bin, "simulate", config, "--out", out, "--quiet"};
+pid_t fork_simulate(const SimulateCall& simulate, const std::filesystem::path& dir) {
+  return fork_case_child(dir, [&] {
+    int code = 1;
+    try {
+      code = simulate(dir / "case.toml", dir);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hilstation: %s\n", e.what());  // as main() words it
+    }
+    std::fflush(nullptr);
+    _exit(code);  // not exit(): the parent's atexit handlers and static objects are not ours
+  });
+}
+
+pid_t exec_simulate(const std::filesystem::path& simulator, const std::filesystem::path& dir) {
+  std::vector<std::string> args{simulator.string(), "simulate", (dir / "case.toml").string(),
+                                "--out", dir.string(), "--quiet"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&files, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&files, STDERR_FILENO, err.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-  posix_spawnattr_setpgroup(&attr, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, bin.c_str(), &files, &attr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&files);
-  posix_spawnattr_destroy(&attr);
-  if (rc != 0) {
-    throw std::runtime_error("cannot start " + bin + " simulate: " + std::strerror(rc));
-  }
-  return pid;
+  return fork_case_child(dir, [&] {
+    execv(argv[0], argv.data());
+    std::fprintf(stderr, "hilstation campaign: cannot run %s: %s\n", argv[0], std::strerror(errno));
+    std::fflush(nullptr);
+    _exit(127);
+  });
 }
 
 // Waits for the child: its wait status, or nullopt when the deadline or a stop came first (the
@@ -183,7 +179,7 @@ std::optional<CaseOutcome> run_campaign_case(const CampaignConfig& campaign, int
 
   const auto start = std::chrono::steady_clock::now();
   const pid_t pid = options.simulator.empty() ? fork_simulate(options.simulate, dir)
-                                              : spawn_simulate(options.simulator, dir);
+                                              : exec_simulate(options.simulator, dir);
   bool timed_out = false;
   const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                     std::chrono::duration<double>(campaign.case_timeout_s));

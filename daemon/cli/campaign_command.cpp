@@ -141,7 +141,8 @@ void add_campaign_command(CLI::App& app, int& exit_code) {
                   "docs/results-campaign-rwa.md)");
   cmd->add_option("--simulator", o->simulator,
                   "Run each case by exec'ing this hilstation binary's simulate (default: a fork "
-                  "of this process, which spares each case the binary's 0.2 s start)");
+                  "of this process, which spares each case the binary's 0.2 s start)")
+      ->check(CLI::ExistingFile);
   cmd->callback([o, &exit_code] {
     if (o->dry_run && o->engine != "slurm") throw std::invalid_argument("--dry-run is for --engine slurm");
     exit_code = run_campaign(*o);

@@ -82,7 +82,9 @@ TEST(Campaign, TheSmokeCampaignRunsEveryCaseAndTheSlidingModeLawPassesMoreThanPd
   EXPECT_EQ(without_timing(read_json(dir / "c" / "campaign.json")), without_timing(j));
 }
 
-TEST(Campaign, ResumeAfterCtrlCRunsOnlyTheMissingCasesAndAggregatesTheSame) {
+// Stops a campaign with `signal` after a few cases, resumes it, and compares it with one run
+// whole: the cases that had ended are not run again, and the aggregate is the same.
+void expect_resume_after(int signal, int exit_code) {
   const hilstation::test::ScratchDir dir("campaign_test");
   const fs::path whole = dir / "whole", cut = dir / "cut";
   int code = -1;
@@ -96,8 +98,8 @@ TEST(Campaign, ResumeAfterCtrlCRunsOnlyTheMissingCasesAndAggregatesTheSame) {
     while (outcomes_in(cut) < 4 && std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(20ms);
     }
-    campaign.signal(SIGINT);
-    EXPECT_EQ(campaign.wait(60s), 130);
+    campaign.signal(signal);
+    EXPECT_EQ(campaign.wait(60s), exit_code);
   }
   const int done = outcomes_in(cut);
   ASSERT_GE(done, 4);
@@ -114,6 +116,15 @@ TEST(Campaign, ResumeAfterCtrlCRunsOnlyTheMissingCasesAndAggregatesTheSame) {
   EXPECT_THAT(out, HasSubstr("/" + std::to_string(24 - done) + " cases"));
   for (const auto& [c, t] : before) EXPECT_EQ(fs::last_write_time(c / "outcome.json"), t) << c;
   EXPECT_EQ(without_timing(read_json(cut / "campaign.json")), without_timing(read_json(whole / "campaign.json")));
+}
+
+TEST(Campaign, ResumeAfterCtrlCRunsOnlyTheMissingCasesAndAggregatesTheSame) {
+  expect_resume_after(SIGINT, 130);
+}
+
+// A killed engine takes its running cases with it (none is left to race the resume).
+TEST(Campaign, ResumeAfterSigkillRunsOnlyTheMissingCasesAndAggregatesTheSame) {
+  expect_resume_after(SIGKILL, 128 + SIGKILL);
 }
 
 TEST(Campaign, ACaseThatCrashesOrHangsIsRecordedWithItsStderr) {
