@@ -17,6 +17,9 @@ packages=(
   # matlab/load_run.m under test: octave-cli prints figures headless through gnuplot's PNG
   # terminal (gnuplot-nox, no X server, no Ghostscript); Octave's default font is FreeSans.
   octave gnuplot-nox fonts-freefont-otf
+  # The Slurm campaign engine under test: tests/support/slurm_cluster.sh runs a private one-node
+  # cluster (munged, slurmctld, slurmd) from a scratch folder, nothing of /etc configured.
+  slurm-wlm munge
 )
 
 missing=()
