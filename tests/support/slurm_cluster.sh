@@ -132,6 +132,9 @@ AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
 MpiDefault=none
 ReturnToService=2
+# Slurm holds back batch launches up to 3 s by default, to bunch them: each wave of a throttled
+# array (--array=...%K) started 3 s after the previous one ended.
+SchedulerParameters=batch_sched_delay=0
 NodeName=$host NodeAddr=127.0.0.1 $node State=UNKNOWN
 PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF
