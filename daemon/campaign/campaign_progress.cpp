@@ -34,29 +34,29 @@ CampaignProgress::CampaignProgress(std::string name, int total, bool enabled, st
       out_(out),
       terminal_(isatty(fileno(out)) == 1) {}
 
-void CampaignProgress::update(int done, int not_ok) {
+void CampaignProgress::update(int done, int not_ok, const std::string& note) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   const double since = std::chrono::duration<double>(now - printed_).count();
   if (since < (terminal_ ? 0.25 : kLogInterval_s)) return;
   printed_ = now;
-  print(done, not_ok, false);
+  print(done, not_ok, false, note);
 }
 
 void CampaignProgress::finish(int done, int not_ok) {
   if (enabled_) print(done, not_ok, true);
 }
 
-void CampaignProgress::print(int done, int not_ok, bool last) {
+void CampaignProgress::print(int done, int not_ok, bool last, const std::string& note) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = elapsed > 0.0 ? done / elapsed : 0.0;
   const std::lock_guard lock(campaign_fork_mutex());
   const std::string eta =
       last ? "took " + duration_text(elapsed)
            : rate > 0.0 ? "ETA " + duration_text((total_ - done) / rate) : "ETA -";
-  std::fprintf(out_, "%scampaign %s: %d/%d cases, %d not ok, %.1f cases/s, %s%s",
+  std::fprintf(out_, "%scampaign %s: %d/%d cases, %d not ok, %.1f cases/s, %s%s%s%s",
                terminal_ ? "\r" : "", name_.c_str(), done, total_, not_ok, rate, eta.c_str(),
-               terminal_ && !last ? "   " : "\n");
+               note.empty() ? "" : "; ", note.c_str(), terminal_ && !last ? "   " : "\n");
   std::fflush(out_);
 }
 

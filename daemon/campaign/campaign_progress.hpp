@@ -1,7 +1,8 @@
 #pragma once
 // The progress line of a running campaign, for either engine: cases done of the total, how many
 // did not end "ok", the rate and the time left. On a terminal it rewrites one line; into a file
-// or a pipe (a batch job's log) it writes a line every kLogInterval_s.
+// or a pipe (a batch job's log) it writes a line every kLogInterval_s. An engine may add a note
+// (the Slurm engine: its tasks running and pending).
 
 #include <chrono>
 #include <cstdio>
@@ -12,13 +13,13 @@ namespace hilstation::daemon {
 class CampaignProgress {
  public:
   CampaignProgress(std::string name, int total, bool enabled, std::FILE* out = stderr);
-  void update(int done, int not_ok);
+  void update(int done, int not_ok, const std::string& note = {});
   void finish(int done, int not_ok);
 
   static constexpr double kLogInterval_s = 10.0;
 
  private:
-  void print(int done, int not_ok, bool last);
+  void print(int done, int not_ok, bool last, const std::string& note = {});
 
   std::string name_;
   int total_;

@@ -20,9 +20,9 @@
 #include <thread>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
-#include "daemon/session/session_support.hpp"
+#include "daemon/campaign/campaign_progress.hpp"
+#include "daemon/campaign/case_runner.hpp"
 
 extern char** environ;
 
@@ -53,10 +53,6 @@ bool has_whitespace(const std::string& text) {
 std::string range_text(const CaseRange& range) {
   return range.first == range.last ? std::to_string(range.first)
                                    : fmt::format("{}-{}", range.first, range.last);
-}
-
-fs::path outcome_file(const fs::path& out_dir, int index) {
-  return out_dir / "cases" / fmt::format("{:05d}", index) / "outcome.json";
 }
 
 struct ToolResult {
@@ -188,15 +184,16 @@ int max_array_size() {
   return 1001;  // Slurm's default, when this version does not print it
 }
 
-// cases_per_task as given, or raised until the array fits the cluster's MaxArraySize.
-int chunk_for_cluster(const SlurmCampaign& campaign, int max_tasks) {
-  const int cases = static_cast<int>(campaign.cases.size());
-  const int chunk = std::max(campaign.options.cases_per_task, (cases + max_tasks - 1) / max_tasks);
-  if (chunk != campaign.options.cases_per_task) {
+// cases_per_task as configured, or raised so that the array fits the cluster's MaxArraySize.
+int chunk_for_cluster(const SlurmCampaign& run, int max_tasks) {
+  const int configured = run.campaign->slurm.cases_per_task;
+  const int cases = static_cast<int>(run.cases.size());
+  const int chunk = std::max(configured, (cases + max_tasks - 1) / max_tasks);
+  if (chunk != configured) {
     std::fprintf(stderr,
                  "slurm: cases_per_task raised from %d to %d: the cluster's MaxArraySize allows "
                  "%d tasks in one array\n",
-                 campaign.options.cases_per_task, chunk, max_tasks);
+                 configured, chunk, max_tasks);
   }
   return chunk;
 }
@@ -239,13 +236,11 @@ class OutcomeCounter {
   const std::vector<int>& missing() const { return pending_; }
 
  private:
-  // Empty while the file is absent or still being written (it does not parse yet).
+  // Empty while the case has not run (its outcome.json is written last, atomically).
   std::optional<std::string> read_status(int index) const {
-    std::ifstream in(outcome_file(out_dir_, index));
-    if (!in) return std::nullopt;
-    const nlohmann::json outcome = nlohmann::json::parse(in, nullptr, false);
-    if (outcome.is_discarded() || !outcome.is_object()) return std::nullopt;
-    return outcome.value("status", std::string("unknown"));
+    const auto outcome = read_case_outcome(case_directory(out_dir_, index));
+    if (!outcome) return std::nullopt;
+    return outcome->status;
   }
 
   fs::path out_dir_;
@@ -311,70 +306,24 @@ std::map<int, std::string> task_endings(const std::string& job_id) {
   return endings;
 }
 
-class ProgressPrinter {
- public:
-  explicit ProgressPrinter(bool enabled) : enabled_(enabled), tty_(isatty(STDERR_FILENO) != 0) {}
-  ~ProgressPrinter() {
-    if (enabled_ && tty_ && printed_) std::fprintf(stderr, "\n");
-  }
-  ProgressPrinter(const ProgressPrinter&) = delete;
-  ProgressPrinter& operator=(const ProgressPrinter&) = delete;
-
-  // In place on a terminal; in a log, a line when the text changed, at most every 10 s.
-  void show(const std::string& text, bool final = false) {
-    if (!enabled_) return;
-    const auto now = Clock::now();
-    if (tty_) {
-      std::fprintf(stderr, "\r%s\033[K", text.c_str());
-    } else if (final ? text != last_ : (text != last_ && now - last_line_ >= 10s)) {
-      std::fprintf(stderr, "%s\n", text.c_str());
-      last_ = text;
-      last_line_ = now;
-    }
-    printed_ = true;
-  }
-
-  // A message on its own line, not mixed into the progress line.
-  void message(const std::string& text) {
-    if (enabled_ && tty_ && printed_) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "%s\n", text.c_str());
-    printed_ = false;
-  }
-
- private:
-  bool enabled_;
-  bool tty_;
-  bool printed_ = false;
-  std::string last_;
-  Clock::time_point last_line_{};
-};
-
-std::string progress_text(const std::string& job_id, const OutcomeCounter& outcomes,
-                          std::size_t cases, const QueueState& queue, Clock::time_point started) {
-  std::string text = fmt::format("slurm job {}: {}/{} cases done, {} failed; {} tasks running, {} pending",
-                                 job_id, outcomes.done(), cases, outcomes.failed(), queue.running,
-                                 queue.pending);
+// What the queue holds, for the progress line: "3 tasks running, 5 pending (Priority)".
+std::string queue_note(const QueueState& queue) {
+  std::string note = fmt::format("{} tasks running, {} pending", queue.running, queue.pending);
   if (queue.running == 0 && queue.pending > 0 && !queue.pending_reason.empty() &&
       queue.pending_reason != "None") {
-    text += " (" + queue.pending_reason + ")";
+    note += " (" + queue.pending_reason + ")";
   }
-  if (outcomes.done() > 0 && outcomes.done() < cases) {
-    const auto elapsed = Clock::now() - started;
-    const auto eta = std::chrono::duration_cast<std::chrono::seconds>(
-        elapsed * static_cast<double>(cases - outcomes.done()) / static_cast<double>(outcomes.done()));
-    text += ", ETA " + format_duration(eta);
-  }
-  return text;
+  return note;
 }
 
-// Waits one poll period, or less when a stop signal arrives.
-bool sleep_unless_stopped() {
+// Waits one poll period, or less when a stop is requested.
+bool sleep_unless_stopped(const std::atomic<bool>& stop) {
   const auto until = Clock::now() + kPollPeriod;
   while (Clock::now() < until) {
-    if (StopSignals::flag().load()) return false;
+    if (stop) return false;
     std::this_thread::sleep_for(100ms);
   }
-  return !StopSignals::flag().load();
+  return !stop;
 }
 
 std::string submit(const fs::path& script) {
@@ -390,67 +339,118 @@ std::string submit(const fs::path& script) {
   return job_id;
 }
 
-void report_missing(const SlurmCampaign& campaign, const std::string& job_id,
-                    const std::vector<int>& missing, ProgressPrinter& printer) {
+// On a terminal the progress line is still open: a message starts on a line of its own.
+void say(const std::string& text) {
+  std::fprintf(stderr, "%s%s\n", isatty(STDERR_FILENO) == 1 ? "\n" : "", text.c_str());
+}
+
+void report_missing(const SlurmCampaign& run, int cases_per_task, const std::string& job_id,
+                    const std::vector<int>& missing) {
   const std::map<int, std::string> endings = task_endings(job_id);
-  const auto chunks = slurm_task_chunks(campaign.cases, campaign.options.cases_per_task);
-  printer.message(fmt::format(
+  const auto chunks = slurm_task_chunks(run.cases, cases_per_task);
+  say(fmt::format(
       "slurm: {} of {} cases have no outcome: their task ended before writing it. Read the task's "
       "log, raise time_limit or lower cases_per_task in [slurm] if it ran out of time, then rerun "
       "with --resume to run only these:",
-      missing.size(), campaign.cases.size()));
+      missing.size(), run.cases.size()));
   // Task i holds the entries [i*c, i*c+c-1] of the case list; `missing` is ascending too.
   std::map<int, std::vector<int>> lost_by_task;
   std::size_t position = 0;
   for (const int index : missing) {
-    while (campaign.cases[position] != index) ++position;
-    lost_by_task[static_cast<int>(position) / campaign.options.cases_per_task].push_back(index);
+    while (run.cases[position] != index) ++position;
+    lost_by_task[static_cast<int>(position) / cases_per_task].push_back(index);
   }
   for (const auto& [task, lost] : lost_by_task) {
     std::string cases;
     for (const int index : lost) cases += (cases.empty() ? "" : " ") + std::to_string(index);
     const auto ending = endings.find(task);
-    printer.message(fmt::format(
-        "  task {} (cases {}): {}; no outcome for case{} {}; log {}", task,
-        chunk_text(chunks[static_cast<std::size_t>(task)]),
-        ending != endings.end() ? ending->second : "ended (Slurm no longer lists it)",
-        lost.size() == 1 ? "" : "s", cases,
-        (campaign.out_dir / "slurm" / fmt::format("{}_{}.out", job_id, task)).string()));
+    std::fprintf(stderr, "  task %d (cases %s): %s; no outcome for case%s %s; log %s\n", task,
+                 chunk_text(chunks[static_cast<std::size_t>(task)]).c_str(),
+                 ending != endings.end() ? ending->second.c_str() : "ended (Slurm no longer lists it)",
+                 lost.size() == 1 ? "" : "s", cases.c_str(),
+                 (run.out_dir / "slurm" / fmt::format("{}_{}.out", job_id, task)).c_str());
   }
 }
 
-std::string array_line(const SlurmCampaign& campaign, std::size_t tasks) {
-  const int parallel = campaign.options.max_parallel > 0 ? campaign.options.max_parallel : campaign.jobs;
-  return fmt::format("#SBATCH --array=0-{}%{}\n", tasks - 1, parallel);
-}
-
-void validate(const SlurmCampaign& campaign) {
-  const SlurmOptions& o = campaign.options;
-  if (campaign.cases.empty()) throw std::invalid_argument("the Slurm engine got no cases to run");
-  if (!std::is_sorted(campaign.cases.begin(), campaign.cases.end()) ||
-      std::adjacent_find(campaign.cases.begin(), campaign.cases.end()) != campaign.cases.end()) {
+void validate(const SlurmCampaign& run) {
+  const SlurmOptions& o = run.campaign->slurm;
+  if (run.cases.empty()) throw std::invalid_argument("the Slurm engine got no cases to run");
+  if (!std::is_sorted(run.cases.begin(), run.cases.end()) ||
+      std::adjacent_find(run.cases.begin(), run.cases.end()) != run.cases.end()) {
     throw std::invalid_argument("the Slurm engine's case indices must be ascending and distinct");
   }
   if (o.cases_per_task < 1) throw std::invalid_argument("[slurm] cases_per_task must be at least 1");
-  if (o.max_parallel < 0) throw std::invalid_argument("[slurm] max_parallel must be 0 (the --jobs value) or more");
-  if (o.max_parallel == 0 && campaign.jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
-  parse_slurm_time_limit(o.time_limit);
-  for (const auto* path : {&campaign.campaign_file, &campaign.out_dir, &campaign.hilstation_binary}) {
-    if (!path->is_absolute()) {
-      throw std::invalid_argument("the Slurm engine needs absolute paths (the nodes do not share "
-                                  "this shell's folder): " + path->string());
-    }
+  if (o.max_parallel < 0) {
+    throw std::invalid_argument("[slurm] max_parallel must be 0 (the --jobs value) or more");
   }
-  if (has_whitespace(campaign.out_dir.string())) {
+  if (o.max_parallel == 0 && run.jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
+  parse_slurm_time_limit(o.time_limit);
+  if (const std::string out = fs::absolute(run.out_dir).string(); has_whitespace(out)) {
     throw std::invalid_argument("--engine slurm needs an --out folder without whitespace: sbatch "
-                                "splits #SBATCH --output at spaces (" + campaign.out_dir.string() + ")");
+                                "splits #SBATCH --output at spaces (" + out + ")");
   }
   for (const auto& option : o.sbatch_options) {
-    if (option.find('\n') != std::string::npos || option.rfind("-", 0) != 0) {
+    if (option.find('\n') != std::string::npos || option.rfind('-', 0) != 0) {
       throw std::invalid_argument("[slurm] sbatch_options holds one sbatch option per entry, "
                                   "starting with - (\"--mem=2G\"): \"" + option + "\"");
     }
   }
+}
+
+std::string job_script(const SlurmCampaign& run, int cases_per_task) {
+  validate(run);
+  const SlurmOptions& o = run.campaign->slurm;
+  const auto chunks = slurm_task_chunks(run.cases, cases_per_task);
+  const bool consecutive =
+      run.cases.back() - run.cases.front() + 1 == static_cast<int>(run.cases.size());
+  // The task reads the same file and count as this process, on a node that shares no working
+  // folder with it.
+  const fs::path file = fs::absolute(run.campaign->source);
+  const fs::path out = fs::absolute(run.out_dir);
+  std::string name = "hilstation-" + run.campaign->name;
+  std::replace_if(name.begin(), name.end(), [](unsigned char c) { return std::isspace(c) != 0; }, '_');
+  // In --output, % starts one of Slurm's patterns (%A job, %a task); %% is a plain %.
+  std::string out_pattern;
+  for (const char c : out.string()) out_pattern += c == '%' ? std::string("%%") : std::string(1, c);
+  const int parallel = o.max_parallel > 0 ? o.max_parallel : run.jobs;
+
+  std::string script = "#!/bin/bash\n";
+  script += fmt::format(
+      "# Campaign {}: {} cases as a Slurm job array of {} tasks, up to {} cases each.\n"
+      "# Written by `hilstation campaign --engine slurm` (docs/operator-guide.md).\n",
+      run.campaign->name, run.cases.size(), chunks.size(), cases_per_task);
+  script += "#SBATCH --job-name=" + name + "\n";
+  script += fmt::format("#SBATCH --array=0-{}%{}\n", chunks.size() - 1, parallel);
+  script += "#SBATCH --output=" + out_pattern + "/slurm/%A_%a.out\n";
+  script += "#SBATCH --chdir=" + out_pattern + "\n";
+  script += "#SBATCH --time=" + o.time_limit + "\n";
+  // A case is one single-threaded simulate: the chunk's cases run one after another.
+  script += "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n";
+  if (!o.partition.empty()) script += "#SBATCH --partition=" + o.partition + "\n";
+  if (!o.account.empty()) script += "#SBATCH --account=" + o.account + "\n";
+  for (const auto& option : o.sbatch_options) script += "#SBATCH " + option + "\n";
+  if (!o.setup.empty()) {
+    script += "\n# [slurm] setup\n";
+    for (const auto& line : o.setup) script += line + "\n";
+  }
+  script += "\n";
+  const std::string command =
+      fmt::format("{} campaign {} --out {} --cases {} --case", shell_quote(fs::absolute(run.simulator).string()),
+                  shell_quote(file.string()), shell_quote(out.string()), run.campaign->cases);
+  if (consecutive) {
+    const int first = run.cases.front();
+    const int last = run.cases.back();
+    const int span = cases_per_task - 1;
+    script += fmt::format("first=$(({} + SLURM_ARRAY_TASK_ID * {}))\n", first, cases_per_task);
+    script += fmt::format("last=$((first + {} < {} ? first + {} : {}))\n", span, last, span, last);
+    script += "exec " + command + " \"$first-$last\"\n";
+  } else {
+    script += "# The cases to run have gaps (--resume): each task's ranges, by task index.\nchunks=(\n";
+    for (const auto& chunk : chunks) script += "  \"" + chunk_text(chunk) + "\"\n";
+    script += ")\nstatus=0\nfor cases in ${chunks[SLURM_ARRAY_TASK_ID]}; do\n";
+    script += "  " + command + " \"$cases\" || status=$?\ndone\nexit $status\n";
+  }
+  return script;
 }
 
 }  // namespace
@@ -509,102 +509,53 @@ std::chrono::seconds parse_slurm_time_limit(const std::string& text) {
   return std::chrono::seconds(seconds);
 }
 
-std::string slurm_job_script(const SlurmCampaign& campaign) {
-  validate(campaign);
-  const SlurmOptions& o = campaign.options;
-  const auto chunks = slurm_task_chunks(campaign.cases, o.cases_per_task);
-  const bool consecutive = campaign.cases.back() - campaign.cases.front() + 1 ==
-                           static_cast<int>(campaign.cases.size());
-  std::string name = "hilstation-" + campaign.campaign_file.stem().string();
-  std::replace_if(name.begin(), name.end(), [](unsigned char c) { return std::isspace(c) != 0; }, '_');
-  // In --output, % starts one of Slurm's patterns (%A job, %a task); %% is a plain %.
-  std::string out_dir;
-  for (const char c : campaign.out_dir.string()) out_dir += c == '%' ? std::string("%%") : std::string(1, c);
-
-  std::string script = "#!/bin/bash\n";
-  script += fmt::format(
-      "# {} cases of {} as a Slurm job array: {} tasks of up to {} cases, each case run by\n"
-      "# `hilstation campaign --case`. Written by `hilstation campaign --engine slurm`.\n",
-      campaign.cases.size(), campaign.campaign_file.string(), chunks.size(), o.cases_per_task);
-  script += "#SBATCH --job-name=" + name + "\n";
-  script += array_line(campaign, chunks.size());
-  script += "#SBATCH --output=" + out_dir + "/slurm/%A_%a.out\n";
-  script += "#SBATCH --chdir=" + out_dir + "\n";
-  script += "#SBATCH --time=" + o.time_limit + "\n";
-  // A case is one single-threaded simulate: the chunk's cases run one after another.
-  script += "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n";
-  if (!o.partition.empty()) script += "#SBATCH --partition=" + o.partition + "\n";
-  if (!o.account.empty()) script += "#SBATCH --account=" + o.account + "\n";
-  for (const auto& option : o.sbatch_options) script += "#SBATCH " + option + "\n";
-  if (!o.setup.empty()) {
-    script += "\n# [slurm] setup\n";
-    for (const auto& line : o.setup) script += line + "\n";
-  }
-  script += "\n";
-  const std::string command = fmt::format("{} campaign {} --out {} --case",
-                                          shell_quote(campaign.hilstation_binary.string()),
-                                          shell_quote(campaign.campaign_file.string()),
-                                          shell_quote(campaign.out_dir.string()));
-  if (consecutive) {
-    const int first = campaign.cases.front();
-    const int last = campaign.cases.back();
-    const int span = o.cases_per_task - 1;
-    script += fmt::format("first=$(({} + SLURM_ARRAY_TASK_ID * {}))\n", first, o.cases_per_task);
-    script += fmt::format("last=$((first + {} < {} ? first + {} : {}))\n", span, last, span, last);
-    script += "exec " + command + " \"$first-$last\"\n";
-  } else {
-    script += "# The cases to run have gaps (--resume): each task's ranges, by task index.\nchunks=(\n";
-    for (const auto& chunk : chunks) script += "  \"" + chunk_text(chunk) + "\"\n";
-    script += ")\nstatus=0\nfor cases in ${chunks[SLURM_ARRAY_TASK_ID]}; do\n";
-    script += "  " + command + " \"$cases\" || status=$?\ndone\nexit $status\n";
-  }
-  return script;
+std::string slurm_job_script(const SlurmCampaign& run) {
+  return job_script(run, run.campaign->slurm.cases_per_task);
 }
 
-int run_slurm_campaign(const SlurmCampaign& given) {
-  if (given.dry_run) {
-    std::fputs(slurm_job_script(given).c_str(), stdout);
+int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) {
+  if (run.cases.empty()) {  // --resume of a campaign whose cases all ran
+    std::fprintf(stderr, "slurm: no case left to run, nothing submitted\n");
     return 0;
   }
-  slurm_job_script(given);  // validates before anything is asked of Slurm
+  if (run.dry_run) {
+    std::fputs(slurm_job_script(run).c_str(), stdout);
+    return 0;
+  }
+  validate(run);  // before anything is asked of Slurm
   require_slurm_commands();
-  SlurmCampaign campaign = given;
-  campaign.options.cases_per_task = chunk_for_cluster(campaign, max_array_size());
-  const std::size_t tasks = slurm_task_chunks(campaign.cases, campaign.options.cases_per_task).size();
-
-  const fs::path slurm_dir = campaign.out_dir / "slurm";
+  const int cases_per_task = chunk_for_cluster(run, max_array_size());
+  const std::size_t tasks = slurm_task_chunks(run.cases, cases_per_task).size();
+  const fs::path slurm_dir = fs::absolute(run.out_dir) / "slurm";
   fs::create_directories(slurm_dir);  // sbatch does not create the --output folder
   const fs::path script_file = slurm_dir / "campaign.sbatch";
   {
     std::ofstream out(script_file);
-    out << slurm_job_script(campaign);
+    out << job_script(run, cases_per_task);
     if (!out.flush()) throw std::runtime_error("cannot write " + script_file.string());
   }
 
-  StopSignals stop;
   const std::string job_id = submit(script_file);
   std::ofstream(slurm_dir / "job-id") << job_id << "\n";
   const auto started = Clock::now();
-  const auto time_limit = parse_slurm_time_limit(campaign.options.time_limit);
-  const auto follow_limit = time_limit * static_cast<long>(tasks) + kQueueGrace;
-  ProgressPrinter printer(campaign.progress);
-  printer.message(fmt::format("slurm: job {} submitted: {} cases in {} array tasks; task logs in {}",
-                              job_id, campaign.cases.size(), tasks, slurm_dir.string()));
+  const std::string& time_limit = run.campaign->slurm.time_limit;
+  const auto follow_limit = parse_slurm_time_limit(time_limit) * static_cast<long>(tasks) + kQueueGrace;
+  std::fprintf(stderr, "slurm: job %s submitted: %zu cases in %zu array tasks; task logs in %s\n",
+               job_id.c_str(), run.cases.size(), tasks, slurm_dir.c_str());
 
-  OutcomeCounter outcomes(campaign.out_dir, campaign.cases);
+  CampaignProgress progress(run.campaign->name, static_cast<int>(run.cases.size()), run.progress);
+  OutcomeCounter outcomes(run.out_dir, run.cases);
   QueueState queue;
   queue.listed = true;  // until squeue says the job has left
   std::string last_error;
   while (queue.listed) {
-    if (!sleep_unless_stopped()) {
+    if (!sleep_unless_stopped(stop)) {
       const ToolResult cancelled = run_tool({"scancel", job_id});
       outcomes.update();
-      printer.message(fmt::format(
-          "slurm: stopped by {}: job {} {}; {} of {} cases done (rerun with --resume for the rest)",
-          StopSignals::signal_number() == SIGTERM ? "SIGTERM" : "SIGINT", job_id,
-          cancelled.exit_code == 0 ? "cancelled" : "NOT cancelled (" + trimmed(cancelled.err) + ")",
-          outcomes.done(), campaign.cases.size()));
-      return 130;
+      say(fmt::format("slurm: stopped: job {} {}; {} of {} cases done", job_id,
+                      cancelled.exit_code == 0 ? "cancelled" : "NOT cancelled (" + trimmed(cancelled.err) + ")",
+                      outcomes.done(), run.cases.size()));
+      return static_cast<int>(outcomes.missing().size());
     }
     outcomes.update();
     std::string error;
@@ -612,26 +563,26 @@ int run_slurm_campaign(const SlurmCampaign& given) {
       queue = *state;
       last_error.clear();
     } else if (error != last_error) {
-      printer.message("slurm: " + error + "; retrying");
+      say("slurm: " + error + "; retrying");
       last_error = error;
     }
-    printer.show(progress_text(job_id, outcomes, campaign.cases.size(), queue, started));
+    progress.update(static_cast<int>(outcomes.done()), static_cast<int>(outcomes.failed()),
+                    queue_note(queue));
     if (queue.listed && Clock::now() - started > follow_limit) {
-      printer.message(fmt::format(
+      say(fmt::format(
           "slurm: job {} still has tasks pending or running after {} ({} tasks x time_limit {} + "
-          "{} min of queue): stopped following it. It goes on; `scancel {}` stops it. When it has "
-          "ended, rerun with --resume for the cases it did not finish.",
+          "{} min of queue): no longer followed. It goes on (`scancel {}` stops it); when it has "
+          "ended, `--aggregate`, or `--resume` for the cases it did not finish.",
           job_id, format_duration(std::chrono::duration_cast<std::chrono::seconds>(Clock::now() - started)),
-          tasks, campaign.options.time_limit,
-          std::chrono::duration_cast<std::chrono::minutes>(kQueueGrace).count(), job_id));
-      return 1;
+          tasks, time_limit, std::chrono::duration_cast<std::chrono::minutes>(kQueueGrace).count(), job_id));
+      outcomes.update();
+      return static_cast<int>(outcomes.missing().size());
     }
   }
   outcomes.update();
-  printer.show(progress_text(job_id, outcomes, campaign.cases.size(), queue, started), true);
-  if (outcomes.missing().empty()) return 0;
-  report_missing(campaign, job_id, outcomes.missing(), printer);
-  return 1;
+  progress.finish(static_cast<int>(outcomes.done()), static_cast<int>(outcomes.failed()));
+  if (!outcomes.missing().empty()) report_missing(run, cases_per_task, job_id, outcomes.missing());
+  return static_cast<int>(outcomes.missing().size());
 }
 
 }  // namespace hilstation::daemon

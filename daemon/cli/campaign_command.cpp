@@ -12,6 +12,7 @@
 #include "daemon/campaign/campaign_directory.hpp"
 #include "daemon/campaign/case_runner.hpp"
 #include "daemon/campaign/local_engine.hpp"
+#include "daemon/campaign/slurm_engine.hpp"
 #include "daemon/cli/commands.hpp"
 
 namespace hilstation::daemon {
@@ -77,27 +78,39 @@ int run_campaign(const CampaignOptions& o) {
                  (dir / "campaign.json").c_str());
     return 0;
   }
-  if (o.engine == "slurm") {
-    throw std::invalid_argument("--engine slurm is not available in this build yet");
+  const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // The Slurm engine (daemon/campaign/slurm_engine.hpp): the same cases as one job array.
+  const auto slurm_run = [&](std::vector<int> cases, bool dry_run) {
+    return SlurmCampaign{.campaign = &campaign, .out_dir = dir, .simulator = simulator,
+                         .cases = std::move(cases), .jobs = jobs, .dry_run = dry_run};
+  };
+  if (o.engine == "slurm" && o.dry_run) {  // the script only: nothing written, nothing submitted
+    return run_slurm_campaign(slurm_run(cases_to_run(campaign, dir, o.resume), true), g_campaign_stop);
   }
   prepare_campaign_directory(campaign, dir, o.resume);
   const std::vector<int> cases = cases_to_run(campaign, dir, o.resume);
-  const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   struct sigaction action {}, old_int {}, old_term {};
   action.sa_handler = on_campaign_stop;
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, &old_int);
   sigaction(SIGTERM, &action, &old_term);
-  const int not_run = run_local_campaign(
-      {.campaign = &campaign,
-       .out_dir = dir,
-       .simulate = simulate_session_file,
-       .simulator = simulator,
-       .cases = cases,
-       .jobs = jobs},
-      g_campaign_stop);
+  const int not_run = o.engine == "slurm"
+                          ? run_slurm_campaign(slurm_run(cases, false), g_campaign_stop)
+                          : run_local_campaign({.campaign = &campaign,
+                                                .out_dir = dir,
+                                                .simulate = simulate_session_file,
+                                                .simulator = simulator,
+                                                .cases = cases,
+                                                .jobs = jobs},
+                                               g_campaign_stop);
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
+  if (not_run > 0 && !g_campaign_stop) {  // Slurm ended tasks before their cases did (listed)
+    std::fprintf(stderr, "campaign %s: %d of %zu cases have no outcome, so no aggregate yet; "
+                 "`--resume` runs them (or `--aggregate` reports without them)\n",
+                 campaign.name.c_str(), not_run, cases.size());
+    return 1;
+  }
   if (not_run > 0) {
     std::fprintf(stderr, "campaign %s: stopped, %d of %zu cases not run; `--resume` runs them\n",
                  campaign.name.c_str(), not_run, cases.size());

@@ -25,15 +25,27 @@ std::vector<int> iota(int first, int count) {
   return cases;
 }
 
-SlurmCampaign campaign_of(std::vector<int> cases) {
-  SlurmCampaign campaign;
-  campaign.campaign_file = "/lab/campaigns/rwa smoke.toml";
-  campaign.out_dir = "/scratch/out";
-  campaign.hilstation_binary = "/opt/hilstation/bin/hilstation";
-  campaign.cases = std::move(cases);
-  campaign.jobs = 4;
-  return campaign;
-}
+// A campaign file's values and the run of its cases, the first pointing at the second.
+struct SlurmRun {
+  hilstation::daemon::CampaignConfig config;
+  SlurmCampaign run;
+
+  explicit SlurmRun(std::vector<int> cases) {
+    config.source = "/lab/campaigns/rwa_smoke.toml";
+    config.name = "rwa smoke";
+    config.cases = 24;
+    run.campaign = &config;
+    run.out_dir = "/scratch/out";
+    run.simulator = "/opt/hilstation/bin/hilstation";
+    run.cases = std::move(cases);
+    run.jobs = 4;
+  }
+  SlurmRun(const SlurmRun&) = delete;
+  SlurmRun& operator=(const SlurmRun&) = delete;
+
+  hilstation::daemon::SlurmOptions& slurm() { return config.slurm; }
+  std::string script() const { return slurm_job_script(run); }
+};
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -55,32 +67,33 @@ TEST(SlurmTaskChunks, KeepsAResumedCampaignsGapsAsSeparateRanges) {
 }
 
 TEST(SlurmJobScript, ArrayLineCountsTasksAndThrottlesToJobs) {
-  SlurmCampaign campaign = campaign_of(iota(0, 24));
-  campaign.options.cases_per_task = 5;
-  const std::string script = slurm_job_script(campaign);
+  SlurmRun s(iota(0, 24));
+  s.slurm().cases_per_task = 5;
+  const std::string script = s.script();
   EXPECT_EQ(script.rfind("#!/bin/bash\n", 0), 0u);
   EXPECT_TRUE(contains(script, "\n#SBATCH --array=0-4%4\n")) << script;
-  campaign.options.max_parallel = 2;
-  EXPECT_TRUE(contains(slurm_job_script(campaign), "\n#SBATCH --array=0-4%2\n"));
+  s.slurm().max_parallel = 2;
+  EXPECT_TRUE(contains(s.script(), "\n#SBATCH --array=0-4%2\n"));
 }
 
 TEST(SlurmJobScript, ConsecutiveCasesComputeTheTaskRangeFromTheArrayIndex) {
-  SlurmCampaign campaign = campaign_of(iota(10, 14));  // 10..23
-  campaign.options.cases_per_task = 4;
-  const std::string script = slurm_job_script(campaign);
+  SlurmRun s(iota(10, 14));  // 10..23
+  s.slurm().cases_per_task = 4;
+  const std::string script = s.script();
   EXPECT_TRUE(contains(script, "first=$((10 + SLURM_ARRAY_TASK_ID * 4))\n")) << script;
   EXPECT_TRUE(contains(script, "last=$((first + 3 < 23 ? first + 3 : 23))\n")) << script;
+  // The task runs the same file and case count (--cases may override the file's) as the caller.
   EXPECT_TRUE(contains(script, "\nexec '/opt/hilstation/bin/hilstation' campaign "
-                               "'/lab/campaigns/rwa smoke.toml' --out '/scratch/out' --case "
-                               "\"$first-$last\"\n"))
+                               "'/lab/campaigns/rwa_smoke.toml' --out '/scratch/out' --cases 24 "
+                               "--case \"$first-$last\"\n"))
       << script;
   EXPECT_FALSE(contains(script, "chunks=("));
 }
 
 TEST(SlurmJobScript, ResumedCasesWithGapsAreListedPerTask) {
-  SlurmCampaign campaign = campaign_of({1, 2, 5, 9, 10, 11, 12});
-  campaign.options.cases_per_task = 4;
-  const std::string script = slurm_job_script(campaign);
+  SlurmRun s({1, 2, 5, 9, 10, 11, 12});
+  s.slurm().cases_per_task = 4;
+  const std::string script = s.script();
   EXPECT_TRUE(contains(script, "\n#SBATCH --array=0-1%4\n")) << script;
   EXPECT_TRUE(contains(script, "chunks=(\n  \"1-2 5 9\"\n  \"10-12\"\n)\n")) << script;
   EXPECT_TRUE(contains(script, "for cases in ${chunks[SLURM_ARRAY_TASK_ID]}; do\n")) << script;
@@ -89,13 +102,13 @@ TEST(SlurmJobScript, ResumedCasesWithGapsAreListedPerTask) {
 }
 
 TEST(SlurmJobScript, OptionsBecomeSbatchLinesBeforeTheSetupLines) {
-  SlurmCampaign campaign = campaign_of(iota(0, 3));
-  campaign.options.partition = "short";
-  campaign.options.account = "lab42";
-  campaign.options.time_limit = "1-00:30";
-  campaign.options.sbatch_options = {"--mem=2G", "--qos=low"};
-  campaign.options.setup = {"module load gcc/12", "export OMP_NUM_THREADS=1"};
-  const std::string script = slurm_job_script(campaign);
+  SlurmRun s(iota(0, 3));
+  s.slurm().partition = "short";
+  s.slurm().account = "lab42";
+  s.slurm().time_limit = "1-00:30";
+  s.slurm().sbatch_options = {"--mem=2G", "--qos=low"};
+  s.slurm().setup = {"module load gcc/12", "export OMP_NUM_THREADS=1"};
+  const std::string script = s.script();
   const std::string expected_head =
       "#SBATCH --job-name=hilstation-rwa_smoke\n"
       "#SBATCH --array=0-2%4\n"
@@ -116,28 +129,28 @@ TEST(SlurmJobScript, OptionsBecomeSbatchLinesBeforeTheSetupLines) {
 }
 
 TEST(SlurmJobScript, EscapesPercentInTheOutputPattern) {
-  SlurmCampaign campaign = campaign_of(iota(0, 2));
-  campaign.out_dir = "/scratch/100%";
-  EXPECT_TRUE(contains(slurm_job_script(campaign), "#SBATCH --output=/scratch/100%%/slurm/%A_%a.out\n"));
+  SlurmRun s(iota(0, 2));
+  s.run.out_dir = "/scratch/100%";
+  EXPECT_TRUE(contains(s.script(), "#SBATCH --output=/scratch/100%%/slurm/%A_%a.out\n"));
 }
 
 TEST(SlurmJobScript, RefusesWhatSbatchCouldNotRun) {
-  SlurmCampaign relative = campaign_of(iota(0, 2));
-  relative.out_dir = "out";
-  EXPECT_THROW(slurm_job_script(relative), std::invalid_argument);
-  SlurmCampaign spaced = campaign_of(iota(0, 2));
-  spaced.out_dir = "/scratch/my out";
-  EXPECT_THROW(slurm_job_script(spaced), std::invalid_argument);
-  SlurmCampaign unsorted = campaign_of({3, 1});
-  EXPECT_THROW(slurm_job_script(unsorted), std::invalid_argument);
-  SlurmCampaign none = campaign_of({});
-  EXPECT_THROW(slurm_job_script(none), std::invalid_argument);
-  SlurmCampaign bad_option = campaign_of(iota(0, 2));
-  bad_option.options.sbatch_options = {"mem=2G"};
-  EXPECT_THROW(slurm_job_script(bad_option), std::invalid_argument);
-  SlurmCampaign zero_chunk = campaign_of(iota(0, 2));
-  zero_chunk.options.cases_per_task = 0;
-  EXPECT_THROW(slurm_job_script(zero_chunk), std::invalid_argument);
+  SlurmRun spaced(iota(0, 2));
+  spaced.run.out_dir = "/scratch/my out";
+  EXPECT_THROW(spaced.script(), std::invalid_argument);
+  SlurmRun unsorted({3, 1});
+  EXPECT_THROW(unsorted.script(), std::invalid_argument);
+  SlurmRun none({});
+  EXPECT_THROW(none.script(), std::invalid_argument);
+  SlurmRun bad_option(iota(0, 2));
+  bad_option.slurm().sbatch_options = {"mem=2G"};
+  EXPECT_THROW(bad_option.script(), std::invalid_argument);
+  SlurmRun zero_chunk(iota(0, 2));
+  zero_chunk.slurm().cases_per_task = 0;
+  EXPECT_THROW(zero_chunk.script(), std::invalid_argument);
+  SlurmRun unlimited(iota(0, 2));
+  unlimited.slurm().time_limit = "UNLIMITED";
+  EXPECT_THROW(unlimited.script(), std::invalid_argument);
 }
 
 TEST(SlurmTimeLimit, ReadsEverySlurmTimeFormat) {
