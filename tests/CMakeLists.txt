@@ -1,16 +1,18 @@
 include(GoogleTest)
 
-# hilstation_tests(<folder> <label> <libraries...>): one GoogleTest executable per top-level source
-# folder, built from tests/<folder>/**/*_test.cpp (the subfolders mirror the source tree), every
-# test carrying the tier label (unit, link or e2e).
+# hilstation_tests(<folder> <label> <libraries...> [EXCLUDE <gtest filter>]): one GoogleTest
+# executable per top-level source folder, built from tests/<folder>/**/*_test.cpp (the subfolders
+# mirror the source tree), every test carrying the tier label (unit, link or e2e). EXCLUDE leaves
+# the matching tests to a gtest_discover_tests of their own (tests that need a fixture).
 function(hilstation_tests folder label)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "EXCLUDE" "")
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp)
   if(NOT sources)
     return()
   endif()
   add_executable(${folder}_tests ${sources})
-  target_link_libraries(${folder}_tests PRIVATE ${ARGN} GTest::gtest GTest::gmock GTest::gtest_main
-                        hilstation_warnings)
+  target_link_libraries(${folder}_tests PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest GTest::gmock
+                        GTest::gtest_main hilstation_warnings)
   target_include_directories(${folder}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${folder}_tests PRIVATE HILSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Only the end-to-end tests run the executable; unit tests must not wait for it to build.
@@ -18,7 +20,11 @@ function(hilstation_tests folder label)
     target_compile_definitions(${folder}_tests PRIVATE HILSTATION_BINARY="$<TARGET_FILE:hilstation>")
     add_dependencies(${folder}_tests hilstation)
   endif()
-  gtest_discover_tests(${folder}_tests PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  set(filter)
+  if(arg_EXCLUDE)
+    set(filter TEST_FILTER "-${arg_EXCLUDE}")
+  endif()
+  gtest_discover_tests(${folder}_tests ${filter} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 hilstation_tests(protocol unit hilstation_protocol)
@@ -29,7 +35,26 @@ hilstation_tests(controllers unit hilstation_controllers_rwa hilstation_controll
 hilstation_tests(vision unit hilstation_vision)
 hilstation_tests(drivers link hilstation_drivers)
 hilstation_tests(daemon unit hilstation_daemon_cli)
-hilstation_tests(e2e e2e hilstation_daemon_cli)
+hilstation_tests(e2e e2e hilstation_daemon_cli EXCLUDE "CampaignOnSlurm.*")
+
+# The Slurm engine against a real Slurm: a private one-node cluster (munged, slurmctld, slurmd)
+# started before and stopped after the tests that submit to it, its files in a folder of its
+# own per build tree (short: the munge socket's path must fit a sockaddr_un). As root only
+# (slurmd starts the job steps): elsewhere the start is skipped, and the tests skip with it.
+string(MD5 build_hash "${PROJECT_BINARY_DIR}")
+string(SUBSTRING "${build_hash}" 0 8 build_hash)
+set(slurm_cluster /tmp/hilstation-slurm-${build_hash})
+add_test(NAME SlurmCluster.Start
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/slurm_cluster.sh start ${slurm_cluster})
+add_test(NAME SlurmCluster.Stop
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/support/slurm_cluster.sh stop ${slurm_cluster})
+set_tests_properties(SlurmCluster.Start PROPERTIES FIXTURES_SETUP slurm_cluster SKIP_RETURN_CODE 77)
+set_tests_properties(SlurmCluster.Stop PROPERTIES FIXTURES_CLEANUP slurm_cluster)
+set_tests_properties(SlurmCluster.Start SlurmCluster.Stop PROPERTIES LABELS e2e
+                     RESOURCE_LOCK slurm_cluster)
+gtest_discover_tests(e2e_tests TEST_FILTER "CampaignOnSlurm.*" DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS e2e FIXTURES_REQUIRED slurm_cluster RESOURCE_LOCK slurm_cluster
+                                ENVIRONMENT "HILSTATION_SLURM_CLUSTER=${slurm_cluster}")
 
 # Includes keep to the link graph: no lower library includes a higher one, no cycle.
 add_test(NAME Layering.IncludesFollowTheLinkGraphWithoutCycles

@@ -435,8 +435,10 @@ std::string job_script(const SlurmCampaign& run, int cases_per_task) {
   }
   script += "\n";
   const std::string command =
-      fmt::format("{} campaign {} --out {} --cases {} --case", shell_quote(fs::absolute(run.simulator).string()),
-                  shell_quote(file.string()), shell_quote(out.string()), run.campaign->cases);
+      fmt::format("{} campaign {} --out {} --cases {} --simulator {} --case",
+                  shell_quote(fs::absolute(run.hilstation).string()), shell_quote(file.string()),
+                  shell_quote(out.string()), run.campaign->cases,
+                  shell_quote(fs::absolute(run.simulator).string()));
   if (consecutive) {
     const int first = run.cases.front();
     const int last = run.cases.back();
@@ -513,6 +515,13 @@ std::string slurm_job_script(const SlurmCampaign& run) {
   return job_script(run, run.campaign->slurm.cases_per_task);
 }
 
+void check_slurm_submission(const SlurmCampaign& run) {
+  if (run.cases.empty()) return;
+  validate(run);
+  require_slurm_commands();
+  (void)max_array_size();  // the first question to slurmctld
+}
+
 int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) {
   if (run.cases.empty()) {  // --resume of a campaign whose cases all ran
     std::fprintf(stderr, "slurm: no case left to run, nothing submitted\n");
@@ -522,7 +531,7 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
     std::fputs(slurm_job_script(run).c_str(), stdout);
     return 0;
   }
-  validate(run);  // before anything is asked of Slurm
+  validate(run);
   require_slurm_commands();
   const int cases_per_task = chunk_for_cluster(run, max_array_size());
   const std::size_t tasks = slurm_task_chunks(run.cases, cases_per_task).size();

@@ -21,7 +21,10 @@ namespace hilstation::daemon {
 struct SlurmCampaign {
   const CampaignConfig* campaign = nullptr;  // its [slurm] table is the cluster's options
   std::filesystem::path out_dir;             // on the filesystem the nodes share
-  std::filesystem::path simulator;           // the hilstation binary, the same path on every node
+  // Both at the same path on every node: the binary each task runs (`campaign --case`), and the
+  // one that runs the task's cases (`simulate`, passed on as --simulator).
+  std::filesystem::path hilstation;
+  std::filesystem::path simulator;
   std::vector<int> cases;                    // indices to run, ascending (all, or the missing ones)
   int jobs = 1;          // the --jobs value: tasks at once when slurm.max_parallel is 0
   bool dry_run = false;  // print the script, submit nothing
@@ -50,6 +53,10 @@ std::chrono::seconds parse_slurm_time_limit(const std::string& text);
 // the cases are consecutive, each task's ranges listed in the script when they are not. std::invalid_argument
 // when a path cannot stand in an #SBATCH line (whitespace) or an option is out of range.
 std::string slurm_job_script(const SlurmCampaign& campaign);
+
+// What run_slurm_campaign throws before it submits (bad options, a Slurm command missing, a
+// controller that does not answer), so that the caller can refuse before it writes anything.
+void check_slurm_submission(const SlurmCampaign& run);
 
 // Writes DIR/slurm/campaign.sbatch, submits it (sbatch --parsable) and follows the job with a
 // progress line until no task is pending or running, then names the cases left without an

@@ -81,12 +81,15 @@ int run_campaign(const CampaignOptions& o) {
   const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   // The Slurm engine (daemon/campaign/slurm_engine.hpp): the same cases as one job array.
   const auto slurm_run = [&](std::vector<int> cases, bool dry_run) {
-    return SlurmCampaign{.campaign = &campaign, .out_dir = dir, .simulator = simulator,
-                         .cases = std::move(cases), .jobs = jobs, .dry_run = dry_run};
+    return SlurmCampaign{.campaign = &campaign, .out_dir = dir, .hilstation = self_binary(),
+                         .simulator = simulator, .cases = std::move(cases), .jobs = jobs,
+                         .dry_run = dry_run};
   };
   if (o.engine == "slurm" && o.dry_run) {  // the script only: nothing written, nothing submitted
     return run_slurm_campaign(slurm_run(cases_to_run(campaign, dir, o.resume), true), g_campaign_stop);
   }
+  // A cluster that cannot take the job is refused before DIR holds a campaign to --resume.
+  if (o.engine == "slurm") check_slurm_submission(slurm_run(cases_to_run(campaign, dir, o.resume), false));
   prepare_campaign_directory(campaign, dir, o.resume);
   const std::vector<int> cases = cases_to_run(campaign, dir, o.resume);
   struct sigaction action {}, old_int {}, old_term {};

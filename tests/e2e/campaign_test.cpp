@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "support/campaign_json.hpp"
 #include "support/daemon_process.hpp"
 #include "support/scratch_dir.hpp"
 #include "support/shell_command.hpp"
@@ -22,20 +23,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+using hilstation::test::read_json;
+using hilstation::test::without_timing;
 using ::testing::HasSubstr;
 
 const std::string kSmoke = HILSTATION_SOURCE_DIR "/config/campaign_rwa_smoke.toml";
-
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in);
-}
-
-// campaign.json without what two runs of the same cases cannot share: their wall times.
-nlohmann::json without_timing(nlohmann::json j) {
-  j.erase("timing");
-  return j;
-}
 
 int outcomes_in(const fs::path& dir) {
   int n = 0;

@@ -36,7 +36,8 @@ struct SlurmRun {
     config.cases = 24;
     run.campaign = &config;
     run.out_dir = "/scratch/out";
-    run.simulator = "/opt/hilstation/bin/hilstation";
+    run.hilstation = "/opt/hilstation/bin/hilstation";
+    run.simulator = "/opt/hilstation/bin/hilstation-asan";
     run.cases = std::move(cases);
     run.jobs = 4;
   }
@@ -85,7 +86,8 @@ TEST(SlurmJobScript, ConsecutiveCasesComputeTheTaskRangeFromTheArrayIndex) {
   // The task runs the same file and case count (--cases may override the file's) as the caller.
   EXPECT_TRUE(contains(script, "\nexec '/opt/hilstation/bin/hilstation' campaign "
                                "'/lab/campaigns/rwa_smoke.toml' --out '/scratch/out' --cases 24 "
-                               "--case \"$first-$last\"\n"))
+                               "--simulator '/opt/hilstation/bin/hilstation-asan' --case "
+                               "\"$first-$last\"\n"))
       << script;
   EXPECT_FALSE(contains(script, "chunks=("));
 }
