@@ -24,6 +24,22 @@ void write_text(const std::filesystem::path& file, const std::string& text) {
   if (!out.flush()) throw std::runtime_error("cannot write " + file.string());
 }
 
+// The campaign file without its [slurm] table, and without blank lines (the table's absence
+// leaves one). Where the cases run is no part of what they are: a resume may raise the time
+// limit or change the partition after Slurm ended tasks.
+std::string without_slurm_table(const std::string& text) {
+  std::istringstream lines(text);
+  std::string kept;
+  bool in_slurm = false;
+  for (std::string line; std::getline(lines, line);) {
+    const auto start = line.find_first_not_of(" \t\r");
+    if (start == std::string::npos) continue;
+    if (line[start] == '[') in_slurm = line.compare(start, 7, "[slurm]") == 0;
+    if (!in_slurm) kept += line + "\n";
+  }
+  return kept;
+}
+
 }  // namespace
 
 void prepare_campaign_directory(const CampaignConfig& campaign, const std::filesystem::path& dir,
@@ -36,7 +52,7 @@ void prepare_campaign_directory(const CampaignConfig& campaign, const std::files
       throw std::runtime_error(dir.string() + " already holds a campaign: --resume to run its "
                                "missing cases, or choose another --out");
     }
-    if (text_of(copy) != file) {
+    if (without_slurm_table(text_of(copy)) != without_slurm_table(file)) {
       throw std::runtime_error(campaign.source.string() + " is not the campaign file " +
                                dir.string() + " was started with (" + copy.string() + ")");
     }

@@ -19,7 +19,7 @@ namespace hilstation::daemon {
 
 // Creates DIR for a new campaign, or checks that it holds this campaign for --resume. Throws
 // std::runtime_error saying what to do: an existing campaign without --resume, a resume with
-// another campaign file or case count.
+// another campaign file (its [slurm] table aside) or case count.
 void prepare_campaign_directory(const CampaignConfig& campaign, const std::filesystem::path& dir,
                                 bool resume);
 

@@ -186,16 +186,8 @@ int max_array_size() {
 
 // cases_per_task as configured, or raised so that the array fits the cluster's MaxArraySize.
 int chunk_for_cluster(const SlurmCampaign& run, int max_tasks) {
-  const int configured = run.campaign->slurm.cases_per_task;
   const int cases = static_cast<int>(run.cases.size());
-  const int chunk = std::max(configured, (cases + max_tasks - 1) / max_tasks);
-  if (chunk != configured) {
-    std::fprintf(stderr,
-                 "slurm: cases_per_task raised from %d to %d: the cluster's MaxArraySize allows "
-                 "%d tasks in one array\n",
-                 configured, chunk, max_tasks);
-  }
-  return chunk;
+  return std::max(run.campaign->slurm.cases_per_task, (cases + max_tasks - 1) / max_tasks);
 }
 
 std::string chunk_text(const std::vector<CaseRange>& chunk) {
@@ -519,7 +511,18 @@ void check_slurm_submission(const SlurmCampaign& run) {
   if (run.cases.empty()) return;
   validate(run);
   require_slurm_commands();
-  (void)max_array_size();  // the first question to slurmctld
+  const int cases_per_task = chunk_for_cluster(run, max_array_size());
+  // sbatch --test-only asks slurmctld whether it would take the job (partition, account, time
+  // limit against the partition's) without submitting it.
+  std::string pattern = (fs::temp_directory_path() / "hilstation-campaign-XXXXXX.sbatch").string();
+  const int fd = mkstemps(pattern.data(), 7);
+  if (fd < 0) throw std::runtime_error("cannot create " + pattern + ": " + std::strerror(errno));
+  close(fd);
+  std::ofstream(pattern) << job_script(run, cases_per_task);
+  const std::vector<std::string> argv = {"sbatch", "--test-only", pattern};
+  const ToolResult result = run_tool(argv);
+  fs::remove(pattern);
+  if (result.exit_code != 0) throw std::runtime_error("Slurm would refuse the job: " + tool_failure(argv, result));
 }
 
 int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) {
@@ -533,7 +536,23 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
   }
   validate(run);
   require_slurm_commands();
-  const int cases_per_task = chunk_for_cluster(run, max_array_size());
+  const int max_tasks = max_array_size();
+  const int cases_per_task = chunk_for_cluster(run, max_tasks);
+  const SlurmOptions& o = run.campaign->slurm;
+  if (cases_per_task != o.cases_per_task) {
+    std::fprintf(stderr,
+                 "slurm: cases_per_task raised from %d to %d: the cluster's MaxArraySize allows "
+                 "%d tasks in one array\n",
+                 o.cases_per_task, cases_per_task, max_tasks);
+  }
+  const auto task_worst_s = cases_per_task * run.campaign->case_timeout_s;
+  if (task_worst_s > static_cast<double>(parse_slurm_time_limit(o.time_limit).count())) {
+    std::fprintf(stderr,
+                 "slurm: warning: a task's %d cases may take %d x case_timeout_s = %.0f s, more "
+                 "than time_limit %s: Slurm would end the task before its cases record their "
+                 "outcome\n",
+                 cases_per_task, cases_per_task, task_worst_s, o.time_limit.c_str());
+  }
   const std::size_t tasks = slurm_task_chunks(run.cases, cases_per_task).size();
   const fs::path slurm_dir = fs::absolute(run.out_dir) / "slurm";
   fs::create_directories(slurm_dir);  // sbatch does not create the --output folder
@@ -547,7 +566,7 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
   const std::string job_id = submit(script_file);
   std::ofstream(slurm_dir / "job-id") << job_id << "\n";
   const auto started = Clock::now();
-  const std::string& time_limit = run.campaign->slurm.time_limit;
+  const std::string& time_limit = o.time_limit;
   const auto follow_limit = parse_slurm_time_limit(time_limit) * static_cast<long>(tasks) + kQueueGrace;
   std::fprintf(stderr, "slurm: job %s submitted: %zu cases in %zu array tasks; task logs in %s\n",
                job_id.c_str(), run.cases.size(), tasks, slurm_dir.c_str());
