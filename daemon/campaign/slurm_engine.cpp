@@ -298,6 +298,15 @@ std::map<int, std::string> task_endings(const std::string& job_id) {
   return endings;
 }
 
+// squeue's reasons for a pending job that waiting does not cure: the job asks for what its
+// partition, account or QOS does not allow.
+bool never_starts(const std::string& reason) {
+  for (const char* hopeless : {"PartitionTimeLimit", "BadConstraints", "InvalidAccount", "InvalidQOS"}) {
+    if (reason == hopeless) return true;
+  }
+  return false;
+}
+
 // What the queue holds, for the progress line: "3 tasks running, 5 pending (Priority)".
 std::string queue_note(const QueueState& queue) {
   std::string note = fmt::format("{} tasks running, {} pending", queue.running, queue.pending);
@@ -329,6 +338,18 @@ std::string submit(const fs::path& script) {
     throw std::runtime_error("sbatch --parsable printed no job id: \"" + trimmed(result.out) + "\"");
   }
   return job_id;
+}
+
+// A case ends by case_timeout_s at the latest, so a task ends within cases x case_timeout_s
+// unless Slurm's time limit comes first, and then its unfinished cases record nothing.
+void warn_if_tasks_may_outlast_their_limit(const SlurmCampaign& run, int cases_per_task) {
+  const SlurmOptions& o = run.campaign->slurm;
+  const double task_worst_s = cases_per_task * run.campaign->case_timeout_s;
+  if (task_worst_s <= static_cast<double>(parse_slurm_time_limit(o.time_limit).count())) return;
+  std::fprintf(stderr,
+               "slurm: warning: a task's %d cases may take %d x case_timeout_s = %.0f s, more than "
+               "time_limit %s: Slurm would end the task before its cases record their outcome\n",
+               cases_per_task, cases_per_task, task_worst_s, o.time_limit.c_str());
 }
 
 // On a terminal the progress line is still open: a message starts on a line of its own.
@@ -532,6 +553,7 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
   }
   if (run.dry_run) {
     std::fputs(slurm_job_script(run).c_str(), stdout);
+    warn_if_tasks_may_outlast_their_limit(run, run.campaign->slurm.cases_per_task);
     return 0;
   }
   validate(run);
@@ -545,14 +567,7 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
                  "%d tasks in one array\n",
                  o.cases_per_task, cases_per_task, max_tasks);
   }
-  const auto task_worst_s = cases_per_task * run.campaign->case_timeout_s;
-  if (task_worst_s > static_cast<double>(parse_slurm_time_limit(o.time_limit).count())) {
-    std::fprintf(stderr,
-                 "slurm: warning: a task's %d cases may take %d x case_timeout_s = %.0f s, more "
-                 "than time_limit %s: Slurm would end the task before its cases record their "
-                 "outcome\n",
-                 cases_per_task, cases_per_task, task_worst_s, o.time_limit.c_str());
-  }
+  warn_if_tasks_may_outlast_their_limit(run, cases_per_task);
   const std::size_t tasks = slurm_task_chunks(run.cases, cases_per_task).size();
   const fs::path slurm_dir = fs::absolute(run.out_dir) / "slurm";
   fs::create_directories(slurm_dir);  // sbatch does not create the --output folder
@@ -568,8 +583,8 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
   const auto started = Clock::now();
   const std::string& time_limit = o.time_limit;
   const auto follow_limit = parse_slurm_time_limit(time_limit) * static_cast<long>(tasks) + kQueueGrace;
-  std::fprintf(stderr, "slurm: job %s submitted: %zu cases in %zu array tasks; task logs in %s\n",
-               job_id.c_str(), run.cases.size(), tasks, slurm_dir.c_str());
+  std::fprintf(stderr, "slurm: job %s submitted: %zu cases in %zu array task%s; task logs in %s\n",
+               job_id.c_str(), run.cases.size(), tasks, tasks == 1 ? "" : "s", slurm_dir.c_str());
 
   CampaignProgress progress(run.campaign->name, static_cast<int>(run.cases.size()), run.progress);
   OutcomeCounter outcomes(run.out_dir, run.cases);
@@ -596,6 +611,14 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
     }
     progress.update(static_cast<int>(outcomes.done()), static_cast<int>(outcomes.failed()),
                     queue_note(queue));
+    if (queue.running == 0 && never_starts(queue.pending_reason)) {
+      (void)run_tool({"scancel", job_id});
+      throw std::runtime_error(fmt::format(
+          "Slurm holds job {} pending for {}, which waiting does not cure (squeue's JOB REASON "
+          "CODES; PartitionTimeLimit: time_limit {} is above the partition's); the job is "
+          "cancelled. Fix [slurm], then --resume",
+          job_id, queue.pending_reason, time_limit));
+    }
     if (queue.listed && Clock::now() - started > follow_limit) {
       say(fmt::format(
           "slurm: job {} still has tasks pending or running after {} ({} tasks x time_limit {} + "
