@@ -47,7 +47,8 @@ std::string shell_quote(const std::string& text) {
 }
 
 bool has_whitespace(const std::string& text) {
-  return std::any_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c) != 0; });
+  return std::any_of(text.begin(), text.end(),
+                     [](unsigned char c) { return std::isspace(c) != 0; });
 }
 
 std::string range_text(const CaseRange& range) {
@@ -66,7 +67,8 @@ struct ToolResult {
 ToolResult run_tool(const std::vector<std::string>& argv) {
   int out_pipe[2];
   int err_pipe[2];
-  if (pipe2(out_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
+  if (pipe2(out_pipe, O_CLOEXEC) != 0)
+    throw std::runtime_error("pipe: " + std::string(std::strerror(errno)));
   if (pipe2(err_pipe, O_CLOEXEC) != 0) {
     close(out_pipe[0]);
     close(out_pipe[1]);
@@ -97,7 +99,8 @@ ToolResult run_tool(const std::vector<std::string>& argv) {
   const auto deadline = Clock::now() + kToolTimeout;
   int open_fds = 2;
   while (open_fds > 0) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
     if (left <= 0ms) {
       kill(pid, SIGKILL);
       result.timed_out = true;
@@ -129,7 +132,8 @@ ToolResult run_tool(const std::vector<std::string>& argv) {
 }
 
 std::string trimmed(std::string text) {
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())) != 0) text.pop_back();
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())) != 0)
+    text.pop_back();
   return text;
 }
 
@@ -170,7 +174,8 @@ int max_array_size() {
   const std::vector<std::string> argv = {"scontrol", "show", "config"};
   const ToolResult result = run_tool(argv);
   if (result.exit_code != 0) {
-    throw std::runtime_error(tool_failure(argv, result) + " (is slurmctld up, and SLURM_CONF right?)");
+    throw std::runtime_error(tool_failure(argv, result) +
+                             " (is slurmctld up, and SLURM_CONF right?)");
   }
   std::istringstream lines(result.out);
   for (std::string line; std::getline(lines, line);) {
@@ -179,7 +184,8 @@ int max_array_size() {
     if (equals == std::string::npos) break;
     int value = 0;
     const std::string number = line.substr(line.find_first_not_of(' ', equals + 1));
-    if (std::from_chars(number.data(), number.data() + number.size(), value).ec == std::errc()) return value;
+    if (std::from_chars(number.data(), number.data() + number.size(), value).ec == std::errc())
+      return value;
   }
   return 1001;  // Slurm's default, when this version does not print it
 }
@@ -266,7 +272,8 @@ std::optional<QueueState> queue_state(const std::string& job_id, std::string& er
     if (job_state.empty()) continue;
     state.listed = true;
     if (job_state == "PENDING") {
-      if (state.pending++ == 0 && bar != std::string::npos) state.pending_reason = line.substr(bar + 1);
+      if (state.pending++ == 0 && bar != std::string::npos)
+        state.pending_reason = line.substr(bar + 1);
     } else {
       ++state.running;  // RUNNING, COMPLETING, CONFIGURING, SUSPENDED: not over yet
     }
@@ -301,7 +308,8 @@ std::map<int, std::string> task_endings(const std::string& job_id) {
 // squeue's reasons for a pending job that waiting does not cure: the job asks for what its
 // partition, account or QOS does not allow.
 bool never_starts(const std::string& reason) {
-  for (const char* hopeless : {"PartitionTimeLimit", "BadConstraints", "InvalidAccount", "InvalidQOS"}) {
+  for (const char* hopeless :
+       {"PartitionTimeLimit", "BadConstraints", "InvalidAccount", "InvalidQOS"}) {
     if (reason == hopeless) return true;
   }
   return false;
@@ -330,12 +338,16 @@ bool sleep_unless_stopped(const std::atomic<bool>& stop) {
 std::string submit(const fs::path& script) {
   const std::vector<std::string> argv = {"sbatch", "--parsable", script.string()};
   const ToolResult result = run_tool(argv);
-  if (result.exit_code != 0) throw std::runtime_error("Slurm refused the job: " + tool_failure(argv, result));
+  if (result.exit_code != 0)
+    throw std::runtime_error("Slurm refused the job: " + tool_failure(argv, result));
   // --parsable prints "JOBID" or "JOBID;CLUSTER".
   std::string job_id = trimmed(result.out);
   job_id = job_id.substr(0, job_id.find(';'));
-  if (job_id.empty() || !std::all_of(job_id.begin(), job_id.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; })) {
-    throw std::runtime_error("sbatch --parsable printed no job id: \"" + trimmed(result.out) + "\"");
+  if (job_id.empty() || !std::all_of(job_id.begin(), job_id.end(), [](char c) {
+        return std::isdigit(static_cast<unsigned char>(c)) != 0;
+      })) {
+    throw std::runtime_error("sbatch --parsable printed no job id: \"" + trimmed(result.out) +
+                             "\"");
   }
   return job_id;
 }
@@ -377,11 +389,12 @@ void report_missing(const SlurmCampaign& run, int cases_per_task, const std::str
     std::string cases;
     for (const int index : lost) cases += (cases.empty() ? "" : " ") + std::to_string(index);
     const auto ending = endings.find(task);
-    std::fprintf(stderr, "  task %d (cases %s): %s; no outcome for case%s %s; log %s\n", task,
-                 chunk_text(chunks[static_cast<std::size_t>(task)]).c_str(),
-                 ending != endings.end() ? ending->second.c_str() : "ended (Slurm no longer lists it)",
-                 lost.size() == 1 ? "" : "s", cases.c_str(),
-                 (run.out_dir / "slurm" / fmt::format("{}_{}.out", job_id, task)).c_str());
+    std::fprintf(
+        stderr, "  task %d (cases %s): %s; no outcome for case%s %s; log %s\n", task,
+        chunk_text(chunks[static_cast<std::size_t>(task)]).c_str(),
+        ending != endings.end() ? ending->second.c_str() : "ended (Slurm no longer lists it)",
+        lost.size() == 1 ? "" : "s", cases.c_str(),
+        (run.out_dir / "slurm" / fmt::format("{}_{}.out", job_id, task)).c_str());
   }
 }
 
@@ -392,20 +405,25 @@ void validate(const SlurmCampaign& run) {
       std::adjacent_find(run.cases.begin(), run.cases.end()) != run.cases.end()) {
     throw std::invalid_argument("the Slurm engine's case indices must be ascending and distinct");
   }
-  if (o.cases_per_task < 1) throw std::invalid_argument("[slurm] cases_per_task must be at least 1");
+  if (o.cases_per_task < 1)
+    throw std::invalid_argument("[slurm] cases_per_task must be at least 1");
   if (o.max_parallel < 0) {
     throw std::invalid_argument("[slurm] max_parallel must be 0 (the --jobs value) or more");
   }
   if (o.max_parallel == 0 && run.jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
   parse_slurm_time_limit(o.time_limit);
   if (const std::string out = fs::absolute(run.out_dir).string(); has_whitespace(out)) {
-    throw std::invalid_argument("--engine slurm needs an --out folder without whitespace: sbatch "
-                                "splits #SBATCH --output at spaces (" + out + ")");
+    throw std::invalid_argument(
+        "--engine slurm needs an --out folder without whitespace: sbatch "
+        "splits #SBATCH --output at spaces (" +
+        out + ")");
   }
   for (const auto& option : o.sbatch_options) {
     if (option.find('\n') != std::string::npos || option.rfind('-', 0) != 0) {
-      throw std::invalid_argument("[slurm] sbatch_options holds one sbatch option per entry, "
-                                  "starting with - (\"--mem=2G\"): \"" + option + "\"");
+      throw std::invalid_argument(
+          "[slurm] sbatch_options holds one sbatch option per entry, "
+          "starting with - (\"--mem=2G\"): \"" +
+          option + "\"");
     }
   }
 }
@@ -421,7 +439,8 @@ std::string job_script(const SlurmCampaign& run, int cases_per_task) {
   const fs::path file = fs::absolute(run.campaign->source);
   const fs::path out = fs::absolute(run.out_dir);
   std::string name = "hilstation-" + run.campaign->name;
-  std::replace_if(name.begin(), name.end(), [](unsigned char c) { return std::isspace(c) != 0; }, '_');
+  std::replace_if(
+      name.begin(), name.end(), [](unsigned char c) { return std::isspace(c) != 0; }, '_');
   // In --output, % starts one of Slurm's patterns (%A job, %a task); %% is a plain %.
   std::string out_pattern;
   for (const char c : out.string()) out_pattern += c == '%' ? std::string("%%") : std::string(1, c);
@@ -460,7 +479,8 @@ std::string job_script(const SlurmCampaign& run, int cases_per_task) {
     script += fmt::format("last=$((first + {} < {} ? first + {} : {}))\n", span, last, span, last);
     script += "exec " + command + " \"$first-$last\"\n";
   } else {
-    script += "# The cases to run have gaps (--resume): each task's ranges, by task index.\nchunks=(\n";
+    script +=
+        "# The cases to run have gaps (--resume): each task's ranges, by task index.\nchunks=(\n";
     for (const auto& chunk : chunks) script += "  \"" + chunk_text(chunk) + "\"\n";
     script += ")\nstatus=0\nfor cases in ${chunks[SLURM_ARRAY_TASK_ID]}; do\n";
     script += "  " + command + " \"$cases\" || status=$?\ndone\nexit $status\n";
@@ -498,7 +518,8 @@ std::chrono::seconds parse_slurm_time_limit(const std::string& text) {
   const auto parse_number = [&](const std::string& part) {
     long value = 0;
     const auto [end, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
-    if (part.empty() || ec != std::errc() || end != part.data() + part.size() || value < 0) throw bad();
+    if (part.empty() || ec != std::errc() || end != part.data() + part.size() || value < 0)
+      throw bad();
     return value;
   };
   if (dash != std::string::npos) {
@@ -543,7 +564,8 @@ void check_slurm_submission(const SlurmCampaign& run) {
   const std::vector<std::string> argv = {"sbatch", "--test-only", pattern};
   const ToolResult result = run_tool(argv);
   fs::remove(pattern);
-  if (result.exit_code != 0) throw std::runtime_error("Slurm would refuse the job: " + tool_failure(argv, result));
+  if (result.exit_code != 0)
+    throw std::runtime_error("Slurm would refuse the job: " + tool_failure(argv, result));
 }
 
 int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) {
@@ -582,7 +604,8 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
   std::ofstream(slurm_dir / "job-id") << job_id << "\n";
   const auto started = Clock::now();
   const std::string& time_limit = o.time_limit;
-  const auto follow_limit = parse_slurm_time_limit(time_limit) * static_cast<long>(tasks) + kQueueGrace;
+  const auto follow_limit =
+      parse_slurm_time_limit(time_limit) * static_cast<long>(tasks) + kQueueGrace;
   std::fprintf(stderr, "slurm: job %s submitted: %zu cases in %zu array task%s; task logs in %s\n",
                job_id.c_str(), run.cases.size(), tasks, tasks == 1 ? "" : "s", slurm_dir.c_str());
 
@@ -595,9 +618,10 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
     if (!sleep_unless_stopped(stop)) {
       const ToolResult cancelled = run_tool({"scancel", job_id});
       outcomes.update();
-      say(fmt::format("slurm: stopped: job {} {}; {} of {} cases done", job_id,
-                      cancelled.exit_code == 0 ? "cancelled" : "NOT cancelled (" + trimmed(cancelled.err) + ")",
-                      outcomes.done(), run.cases.size()));
+      say(fmt::format(
+          "slurm: stopped: job {} {}; {} of {} cases done", job_id,
+          cancelled.exit_code == 0 ? "cancelled" : "NOT cancelled (" + trimmed(cancelled.err) + ")",
+          outcomes.done(), run.cases.size()));
       return static_cast<int>(outcomes.missing().size());
     }
     outcomes.update();
@@ -624,8 +648,10 @@ int run_slurm_campaign(const SlurmCampaign& run, const std::atomic<bool>& stop) 
           "slurm: job {} still has tasks pending or running after {} ({} tasks x time_limit {} + "
           "{} min of queue): no longer followed. It goes on (`scancel {}` stops it); when it has "
           "ended, `--aggregate`, or `--resume` for the cases it did not finish.",
-          job_id, format_duration(std::chrono::duration_cast<std::chrono::seconds>(Clock::now() - started)),
-          tasks, time_limit, std::chrono::duration_cast<std::chrono::minutes>(kQueueGrace).count(), job_id));
+          job_id,
+          format_duration(std::chrono::duration_cast<std::chrono::seconds>(Clock::now() - started)),
+          tasks, time_limit, std::chrono::duration_cast<std::chrono::minutes>(kQueueGrace).count(),
+          job_id));
       outcomes.update();
       return static_cast<int>(outcomes.missing().size());
     }

@@ -25,10 +25,10 @@ struct SlurmCampaign {
   // one that runs the task's cases (`simulate`, passed on as --simulator).
   std::filesystem::path hilstation;
   std::filesystem::path simulator;
-  std::vector<int> cases;                    // indices to run, ascending (all, or the missing ones)
-  int jobs = 1;          // the --jobs value: tasks at once when slurm.max_parallel is 0
-  bool dry_run = false;  // print the script, submit nothing
-  bool progress = true;  // a progress line on stderr while the job runs
+  std::vector<int> cases;  // indices to run, ascending (all, or the missing ones)
+  int jobs = 1;            // the --jobs value: tasks at once when slurm.max_parallel is 0
+  bool dry_run = false;    // print the script, submit nothing
+  bool progress = true;    // a progress line on stderr while the job runs
 };
 
 // Consecutive case indices, as `--case FIRST-LAST` runs them.
@@ -50,8 +50,9 @@ std::chrono::seconds parse_slurm_time_limit(const std::string& text);
 
 // The job script: #SBATCH lines (array, name, output, time, partition, account, the extra
 // options), the setup lines, then the task's cases from SLURM_ARRAY_TASK_ID: arithmetic when
-// the cases are consecutive, each task's ranges listed in the script when they are not. std::invalid_argument
-// when a path cannot stand in an #SBATCH line (whitespace) or an option is out of range.
+// the cases are consecutive, each task's ranges listed in the script when they are not.
+// std::invalid_argument when a path cannot stand in an #SBATCH line (whitespace) or an option is
+// out of range.
 std::string slurm_job_script(const SlurmCampaign& campaign);
 
 // What run_slurm_campaign throws before it submits (bad options, a Slurm command missing, a

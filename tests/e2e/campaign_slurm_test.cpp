@@ -32,7 +32,8 @@ using ::testing::HasSubstr;
 const std::string kSmoke = HILSTATION_SOURCE_DIR "/config/campaign_rwa_smoke.toml";
 
 std::string campaign(const std::string& args, int* code) {
-  return run_shell(std::string(HILSTATION_BINARY) + " campaign " + kSmoke + " " + args + " 2>&1", code);
+  return run_shell(std::string(HILSTATION_BINARY) + " campaign " + kSmoke + " " + args + " 2>&1",
+                   code);
 }
 
 // The job id the Slurm engine recorded in DIR/slurm/job-id, once it has submitted.
@@ -77,7 +78,8 @@ TEST_F(CampaignOnSlurm, TheSmokeCampaignAggregatesAsOnTheLocalEngineAndResumesWi
   int code = -1;
   const std::string local_out = campaign("--out " + local.string() + " --jobs 2", &code);
   ASSERT_EQ(code, 0) << local_out;
-  const std::string slurm_out = campaign("--out " + slurm.string() + " --engine slurm --jobs 2", &code);
+  const std::string slurm_out =
+      campaign("--out " + slurm.string() + " --engine slurm --jobs 2", &code);
   ASSERT_EQ(code, 0) << slurm_out;
   EXPECT_THAT(slurm_out, HasSubstr("24 cases in 12 array tasks"));
   EXPECT_THAT(slurm_out, HasSubstr("campaign campaign_rwa_smoke: 24/24 cases"));
@@ -85,13 +87,15 @@ TEST_F(CampaignOnSlurm, TheSmokeCampaignAggregatesAsOnTheLocalEngineAndResumesWi
             without_timing(read_json(local / "campaign.json")));
   const std::string job_id = job_id_of(slurm, 0s);
   for (int task = 0; task < 12; ++task) {
-    EXPECT_TRUE(fs::exists(slurm / "slurm" / (job_id + "_" + std::to_string(task) + ".out"))) << task;
+    EXPECT_TRUE(fs::exists(slurm / "slurm" / (job_id + "_" + std::to_string(task) + ".out")))
+        << task;
   }
 
   // Cases lost from the middle: the resumed array lists each task's cases (two a task, as the
   // file's [slurm] says), and runs only those.
   for (const char* lost : {"00003", "00007", "00008"}) fs::remove_all(slurm / "cases" / lost);
-  const std::string resumed = campaign("--out " + slurm.string() + " --engine slurm --jobs 2 --resume", &code);
+  const std::string resumed =
+      campaign("--out " + slurm.string() + " --engine slurm --jobs 2 --resume", &code);
   ASSERT_EQ(code, 0) << resumed;
   EXPECT_THAT(resumed, HasSubstr("3 cases in 2 array tasks"));
   EXPECT_THAT(hilstation::test::read_text(slurm / "slurm" / "campaign.sbatch"),
@@ -104,9 +108,10 @@ TEST_F(CampaignOnSlurm, ATaskSlurmEndsLeavesItsCasesReportedMissingWithTheTasksL
   const hilstation::test::ScratchDir dir("campaign_slurm_test");
   const fs::path out = dir / "c";
   // A simulator that hangs on case 5, and is hilstation otherwise.
-  const fs::path simulator = dir.write(
-      "simulator.sh", "#!/bin/sh\ncase \"$2\" in */00005/case.toml) exec sleep 600 ;; esac\n"
-                      "exec " HILSTATION_BINARY " \"$@\"\n");
+  const fs::path simulator =
+      dir.write("simulator.sh",
+                "#!/bin/sh\ncase \"$2\" in */00005/case.toml) exec sleep 600 ;; esac\n"
+                "exec " HILSTATION_BINARY " \"$@\"\n");
   fs::permissions(simulator, fs::perms::owner_all);
   int code = -1;
   std::string output;
@@ -115,18 +120,25 @@ TEST_F(CampaignOnSlurm, ATaskSlurmEndsLeavesItsCasesReportedMissingWithTheTasksL
                           simulator.string(),
                       &code);
   });
+  // Two cases a task (the file's [slurm]): task 2 runs case 4, then hangs on case 5.
   const std::string job_id = job_id_of(out, 60s);
-  const std::string task = job_id + "_5";
-  const bool running = !job_id.empty() && wait_for_queue(job_id, [&](const std::string& queue) {
-    return queue.find(task + " RUNNING") != std::string::npos;
-  }, 60s);
-  if (running) (void)run_shell("scancel " + task);
+  const std::string task = job_id + "_2";
+  const bool hanging =
+      !job_id.empty() && wait_for_queue(
+                             job_id,
+                             [&](const std::string& queue) {
+                               return queue.find(task + " RUNNING") != std::string::npos &&
+                                      fs::exists(out / "cases" / "00004" / "outcome.json");
+                             },
+                             60s);
+  if (hanging) (void)run_shell("scancel " + task);
   run.join();
-  ASSERT_TRUE(running) << "task " << task << " never ran:\n" << output;
+  ASSERT_TRUE(hanging) << "task " << task << " never reached case 5:\n" << output;
   EXPECT_EQ(code, 1) << output;
   EXPECT_THAT(output, HasSubstr("slurm: 1 of 6 cases have no outcome"));
-  EXPECT_THAT(output, HasSubstr("task 5 (cases 5): CANCELLED"));
-  EXPECT_THAT(output, HasSubstr("no outcome for case 5; log " + (out / "slurm" / (task + ".out")).string()));
+  EXPECT_THAT(output, HasSubstr("task 2 (cases 4-5): CANCELLED"));
+  EXPECT_THAT(output, HasSubstr("no outcome for case 5; log " +
+                                (out / "slurm" / (task + ".out")).string()));
   EXPECT_THAT(output, HasSubstr("`--resume` runs them"));
   EXPECT_FALSE(fs::exists(out / "campaign.json"));
 }
@@ -138,12 +150,13 @@ TEST_F(CampaignOnSlurm, CtrlCCancelsTheJob) {
       {"campaign", kSmoke, "--out", out.string(), "--engine", "slurm", "--jobs", "1"});
   const std::string job_id = job_id_of(out, 60s);
   ASSERT_FALSE(job_id.empty());
-  ASSERT_TRUE(wait_for_queue(job_id, [](const std::string& queue) {
-    return queue.find("RUNNING") != std::string::npos;
-  }, 60s));
+  ASSERT_TRUE(wait_for_queue(
+      job_id, [](const std::string& queue) { return queue.find("RUNNING") != std::string::npos; },
+      60s));
   run.signal(SIGINT);
   EXPECT_EQ(run.wait(30s), 130);
-  EXPECT_TRUE(wait_for_queue(job_id, [](const std::string& queue) { return queue.empty(); }, 30s))
+  EXPECT_TRUE(wait_for_queue(
+      job_id, [](const std::string& queue) { return queue.empty(); }, 30s))
       << run_shell("squeue -r -j " + job_id + " 2>&1");
   EXPECT_FALSE(fs::exists(out / "campaign.json"));
 }

@@ -25,8 +25,9 @@ TEST(CampaignDirectory, AResumeTakesAnotherSlurmTableButNoOtherChange) {
   prepare_campaign_directory(campaign, dir / "c", false);
 
   // The time limit raised after Slurm ended tasks: the same cases, run elsewhere.
-  dir.write("campaign.toml", kCampaign + "\n[slurm]\ntime_limit = \"01:00:00\"\npartition = \"long\"\n"
-                             "[pass]\nband_deg = 0.5\n");
+  dir.write("campaign.toml", kCampaign +
+                                 "\n[slurm]\ntime_limit = \"01:00:00\"\npartition = \"long\"\n"
+                                 "[pass]\nband_deg = 0.5\n");
   EXPECT_NO_THROW(prepare_campaign_directory(campaign, dir / "c", true));
   dir.write("campaign.toml", kCampaign + "[pass]\nband_deg = 0.5\n");
   EXPECT_NO_THROW(prepare_campaign_directory(campaign, dir / "c", true));
@@ -34,7 +35,8 @@ TEST(CampaignDirectory, AResumeTakesAnotherSlurmTableButNoOtherChange) {
   // A change after the [slurm] table is a change of the cases.
   dir.write("campaign.toml", kCampaign + kSlurm + "[pass]\nband_deg = 1.0\n");
   EXPECT_THROW(prepare_campaign_directory(campaign, dir / "c", true), std::runtime_error);
-  dir.write("campaign.toml", "[campaign]\ncases = 4\nseed = 8\n" + kSlurm + "[pass]\nband_deg = 0.5\n");
+  dir.write("campaign.toml",
+            "[campaign]\ncases = 4\nseed = 8\n" + kSlurm + "[pass]\nband_deg = 0.5\n");
   EXPECT_THROW(prepare_campaign_directory(campaign, dir / "c", true), std::runtime_error);
 }
 

@@ -84,10 +84,11 @@ TEST(SlurmJobScript, ConsecutiveCasesComputeTheTaskRangeFromTheArrayIndex) {
   EXPECT_TRUE(contains(script, "first=$((10 + SLURM_ARRAY_TASK_ID * 4))\n")) << script;
   EXPECT_TRUE(contains(script, "last=$((first + 3 < 23 ? first + 3 : 23))\n")) << script;
   // The task runs the same file and case count (--cases may override the file's) as the caller.
-  EXPECT_TRUE(contains(script, "\nexec '/opt/hilstation/bin/hilstation' campaign "
-                               "'/lab/campaigns/rwa_smoke.toml' --out '/scratch/out' --cases 24 "
-                               "--simulator '/opt/hilstation/bin/hilstation-asan' --case "
-                               "\"$first-$last\"\n"))
+  EXPECT_TRUE(contains(script,
+                       "\nexec '/opt/hilstation/bin/hilstation' campaign "
+                       "'/lab/campaigns/rwa_smoke.toml' --out '/scratch/out' --cases 24 "
+                       "--simulator '/opt/hilstation/bin/hilstation-asan' --case "
+                       "\"$first-$last\"\n"))
       << script;
   EXPECT_FALSE(contains(script, "chunks=("));
 }
