@@ -9,10 +9,14 @@ set -euo pipefail
 action=${1:-}
 dir=${2:-}
 fail() { echo "slurm_cluster: $*" >&2; exit 1; }
-[ -n "$dir" ] && { [ "$action" = start ] || [ "$action" = stop ]; } ||
-  fail "usage: slurm_cluster.sh start|stop DIR"
+case "$action" in
+  start | stop) [ -n "$dir" ] || fail "usage: slurm_cluster.sh start|stop DIR" ;;
+  *) fail "usage: slurm_cluster.sh start|stop DIR" ;;
+esac
 conf=$dir/slurm.conf
 export SLURM_CONF=$conf
+# Marks DIR as this script's, the only kind of folder `stop` removes.
+marker=$dir/.slurm_cluster
 
 # Waits up to $1 seconds for the command after it to succeed.
 wait_for() {
@@ -25,12 +29,13 @@ wait_for() {
   return 1
 }
 
-# A TCP port nobody listens on, from a range away from the ephemeral ports (32768-60999).
+# A TCP port nobody listens on, from a range away from the ephemeral ports (32768-60999). Bash's
+# /dev/tcp connects only where something listens (no ss or netstat on a minimal VM).
 free_port() {
   local port
   for _ in $(seq 100); do
     port=$((20000 + RANDOM % 10000))
-    ss -Htln "sport = :$port" | grep -q . || { echo "$port"; return 0; }
+    (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null || { echo "$port"; return 0; }
   done
   fail "no free TCP port found in 20000-29999"
 }
@@ -52,6 +57,7 @@ stop_daemons() {
 
 stop() {
   [ -d "$dir" ] || return 0
+  [ -f "$marker" ] || fail "$dir is not a folder this script made: not touching it"
   # Jobs first: a job step (slurmstepd and the task) outlives a killed slurmd.
   if [ -s "$dir/slurmctld.pid" ] && kill -0 "$(cat "$dir/slurmctld.pid")" 2>/dev/null; then
     local jobs
@@ -59,6 +65,7 @@ stop() {
     if [ -n "$jobs" ]; then
       # shellcheck disable=SC2086  # one argument per job id
       scancel $jobs 2>/dev/null || true
+      # shellcheck disable=SC2016  # the inner shell expands it
       wait_for 30 bash -c '[ -z "$(squeue -h 2>/dev/null)" ]' ||
         echo "slurm_cluster: jobs still listed 30 s after scancel: $(squeue -h)" >&2
     fi
@@ -86,15 +93,12 @@ start() {
   done
   # Left over from an interrupted run: its daemons would hold the old ports and pid files.
   stop
+  [ ! -e "$dir" ] || [ -z "$(ls -A "$dir")" ] || fail "$dir exists and is not empty"
   mkdir -p "$dir/state" "$dir/spool"
+  : >"$marker"
   # munged refuses a socket in a folder others cannot traverse (mktemp -d makes 0700).
   chmod 0755 "$dir"
   trap report_and_stop EXIT
-
-  # munged refuses a key that others can read.
-  (umask 077 && dd if=/dev/urandom of="$dir/munge.key" bs=1 count=1024 status=none)
-  munged --socket="$dir/munge.socket" --key-file="$dir/munge.key" --pid-file="$dir/munged.pid" \
-    --log-file="$dir/munged.log" --seed-file="$dir/munged.seed"
 
   local host user node ctld_port slurmd_port
   host=$(hostname -s)
@@ -139,9 +143,15 @@ NodeName=$host NodeAddr=127.0.0.1 $node State=UNKNOWN
 PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
 EOF
 
+  # munged refuses a key that others can read.
+  (umask 077 && dd if=/dev/urandom of="$dir/munge.key" bs=1 count=1024 status=none)
+  munged --socket="$dir/munge.socket" --key-file="$dir/munge.key" --pid-file="$dir/munged.pid" \
+    --log-file="$dir/munged.log" --seed-file="$dir/munged.seed"
   slurmctld -f "$conf"
   wait_for 20 scontrol ping || { echo "slurm_cluster: slurmctld does not answer scontrol ping" >&2; false; }
-  slurmd -f "$conf"
+  # -N: the node is the conf's, whatever the host's name resolves to.
+  slurmd -f "$conf" -N "$host"
+  # shellcheck disable=SC2016  # the inner shell expands it
   wait_for 30 bash -c '[ "$(sinfo -h -N -o %t)" = idle ]' ||
     { echo "slurm_cluster: the node is not idle after 30 s: $(sinfo -N 2>&1)" >&2; false; }
   trap - EXIT
