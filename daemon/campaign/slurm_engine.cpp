@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -211,9 +212,8 @@ std::string format_duration(std::chrono::seconds duration) {
 // The cases' outcome.json files, read once each as they appear.
 class OutcomeCounter {
  public:
-  OutcomeCounter(const fs::path& out_dir, const std::vector<int>& cases) : out_dir_(out_dir) {
-    for (const int index : cases) pending_.push_back(index);
-  }
+  OutcomeCounter(const fs::path& out_dir, const std::vector<int>& cases)
+      : out_dir_(out_dir), pending_(cases) {}
 
   void update() {
     std::vector<int> still;
