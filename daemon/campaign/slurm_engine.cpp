@@ -466,11 +466,13 @@ std::string job_script(const SlurmCampaign& run, int cases_per_task) {
     for (const auto& line : o.setup) script += line + "\n";
   }
   script += "\n";
+  const std::string simulator =
+      run.simulator.empty() ? ""
+                            : " --simulator " + shell_quote(fs::absolute(run.simulator).string());
   const std::string command =
-      fmt::format("{} campaign {} --out {} --cases {} --simulator {} --case",
+      fmt::format("{} campaign {} --out {} --cases {}{} --case",
                   shell_quote(fs::absolute(run.hilstation).string()), shell_quote(file.string()),
-                  shell_quote(out.string()), run.campaign->cases,
-                  shell_quote(fs::absolute(run.simulator).string()));
+                  shell_quote(out.string()), run.campaign->cases, simulator);
   if (consecutive) {
     const int first = run.cases.front();
     const int last = run.cases.back();

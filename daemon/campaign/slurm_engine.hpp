@@ -22,7 +22,7 @@ struct SlurmCampaign {
   const CampaignConfig* campaign = nullptr;  // its [slurm] table is the cluster's options
   std::filesystem::path out_dir;             // on the filesystem the nodes share
   // Both at the same path on every node: the binary each task runs (`campaign --case`), and the
-  // one that runs the task's cases (`simulate`, passed on as --simulator).
+  // --simulator it passes on (empty: the task's cases run in forks of the task, as locally).
   std::filesystem::path hilstation;
   std::filesystem::path simulator;
   std::vector<int> cases;  // indices to run, ascending (all, or the missing ones)

@@ -14,6 +14,7 @@
 #include "daemon/campaign/local_engine.hpp"
 #include "daemon/campaign/slurm_engine.hpp"
 #include "daemon/cli/commands.hpp"
+#include "daemon/cli/installed_files.hpp"
 
 namespace hilstation::daemon {
 

@@ -37,7 +37,6 @@ struct SlurmRun {
     run.campaign = &config;
     run.out_dir = "/scratch/out";
     run.hilstation = "/opt/hilstation/bin/hilstation";
-    run.simulator = "/opt/hilstation/bin/hilstation-asan";
     run.cases = std::move(cases);
     run.jobs = 4;
   }
@@ -87,9 +86,12 @@ TEST(SlurmJobScript, ConsecutiveCasesComputeTheTaskRangeFromTheArrayIndex) {
   EXPECT_TRUE(contains(script,
                        "\nexec '/opt/hilstation/bin/hilstation' campaign "
                        "'/lab/campaigns/rwa_smoke.toml' --out '/scratch/out' --cases 24 "
-                       "--simulator '/opt/hilstation/bin/hilstation-asan' --case "
-                       "\"$first-$last\"\n"))
+                       "--case \"$first-$last\"\n"))
       << script;
+  s.run.simulator = "/opt/hilstation/bin/hilstation-asan";
+  EXPECT_TRUE(contains(s.script(),
+                       "--cases 24 --simulator '/opt/hilstation/bin/hilstation-asan' "
+                       "--case \"$first-$last\"\n"));
   EXPECT_FALSE(contains(script, "chunks=("));
 }
 
