@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "daemon/campaign/slurm_engine.hpp"
 #include "daemon/config/rwa_config.hpp"
 #include "daemon/config/toml_checker.hpp"
 
@@ -94,6 +95,11 @@ void campaign_keys(TomlChecker& t, CampaignConfig& c) {
   t.string("slurm", "partition", s.partition);
   t.string("slurm", "account", s.account);
   t.string("slurm", "time_limit", s.time_limit);
+  try {
+    (void)parse_slurm_time_limit(s.time_limit);
+  } catch (const std::invalid_argument& e) {
+    t.check(false, "slurm", "time_limit", e.what());
+  }
   t.number("slurm", "cases_per_task", s.cases_per_task, 1, 100000);
   t.number("slurm", "max_parallel", s.max_parallel, 0, 100000);
   t.strings("slurm", "setup", s.setup);

@@ -165,6 +165,16 @@ TEST(CampaignConfig, ProblemsAreListedWithFileAndLine) {
   }
 }
 
+TEST(CampaignConfig, ASlurmTimeLimitSlurmWouldNotReadIsRefusedWithItsLine) {
+  const test::ScratchDir dir("campaign_case_test");
+  try {
+    (void)campaign_from(dir, "[slurm]\ntime_limit = \"ten minutes\"\n");
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("c.toml:6: [slurm] time_limit \"ten minutes\" is not a finite Slurm time"));
+  }
+}
+
 TEST(CampaignConfig, AMissingSessionFileOrANumericalStudyIsRefused) {
   const test::ScratchDir dir("campaign_case_test");
   EXPECT_THROW((void)load_campaign_config(
