@@ -1,9 +1,14 @@
 cmake_minimum_required(VERSION 3.25)
-project(hilstation VERSION 0.1.0 LANGUAGES CXX)
+project(hilstation VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+# The board firmware (firmware/) is C11, built for the host here and for the AVR by
+# scripts/build-firmware.sh.
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -70,7 +75,9 @@ function(hilstation_library folder)
 endfunction()
 
 # Dependencies flow one way (docs/architecture.md):
-# protocol, timing, sim -> controllers -> vision -> drivers -> daemon.
+# protocol, timing, sim -> controllers -> vision -> drivers -> daemon; firmware/ includes nothing
+# of the C++ tree.
+add_subdirectory(firmware)
 add_subdirectory(protocol)
 add_subdirectory(timing)
 add_subdirectory(sim)
