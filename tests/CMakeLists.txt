@@ -34,7 +34,9 @@ hilstation_tests(controllers unit hilstation_controllers_rwa hilstation_controll
                  hilstation_controllers_formation)
 hilstation_tests(vision unit hilstation_vision)
 hilstation_tests(drivers link hilstation_drivers)
-hilstation_tests(firmware unit hilstation_firmware_ports_host hilstation_protocol)
+# protocol/, sim/safe and controllers/safe are the C++ side the C firmware is checked against.
+hilstation_tests(firmware unit hilstation_firmware_ports_host hilstation_protocol hilstation_sim_safe
+                 hilstation_controllers_safe)
 # The bench that runs a C board on the host port with protocol/ as the host side.
 target_sources(firmware_tests PRIVATE firmware/firmware_test_support.cpp)
 hilstation_tests(daemon unit hilstation_daemon_cli)
