@@ -20,6 +20,9 @@ packages=(
   # The Slurm campaign engine under test: tests/support/slurm_cluster.sh runs a private one-node
   # cluster (munged, slurmctld, slurmd) from a scratch folder, nothing of /etc configured.
   slurm-wlm munge
+  # The board firmware for the ATmega2560 (scripts/build-firmware.sh) and the simulated MCU that
+  # runs it in the loop (simavr's library and headers)
+  gcc-avr avr-libc libsimavr-dev
 )
 
 missing=()

@@ -67,6 +67,15 @@ add_test(NAME Layering.IncludesFollowTheLinkGraphWithoutCycles
                  ${PROJECT_BINARY_DIR}/layers.txt)
 set_tests_properties(Layering.IncludesFollowTheLinkGraphWithoutCycles PROPERTIES LABELS unit)
 
+# The ATmega2560 firmware builds with avr-gcc (scripts/build-firmware.sh) and fits. The plain tree
+# only: the AVR build takes no sanitizer, so a second run would check the same ELFs.
+if(NOT HILSTATION_SANITIZE)
+  add_test(NAME Firmware.AvrBuildFitsTheAtmega2560WithoutHeapOrStdio
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/firmware/avr_build_test.sh ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR})
+  set_tests_properties(Firmware.AvrBuildFitsTheAtmega2560WithoutHeapOrStdio PROPERTIES LABELS unit)
+endif()
+
 # The Debian package builds, holds the lab PC's files and runs from a scratch root. The plain
 # tree only: the sanitizer tree's package would carry an instrumented binary.
 if(NOT HILSTATION_SANITIZE)
