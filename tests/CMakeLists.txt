@@ -67,6 +67,22 @@ add_test(NAME Layering.IncludesFollowTheLinkGraphWithoutCycles
                  ${PROJECT_BINARY_DIR}/layers.txt)
 set_tests_properties(Layering.IncludesFollowTheLinkGraphWithoutCycles PROPERTIES LABELS unit)
 
+# The ATmega2560 ELFs in simavr (libsimavr-dev), the firmware-in-the-loop seed.
+find_library(HILSTATION_SIMAVR simavr)
+find_path(HILSTATION_SIMAVR_INCLUDE simavr/sim_avr.h)
+if(TARGET firmware_avr AND HILSTATION_SIMAVR AND HILSTATION_SIMAVR_INCLUDE)
+  hilstation_tests(firmware_sim link hilstation_protocol)
+  # simavr's headers include each other without their folder.
+  target_include_directories(firmware_sim_tests SYSTEM PRIVATE ${HILSTATION_SIMAVR_INCLUDE}
+                             ${HILSTATION_SIMAVR_INCLUDE}/simavr)
+  target_link_libraries(firmware_sim_tests PRIVATE ${HILSTATION_SIMAVR})
+  target_compile_definitions(firmware_sim_tests
+                             PRIVATE HILSTATION_FIRMWARE_AVR_DIR="${HILSTATION_FIRMWARE_AVR_DIR}")
+  add_dependencies(firmware_sim_tests firmware_avr)
+else()
+  message(WARNING "no libsimavr or avr-gcc: the simavr firmware tests are not built")
+endif()
+
 # The ATmega2560 firmware builds with avr-gcc (scripts/build-firmware.sh) and fits. The plain tree
 # only: the AVR build takes no sanitizer, so a second run would check the same ELFs.
 if(NOT HILSTATION_SANITIZE)

@@ -107,11 +107,14 @@ static const pwm_channel kPwm[FW_MAX_WHEELS] = {
 static void wheel_drive(void *ctx, uint8_t wheel, uint16_t duty, bool reverse) {
   (void)ctx;
   const pwm_channel *ch = &kPwm[wheel];
-  /* Duty 0 disconnects the compare output: fast PWM at OCR = 0 still pulses one timer clock. */
-  if (duty == 0u) {
+  /* Fast PWM holds the pin high for OCR + 1 of the TOP + 1 counts, so OCR = 0 still pulses: duty
+   * 0 disconnects the compare output instead. */
+  const uint16_t counts =
+      (uint16_t)(((uint32_t)duty * (PWM_TOP + 1u) + FW_DUTY_FULL / 2u) / FW_DUTY_FULL);
+  if (counts == 0u) {
     *ch->tccra = (uint8_t)(*ch->tccra & (uint8_t)~ch->com);
   } else {
-    *ch->ocr = (uint16_t)(((uint32_t)duty * (PWM_TOP + 1u)) / ((uint32_t)FW_DUTY_FULL + 1u));
+    *ch->ocr = (uint16_t)(counts - 1u);
     *ch->tccra = (uint8_t)(*ch->tccra | ch->com);
   }
   const uint8_t pin = (uint8_t)(1u << wheel);
