@@ -6,8 +6,6 @@ static bool reached(uint32_t a, uint32_t b) { return (uint32_t)(a - b) < 0x80000
 
 static uint16_t saturate_u16(uint32_t v) { return v > 0xFFFFu ? (uint16_t)0xFFFFu : (uint16_t)v; }
 
-bool fw_board_following(const fw_board *board) { return board->armed && !board->watchdog_active; }
-
 static void send(fw_board *b, fw_frame *frame) {
   uint8_t wire[FW_MAX_WIRE_BYTES];
   frame->board_id = b->config.board_id;
@@ -53,7 +51,8 @@ static void control_tick(fw_board *b, uint32_t t_ms) {
   b->ops->control_tick(b->app);
 }
 
-static void catch_up(fw_board *b, uint32_t now_ms) {
+/* Inline so that the usual poll, with no tick or one due, pays no call of its own. */
+static inline void catch_up(fw_board *b, uint32_t now_ms) {
   while (b->last_tick_ms != now_ms) {
     ++b->last_tick_ms;
     control_tick(b, b->last_tick_ms);

@@ -59,10 +59,12 @@ typedef struct {
   void (*take_command)(void *app, const fw_frame *command, bool applied);
   /* Arm, disarm, host lost: the stored command is forgotten (a re-armed board holds safe). */
   void (*forget_command)(void *app);
-  /* One millisecond: sample inputs, drive outputs (safe unless fw_board_following()). */
+  /* One millisecond, the tick's time in board.last_tick_ms: sample inputs, drive outputs (safe
+   * unless fw_board_following()). */
   void (*control_tick)(void *app);
-  /* Fills the report's type and payload, ack_seq included; board id and seq are the core's. */
-  void (*fill_report)(const void *app, fw_frame *report);
+  /* Fills the report's type and payload, ack_seq included; board id and seq are the core's.
+   * May sample inputs (the wheel board reads its tachometers here). */
+  void (*fill_report)(void *app, fw_frame *report);
   /* A board-side fault is present (board_status bit 2). */
   bool (*fault_present)(const void *app);
 } fw_app_ops;
@@ -97,8 +99,11 @@ void fw_board_poll(fw_board *board);
  * until the next valid frame. */
 void fw_board_host_lost(fw_board *board);
 
-/* Outputs follow the host's command: armed and the watchdog not tripped. */
-bool fw_board_following(const fw_board *board);
+/* Outputs follow the host's command: armed and the watchdog not tripped. Inline: the
+ * applications ask at every tick, and a call costs more than the test on an AVR. */
+static inline bool fw_board_following(const fw_board *board) {
+  return board->armed && !board->watchdog_active;
+}
 
 #ifdef __cplusplus
 }

@@ -25,28 +25,31 @@ static uint8_t commanded(const fw_valve_board *vb) {
   return fw_board_following(&vb->board) ? vb->host_mask : 0u;
 }
 
+/* Milliseconds since valve i's coil last changed state, at tick t. */
+static uint32_t coil_age_ms(const fw_valve_board *vb, uint8_t i, uint32_t t_ms) {
+  return t_ms - vb->coil_changed_ms[i];
+}
+
 /* The modelled valve follows its coil after the opening or closing delay. */
-static void settle(fw_valve_board *vb, uint8_t i) {
+static void settle(fw_valve_board *vb, uint8_t i, uint32_t t_ms) {
   const bool coil = (vb->coils & bit(i)) != 0u;
   const bool open = (vb->open & bit(i)) != 0u;
   const uint16_t delay = coil ? vb->config.open_delay_ms : vb->config.close_delay_ms;
-  if (open != coil && vb->coil_age_ms[i] >= delay) {
+  if (open != coil && coil_age_ms(vb, i, t_ms) >= delay) {
     vb->open = coil ? (uint8_t)(vb->open | bit(i)) : (uint8_t)(vb->open & (uint8_t)~bit(i));
   }
 }
 
-/* One millisecond, the order of sim::ValveBank::step: releases first (a side closing now frees
- * its axis now), then the coils the interlock allows, then the ages. */
-static void control_tick(void *app) {
-  fw_valve_board *vb = app;
-  const uint8_t want = commanded(vb);
+/* The order of sim::ValveBank::step: releases first (a side closing now frees its axis now),
+ * then the coils the interlock allows. */
+static void tick_valves(fw_valve_board *vb, uint8_t want, uint32_t t_ms) {
   for (uint8_t i = 0; i < FW_VALVE_COUNT; ++i) {
     const bool coil = (vb->coils & bit(i)) != 0u;
-    if (coil && (want & bit(i)) == 0u && vb->coil_age_ms[i] >= vb->config.min_on_ms) {
+    if (coil && (want & bit(i)) == 0u && coil_age_ms(vb, i, t_ms) >= vb->config.min_on_ms) {
       vb->coils &= (uint8_t)~bit(i);
-      vb->coil_age_ms[i] = 0;
+      vb->coil_changed_ms[i] = t_ms;
     }
-    settle(vb, i);
+    settle(vb, i, t_ms);
   }
   const uint8_t busy = (uint8_t)(vb->open | vb->coils | want);
   uint8_t energise = 0;
@@ -58,13 +61,25 @@ static void control_tick(void *app) {
   for (uint8_t i = 0; i < FW_VALVE_COUNT; ++i) {
     if ((energise & bit(i)) != 0u) {
       vb->coils |= bit(i);
-      vb->coil_age_ms[i] = 0;
-      settle(vb, i);
+      vb->coil_changed_ms[i] = t_ms;
+      settle(vb, i, t_ms);
     }
-    if (vb->coil_age_ms[i] < 0xFFFFu) ++vb->coil_age_ms[i];
   }
-  const fw_hal *hal = vb->board.hal;
-  hal->valves_write(hal->ctx, vb->coils);
+}
+
+/* One millisecond. With every coil as commanded and every valve settled nothing can change,
+ * which is most ticks: the bit loops run only when something is pending. */
+static void control_tick(void *app) {
+  fw_valve_board *vb = app;
+  const uint8_t want = commanded(vb);
+  if ((uint8_t)((vb->coils ^ want) | (vb->open ^ vb->coils)) != 0u) {
+    tick_valves(vb, want, vb->board.last_tick_ms);
+  }
+  if (vb->coils != vb->written) {
+    const fw_hal *hal = vb->board.hal;
+    hal->valves_write(hal->ctx, vb->coils);
+    vb->written = vb->coils;
+  }
 }
 
 static uint8_t channel_count(const void *app) {
@@ -102,7 +117,7 @@ static bool fault_present(const void *app) {
   return hal->valve_fault_mask(hal->ctx) != 0u;
 }
 
-static void fill_report(const void *app, fw_frame *report) {
+static void fill_report(void *app, fw_frame *report) {
   const fw_valve_board *vb = app;
   report->type = FW_MSG_VALVE_REPORT;
   fw_valve_report *m = &report->u.valve_report;
@@ -132,6 +147,8 @@ void fw_valve_board_init(fw_valve_board *vb, const fw_board_config *board_config
   vb->config = *config;
   vb->coils = 0;
   vb->open = 0;
-  for (uint8_t i = 0; i < FW_VALVE_COUNT; ++i) vb->coil_age_ms[i] = 0xFFFFu;
+  hal->valves_write(hal->ctx, 0u); /* power-up: the HAL hears the closed mask once */
+  vb->written = 0;
+  for (uint8_t i = 0; i < FW_VALVE_COUNT; ++i) vb->coil_changed_ms[i] = 0;
   fw_board_init(&vb->board, board_config, hal, &kValveOps, vb);
 }

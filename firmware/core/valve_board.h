@@ -35,7 +35,8 @@ typedef struct {
   bool interlocked;    /* the interlock closed an axis of that mask */
   uint8_t coils;       /* energised now */
   uint8_t open;        /* modelled open now */
-  uint16_t coil_age_ms[FW_VALVE_COUNT]; /* since the coil last changed state, saturating */
+  uint8_t written;     /* the coil mask the HAL was last told (coils differ from it: a change) */
+  uint32_t coil_changed_ms[FW_VALVE_COUNT]; /* tick at which the coil last changed state */
 } fw_valve_board;
 
 void fw_valve_board_init(fw_valve_board *vb, const fw_board_config *board_config,

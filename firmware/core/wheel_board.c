@@ -1,16 +1,17 @@
-/* Wheel application on the board core: voltage to signed duty, filtered tachometer, status bits. */
+/* Wheel application on the board core: voltage to signed duty, tachometer readings, status bits. */
 #include "firmware/core/wheel_board.h"
 
 #include "firmware/core/pack.h"
 
-static float abs_f(float v) { return v < 0.0f ? -v : v; }
-
-/* The voltage the wheel gets: the command clipped to the limit, 0 V unless following. */
-static float drive_V(const fw_wheel_board *wb, uint8_t wheel) {
-  if (!fw_board_following(&wb->board)) return 0.0f;
-  const float limit = wb->config.voltage_limit_V;
-  const float v = wb->command_V[wheel];
-  return v > limit ? limit : (v < -limit ? -limit : v);
+/* On the bit pattern: a soft-float compare costs ~60 cycles on an AVR, a mask four. */
+static float abs_f(float v) {
+  union {
+    float f;
+    uint32_t u;
+  } bits;
+  bits.f = v;
+  bits.u &= 0x7FFFFFFFul;
+  return bits.f;
 }
 
 static bool wheel_fault(const fw_wheel_board *wb, uint8_t wheel) {
@@ -18,7 +19,18 @@ static bool wheel_fault(const fw_wheel_board *wb, uint8_t wheel) {
   return hal->wheel_fault(hal->ctx, wheel);
 }
 
-uint8_t fw_wheel_status(const fw_wheel_board *wb, uint8_t wheel) {
+/* Folds one tachometer reading into the reported speed. */
+static void sample(fw_wheel_board *wb, uint8_t wheel) {
+  const fw_hal *hal = wb->board.hal;
+  const float reading = hal->tach_read_rad_s(hal->ctx, wheel);
+  if (!fw_f32_is_finite(reading)) return; /* a broken reading keeps the last good speed */
+  float *speed = &wb->speed_rad_s[wheel];
+  *speed = wb->speed_valid && wb->filtering
+               ? *speed + wb->config.tach_filter_alpha * (reading - *speed)
+               : reading;
+}
+
+static uint8_t status_of(const fw_wheel_board *wb, uint8_t wheel) {
   uint8_t status = 0;
   const bool following = fw_board_following(&wb->board);
   const bool failed = wheel_fault(wb, wheel);
@@ -47,9 +59,20 @@ static bool command_valid(const void *app, const fw_frame *command) {
   return true;
 }
 
+/* The command clipped to the limit, as a duty of the supply. */
+static void set_command(fw_wheel_board *wb, uint8_t wheel, float volts) {
+  wb->command_V[wheel] = volts;
+  const float limit = wb->config.voltage_limit_V;
+  const float clipped = volts > limit ? limit : (volts < -limit ? -limit : volts);
+  const float duty = abs_f(clipped) * wb->duty_per_V + 0.5f;
+  wb->duty[wheel] = duty >= (float)FW_DUTY_FULL ? (uint16_t)FW_DUTY_FULL : (uint16_t)duty;
+  wb->reverse[wheel] = clipped < 0.0f;
+  wb->drive_changed = true;
+}
+
 static void forget_command(void *app) {
   fw_wheel_board *wb = app;
-  for (uint8_t i = 0; i < FW_MAX_WHEELS; ++i) wb->command_V[i] = 0.0f;
+  for (uint8_t i = 0; i < FW_MAX_WHEELS; ++i) set_command(wb, i, 0.0f);
 }
 
 static void take_command(void *app, const fw_frame *command, bool applied) {
@@ -59,41 +82,45 @@ static void take_command(void *app, const fw_frame *command, bool applied) {
     return;
   }
   for (uint8_t i = 0; i < wb->config.wheel_count; ++i) {
-    wb->command_V[i] = command->u.wheel_voltage.voltage_V[i];
+    set_command(wb, i, command->u.wheel_voltage.voltage_V[i]);
   }
-}
-
-static uint16_t duty_of(float volts, float supply_V) {
-  const float fraction = abs_f(volts) / supply_V;
-  if (fraction >= 1.0f) return (uint16_t)FW_DUTY_FULL;
-  return (uint16_t)(fraction * (float)FW_DUTY_FULL + 0.5f);
 }
 
 static void control_tick(void *app) {
   fw_wheel_board *wb = app;
   const fw_hal *hal = wb->board.hal;
-  for (uint8_t i = 0; i < wb->config.wheel_count; ++i) {
-    const float v = drive_V(wb, i);
-    hal->wheel_drive(hal->ctx, i, duty_of(v, wb->config.supply_V), v < 0.0f);
-    const float sample = hal->tach_read_rad_s(hal->ctx, i);
-    if (!fw_f32_is_finite(sample)) continue; /* a broken reading keeps the last good speed */
-    wb->speed_rad_s[i] = wb->speed_valid
-                             ? wb->speed_rad_s[i] + wb->config.tach_filter_alpha * (sample - wb->speed_rad_s[i])
-                             : sample;
+  const bool following = fw_board_following(&wb->board);
+  /* Most ticks: nothing to drive and nothing to sample. */
+  if (wb->driven && !wb->drive_changed && following == wb->driven_following && !wb->filtering) {
+    return;
   }
-  wb->speed_valid = true;
+  for (uint8_t i = 0; i < wb->config.wheel_count; ++i) {
+    const uint16_t duty = following ? wb->duty[i] : 0u;
+    const bool reverse = following && wb->reverse[i];
+    if (!wb->driven || duty != wb->driven_duty[i] || reverse != wb->driven_reverse[i]) {
+      hal->wheel_drive(hal->ctx, i, duty, reverse);
+      wb->driven_duty[i] = duty;
+      wb->driven_reverse[i] = reverse;
+    }
+    if (wb->filtering) sample(wb, i);
+  }
+  wb->driven = true;
+  wb->driven_following = following;
+  wb->drive_changed = false;
+  if (wb->filtering) wb->speed_valid = true;
 }
 
-static void fill_report(const void *app, fw_frame *report) {
-  const fw_wheel_board *wb = app;
+static void fill_report(void *app, fw_frame *report) {
+  fw_wheel_board *wb = app;
   report->type = FW_MSG_WHEEL_SPEED;
   fw_wheel_speed *m = &report->u.wheel_speed;
   m->ack_seq = wb->board.ack_seq;
   m->wheel_count = wb->config.wheel_count;
   for (uint8_t i = 0; i < FW_MAX_WHEELS; ++i) {
     const bool used = i < wb->config.wheel_count;
+    if (used && !wb->filtering) sample(wb, i);
     m->speed_rad_s[i] = used ? wb->speed_rad_s[i] : 0.0f;
-    m->status[i] = used ? fw_wheel_status(wb, i) : 0u;
+    m->status[i] = used ? status_of(wb, i) : 0u;
   }
 }
 
@@ -120,6 +147,9 @@ static const fw_app_ops kWheelOps = {
 void fw_wheel_board_init(fw_wheel_board *wb, const fw_board_config *board_config,
                          const fw_wheel_config *config, const fw_hal *hal) {
   wb->config = *config;
+  wb->duty_per_V = (float)FW_DUTY_FULL / config->supply_V;
+  wb->filtering = config->tach_filter_alpha < 1.0f;
+  wb->driven = false;
   for (uint8_t i = 0; i < FW_MAX_WHEELS; ++i) wb->speed_rad_s[i] = 0.0f;
   wb->speed_valid = false;
   fw_board_init(&wb->board, board_config, hal, &kWheelOps, wb);

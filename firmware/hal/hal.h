@@ -37,7 +37,8 @@ typedef struct {
 
   /* Drives wheel `wheel` (0-based, below the board's wheel count) with duty/FW_DUTY_FULL of the
    * supply, in reverse when `reverse`. Takes effect at once and holds until the next call; duty 0
-   * is 0 V whatever `reverse` says. Called every control tick (1 ms) for every wheel. */
+   * is 0 V whatever `reverse` says. Called at power-up and at the control tick (1 ms) where the
+   * wheel's drive changes, not otherwise. */
   void (*wheel_drive)(void *ctx, uint8_t wheel, uint16_t duty, bool reverse);
 
   /* The tachometer of wheel `wheel` now, in rad/s relative to the housing, signed like the drive
@@ -49,7 +50,7 @@ typedef struct {
   bool (*wheel_fault)(void *ctx, uint8_t wheel);
 
   /* Energises the coils of the valves whose bit is set (bit i = valve i+1) and releases the
-   * others, at once. Called every control tick (1 ms). */
+   * others, at once. Called at power-up and at the control tick (1 ms) where the mask changes. */
   void (*valves_write)(void *ctx, uint8_t coil_mask);
 
   /* The valve driver's fault detection: bit i set while valve i+1 does not follow its coil (open

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -21,6 +23,10 @@ extern "C" {
 #include <simavr/sim_avr.h>
 #include <simavr/sim_elf.h>
 }
+
+// simavr's avr_terminate() frees neither all of an MCU's IRQs nor what elf_read_firmware()
+// allocated besides the flash image; LeakSanitizer (the sanitizer build) reads this hook.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libsimavr.so\n"; }
 
 namespace hilstation::firmware_sim {
 namespace {
@@ -114,7 +120,23 @@ class SimulatedAvr {
       const int state = avr_run(avr_);
       ASSERT_NE(state, cpu_Crashed);
       ASSERT_NE(state, cpu_Done);
+      if (poll_address_ != 0 && avr_->pc == poll_address_) {
+        if (poll_entry_cycle_ != 0) poll_cycles_.push_back(avr_->cycle - poll_entry_cycle_);
+        poll_entry_cycle_ = avr_->cycle;
+      }
     }
+  }
+
+  // From now on, the cycles of every fw_board_poll() call (entry to next entry: the main loop
+  // and the interrupts in between included) are recorded.
+  void record_polls(const std::string& elf) {
+    poll_address_ = symbol_address(elf, "fw_board_poll");
+    ASSERT_NE(poll_address_, 0u);
+    poll_cycles_.clear();
+    poll_entry_cycle_ = 0;
+  }
+  [[nodiscard]] const std::vector<avr_cycle_count_t>& poll_cycles() const noexcept {
+    return poll_cycles_;
   }
 
   // Queues bytes for USART0's receiver.
@@ -158,7 +180,28 @@ class SimulatedAvr {
   // 10 bits at 57600 Bd.
   static constexpr avr_cycle_count_t kByteCycles = kClock_Hz * 10 / 57600;
 
+  static std::uint32_t symbol_address(const std::string& elf, const std::string& name) {
+    const std::string command = "avr-nm " + elf;
+    FILE* nm = popen(command.c_str(), "r");
+    if (nm == nullptr) return 0;
+    char line[256];
+    std::uint32_t address = 0;
+    while (std::fgets(line, sizeof line, nm) != nullptr) {
+      unsigned value = 0;
+      char type = 0;
+      char symbol[200] = {};
+      if (std::sscanf(line, "%x %c %199s", &value, &type, symbol) == 3 && name == symbol) {
+        address = value;
+      }
+    }
+    pclose(nm);
+    return address;
+  }
+
   avr_t* avr_ = nullptr;
+  std::uint32_t poll_address_ = 0;
+  avr_cycle_count_t poll_entry_cycle_ = 0;
+  std::vector<avr_cycle_count_t> poll_cycles_;
   std::vector<std::uint8_t> pending_;
   avr_cycle_count_t next_byte_cycle_ = 0;
   std::vector<std::uint8_t> tx_;
@@ -265,6 +308,62 @@ TEST(AvrValveBoard, OpensTheGoldenValveCommandsValvesOnPortCAndClosesThemOnTheWa
   const auto status = messages_of<protocol::BoardStatus>(mcu.take());
   ASSERT_EQ(status.size(), 1u);
   EXPECT_TRUE(status[0].flags & protocol::board_flag::kWatchdogActive);
+}
+
+// Runs a board at its session rate for 2 s (a command and its report each period) in simavr,
+// which counts the MCU's cycles exactly. Printed and returned: the worst poll (a frame handled,
+// its report encoded and queued, a control tick) and the core's share of the 16 MHz: the cycles
+// of every poll beyond those of an idle one (no tick, no byte), interrupts included.
+struct LoadFigures {
+  avr_cycle_count_t worst_poll = 0;
+  avr_cycle_count_t idle_poll = 0;
+  double load = 0.0;
+};
+
+template <class Report>
+LoadFigures measure_load(const char* board, std::uint8_t board_id, double rate_Hz,
+                         const protocol::Message& command) {
+  SimulatedAvr mcu(elf_path(board), 4);
+  EXPECT_TRUE(mcu.loaded());
+  mcu.run_ms(5);
+  mcu.send(protocol::Frame{.board_id = board_id, .seq = 0, .message = protocol::Arm{.armed = true}});
+  mcu.run_ms(10);
+  mcu.record_polls(elf_path(board));
+  const int periods = static_cast<int>(2.0 * rate_Hz);
+  for (int k = 0; k < periods; ++k) {
+    mcu.send(protocol::Frame{.board_id = board_id, .seq = static_cast<std::uint16_t>(k + 1),
+                             .message = command});
+    mcu.run_ms(1000.0 / rate_Hz);
+  }
+  EXPECT_EQ(messages_of<Report>(mcu.take()).size(), static_cast<std::size_t>(periods));
+  LoadFigures f;
+  const auto& polls = mcu.poll_cycles();
+  f.worst_poll = *std::max_element(polls.begin(), polls.end());
+  f.idle_poll = *std::min_element(polls.begin(), polls.end());
+  avr_cycle_count_t total = 0;
+  for (const auto cycles : polls) total += cycles;
+  f.load = static_cast<double>(total - f.idle_poll * polls.size()) / static_cast<double>(total);
+  std::printf("%s at %.0f Hz: worst poll %llu cycles (%.0f us), idle poll %llu cycles, "
+              "load %.2f %% of 16 MHz\n",
+              board, rate_Hz, static_cast<unsigned long long>(f.worst_poll),
+              static_cast<double>(f.worst_poll) / 16.0,
+              static_cast<unsigned long long>(f.idle_poll), 100.0 * f.load);
+  return f;
+}
+
+// Issue 10: the core stays under 10 % of the MCU at the session rates (config/rwa_*.toml: 50 Hz,
+// here with 4 wheels; config/safe_*.toml: 10 Hz), and no poll takes a millisecond (the next
+// tick would come late).
+TEST(AvrBoardTiming, TheCoreStaysUnderTenPercentOfTheMcuAtTheSessionRates) {
+  const auto wheels = measure_load<protocol::WheelSpeed>(
+      "wheel_board", 1, 50.0,
+      protocol::WheelVoltage{.wheel_count = 4, .voltage_V = {1.0F, -2.0F, 3.0F, -4.0F}});
+  EXPECT_LT(wheels.load, 0.10);
+  EXPECT_LT(wheels.worst_poll, kClock_Hz / 1000);
+  const auto valves = measure_load<protocol::ValveReport>("valve_board", 2, 10.0,
+                                                          protocol::ValveCommand{.open_mask = 0x11});
+  EXPECT_LT(valves.load, 0.10);
+  EXPECT_LT(valves.worst_poll, kClock_Hz / 1000);
 }
 
 }  // namespace

@@ -29,10 +29,21 @@ static volatile uint8_t g_rx[RX_BYTES];
 static volatile uint8_t g_rx_head, g_rx_tail;
 static volatile uint8_t g_tx[TX_BYTES];
 static volatile uint8_t g_tx_head, g_tx_tail;
-static volatile uint16_t g_adc[FW_MAX_WHEELS];
+/* Per wheel: the sum and number of ADC samples since the last tach_read_rad_s(), at most
+ * MAX_SAMPLES so that a 16-bit sum of 10-bit samples cannot overflow (256 ms without a report:
+ * the mean is then of the first 64 ms). */
+#define MAX_SAMPLES 64u
+static volatile uint16_t g_adc_sum[FW_MAX_WHEELS];
+static volatile uint8_t g_adc_count[FW_MAX_WHEELS];
 static volatile uint8_t g_adc_channel;
+static float g_tach_rad_s[FW_MAX_WHEELS]; /* the last mean: kept when no sample came since */
 
-ISR(TIMER0_COMPA_vect) { ++g_millis; }
+/* The tick also starts one ADC conversion: each wheel is sampled every 4 ms, 5 times per 20 ms
+ * report. A free-running ADC would sample 40 times as often for 5 % of the CPU in its ISR. */
+ISR(TIMER0_COMPA_vect) {
+  ++g_millis;
+  ADCSRA = (uint8_t)(ADCSRA | _BV(ADSC));
+}
 
 /* A byte that finds the ring full is dropped: the decoder's CRC refuses the damaged frame. */
 ISR(USART0_RX_vect) {
@@ -53,13 +64,16 @@ ISR(USART0_UDRE_vect) {
   g_tx_tail = (uint8_t)((g_tx_tail + 1u) & (TX_BYTES - 1u));
 }
 
-/* One conversion per channel in turn (a single-shot scan: switching the multiplexer in free-running
- * mode would mix channels); 13 ADC clocks at 125 kHz, so each wheel is read every 0.42 ms. */
+/* One conversion per channel in turn (13 ADC clocks at 125 kHz: 0.1 ms); the multiplexer is
+ * switched between conversions, so no sample mixes two channels. */
 ISR(ADC_vect) {
-  g_adc[g_adc_channel] = ADC;
-  g_adc_channel = (uint8_t)((g_adc_channel + 1u) & (FW_MAX_WHEELS - 1u));
+  const uint8_t ch = g_adc_channel;
+  if (g_adc_count[ch] < MAX_SAMPLES) {
+    g_adc_sum[ch] = (uint16_t)(g_adc_sum[ch] + ADC);
+    ++g_adc_count[ch];
+  }
+  g_adc_channel = (uint8_t)((ch + 1u) & (FW_MAX_WHEELS - 1u));
   ADMUX = (uint8_t)(_BV(REFS0) | g_adc_channel);
-  ADCSRA = (uint8_t)(ADCSRA | _BV(ADSC));
 }
 
 static uint32_t millis(void *ctx) {
@@ -109,8 +123,7 @@ static void wheel_drive(void *ctx, uint8_t wheel, uint16_t duty, bool reverse) {
   const pwm_channel *ch = &kPwm[wheel];
   /* Fast PWM holds the pin high for OCR + 1 of the TOP + 1 counts, so OCR = 0 still pulses: duty
    * 0 disconnects the compare output instead. */
-  const uint16_t counts =
-      (uint16_t)(((uint32_t)duty * (PWM_TOP + 1u) + FW_DUTY_FULL / 2u) / FW_DUTY_FULL);
+  const uint16_t counts = (uint16_t)(((uint32_t)duty * (PWM_TOP + 1u) + 0x8000ul) >> 16);
   if (counts == 0u) {
     *ch->tccra = (uint8_t)(*ch->tccra & (uint8_t)~ch->com);
   } else {
@@ -121,11 +134,23 @@ static void wheel_drive(void *ctx, uint8_t wheel, uint16_t duty, bool reverse) {
   PORTA = reverse ? (uint8_t)(PORTA | pin) : (uint8_t)(PORTA & (uint8_t)~pin);
 }
 
+/* The mean of the samples since the previous read: a boxcar over the report period, the
+ * anti-aliasing filter in front of the host's estimator, for one float division per report. */
 static float tach_read_rad_s(void *ctx, uint8_t wheel) {
   (void)ctx;
-  uint16_t counts;
-  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { counts = g_adc[wheel]; }
-  return ((float)counts - 512.0f) * (FW_AVR_TACH_FULL_SCALE_RAD_S / 512.0f);
+  uint16_t sum;
+  uint8_t count;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    sum = g_adc_sum[wheel];
+    count = g_adc_count[wheel];
+    g_adc_sum[wheel] = 0;
+    g_adc_count[wheel] = 0;
+  }
+  if (count > 0u) {
+    const float counts = (float)sum / (float)count;
+    g_tach_rad_s[wheel] = (counts - 512.0f) * (FW_AVR_TACH_FULL_SCALE_RAD_S / 512.0f);
+  }
+  return g_tach_rad_s[wheel];
 }
 
 /* No driver diagnostics wired on this port: a board with fault pins reads them here. */
@@ -197,10 +222,10 @@ void fw_avr_port_init(fw_hal *hal) {
   UCSR0C = (uint8_t)(_BV(UCSZ01) | _BV(UCSZ00));
   UCSR0B = (uint8_t)(_BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0));
 
-  /* ADC: AVcc reference, 16 MHz / 128 = 125 kHz clock, interrupt-driven scan of ADC0..ADC3. */
+  /* ADC: AVcc reference, 16 MHz / 128 = 125 kHz clock, a conversion per tick over ADC0..ADC3. */
   DIDR0 = 0x0F;
   ADMUX = _BV(REFS0);
-  ADCSRA = (uint8_t)(_BV(ADEN) | _BV(ADIE) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0) | _BV(ADSC));
+  ADCSRA = (uint8_t)(_BV(ADEN) | _BV(ADIE) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0));
 
   /* 60 ms: many polls (each well under 1 ms), yet a stuck core stops the outputs quickly. */
   wdt_enable(WDTO_60MS);

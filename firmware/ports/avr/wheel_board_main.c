@@ -3,8 +3,7 @@
 #include "firmware/ports/avr/avr_port.h"
 
 /* The lab wheels (sim/attitude wheel_motor_params, lab profile): a 5 V H-bridge, +-5 V commands,
- * 5000 rpm. The filter's 1 ms samples with alpha 0.2 give a 4.5 ms time constant: it smooths
- * the ADC's one-count dither without lagging a 50 Hz control loop. */
+ * 5000 rpm. No core filter: the port averages the ADC samples over each report period. */
 int main(void) {
   fw_hal hal;
   fw_avr_port_init(&hal);
@@ -17,7 +16,7 @@ int main(void) {
                                         .supply_V = 5.0f,
                                         .voltage_limit_V = 5.0f,
                                         .speed_limit_rad_s = 523.6f,
-                                        .tach_filter_alpha = 0.2f};
+                                        .tach_filter_alpha = 1.0f};
   fw_wheel_board board;
   fw_wheel_board_init(&board, &board_config, &wheel_config, &hal);
   for (;;) fw_board_poll(&board.board);
