@@ -122,11 +122,14 @@ static void fill_report(void *app, fw_frame *report) {
   report->type = FW_MSG_VALVE_REPORT;
   fw_valve_report *m = &report->u.valve_report;
   m->ack_seq = vb->board.ack_seq;
-  m->applied_mask = vb->open;
+  /* A valve the driver reports as not following its coil is in the coil's other state. */
+  const fw_hal *hal = vb->board.hal;
+  const uint8_t fault = hal->valve_fault_mask(hal->ctx);
+  m->applied_mask = (uint8_t)((vb->open & (uint8_t)~fault) | ((uint8_t)~vb->coils & fault));
   uint8_t status = 0;
   if (!fw_board_following(&vb->board)) status |= FW_VALVE_CLOSED_SAFE;
   if (vb->interlocked) status |= FW_VALVE_INTERLOCK;
-  if (fault_present(app)) status |= FW_VALVE_FAULT;
+  if (fault != 0u) status |= FW_VALVE_FAULT;
   m->status = status;
 }
 

@@ -11,7 +11,9 @@
  *     is closed, if the command still stands;
  *   * a coil once on stays on min_on_ms (spec G10: the minimum impulse bit);
  *   * the report's applied_mask is the board's model of the valve positions: open from
- *     open_delay_ms after the coil is energised until close_delay_ms after it is released. */
+ *     open_delay_ms after the coil is energised until close_delay_ms after it is released;
+ *     a valve the HAL reports as not following its coil is taken to be in the coil's other
+ *     state (stuck open while released, or closed while energised). */
 
 #include <stdbool.h>
 #include <stdint.h>

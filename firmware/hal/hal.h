@@ -53,8 +53,9 @@ typedef struct {
    * others, at once. Called at power-up and at the control tick (1 ms) where the mask changes. */
   void (*valves_write)(void *ctx, uint8_t coil_mask);
 
-  /* The valve driver's fault detection: bit i set while valve i+1 does not follow its coil (open
-   * coil, or a position sensor disagreeing). 0 from a driver without detection. */
+  /* The valve driver's fault detection: bit i set while valve i+1 is not in its coil's state
+   * (an open coil, a jammed spool a position sensor sees); the core then reports that valve in
+   * the other state. 0 from a driver without detection. */
   uint8_t (*valve_fault_mask)(void *ctx);
 
   /* Restarts the hardware watchdog. The core calls it once per poll; a port whose hardware

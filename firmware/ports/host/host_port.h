@@ -19,7 +19,8 @@ extern "C" {
 #define FW_HOST_TX_BYTES 512u
 
 /* The owner sets now_ms, tach_rad_s, wheel_failed and valve_fault_mask, and reads the outputs.
- * Nothing here is touched behind its back: the core only runs inside fw_board_poll(). */
+ * Nothing here is touched behind its back: the core only runs inside fw_board_poll(). hal.ctx
+ * points at the struct itself: initialise it where it stays, never copy or move it after. */
 typedef struct {
   fw_hal hal; /* hal.ctx points at this struct */
 

@@ -143,10 +143,14 @@ TEST_F(ValveBoard, ACommandWhileDisarmedOpensNothingAndIsAnsweredClosed) {
   EXPECT_EQ(coils(), 0);
 }
 
-TEST_F(ValveBoard, ADriverFaultSetsTheFaultBitInReportAndStatus) {
-  bench.port().valve_fault_mask = kBl;
+TEST_F(ValveBoard, ADriverFaultSetsTheFaultBitAndShowsTheValveInTheOtherState) {
   bench.send(valves(kLt));
-  EXPECT_EQ(last_report().status, protocol::valve_flag::kFault);
+  bench.run_to(20);
+  bench.port().valve_fault_mask = kBl | kLt;  // Bl stuck open while released, Lt failed closed
+  bench.send(valves(kLt));
+  const auto report = last_report();
+  EXPECT_EQ(report.status, protocol::valve_flag::kFault);
+  EXPECT_EQ(report.applied_mask, kBl);
   bench.run_to(1000);
   const auto status = messages_of<protocol::BoardStatus>(bench.take());
   ASSERT_FALSE(status.empty());
