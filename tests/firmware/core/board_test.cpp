@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <random>
+
 #include "firmware/firmware_test_support.hpp"
 
 namespace hilstation::firmware_test {
@@ -217,6 +220,48 @@ TEST_F(BoardLifecycle, TimeWrapsAt32BitsWithoutTrippingOrStalling) {
   EXPECT_FALSE(bench.board().watchdog_active);
   bench.run_to(0x220 + 250);
   EXPECT_TRUE(bench.board().watchdog_active);
+}
+
+// Issue 10: 10 s of line noise at 57600 Bd (5760 bytes/s): random bytes, and arm and command
+// frames with one bit flipped (CRC-16 catches every single-bit error), never arm a board or move
+// an output.
+void feed_noise(Bench& bench, std::uint8_t board_id, const std::function<void()>& check) {
+  std::mt19937_64 rng(30);
+  const std::vector<protocol::Frame> frames = {arm(true, board_id), volts({3.0F, 3.0F, 3.0F}),
+                                               valves(0x11, 0, board_id)};
+  for (std::uint32_t t = 1; t <= 10000; ++t) {
+    std::vector<std::uint8_t> bytes;
+    if (rng() % 4 == 0) {
+      bytes = wire_of(frames[rng() % frames.size()]);
+      bytes[1 + rng() % (bytes.size() - 2)] ^= static_cast<std::uint8_t>(1U << (rng() % 8));
+    }
+    while (bytes.size() < 6) bytes.push_back(static_cast<std::uint8_t>(rng()));
+    ASSERT_EQ(fw_host_port_feed(&bench.port(), bytes.data(), bytes.size()), bytes.size());
+    bench.advance_to(t);
+    check();
+  }
+}
+
+TEST(BoardNoise, TenSecondsOfNoiseNeverArmTheWheelBoardOrMoveAWheel) {
+  Bench bench;
+  bench.init_wheels(fw_wheel_config{.wheel_count = 3, .supply_V = 5.0F, .voltage_limit_V = 5.0F,
+                                    .speed_limit_rad_s = 523.6F, .tach_filter_alpha = 1.0F});
+  feed_noise(bench, 1, [&] {
+    ASSERT_FALSE(bench.board().armed);
+    for (int i = 0; i < 3; ++i) ASSERT_EQ(bench.port().wheel_duty[i], 0);
+  });
+  EXPECT_GT(bench.board().decoder.stats.crc_errors, 1000u);
+  EXPECT_EQ(bench.board().stats.commands_applied, 0u);
+}
+
+TEST(BoardNoise, TenSecondsOfNoiseNeverArmTheValveBoardOrOpenAValve) {
+  Bench bench;
+  bench.init_valves(fw_valve_config{.open_delay_ms = 10, .close_delay_ms = 10, .min_on_ms = 20});
+  feed_noise(bench, 2, [&] {
+    ASSERT_FALSE(bench.board().armed);
+    ASSERT_EQ(bench.port().valve_coils, 0);
+  });
+  EXPECT_GT(bench.board().decoder.stats.crc_errors, 1000u);
 }
 
 }  // namespace
