@@ -20,6 +20,13 @@ void read_radio_options(TomlChecker& t, RadioOptions& e, double rate_Hz,
               " between commands");
 }
 
+void read_output_options(TomlChecker& t, OutputOptions& o) {
+  t.boolean("output", "telemetry", o.telemetry,
+            "true or false: write telemetry.csv (summary.json, events.log and "
+            "effective-config.toml are always written)");
+  t.boolean("output", "figures", o.figures, "true or false: write the PNG figures");
+}
+
 void read_spin_margin(TomlChecker& t, int& spin_margin_us, double rate_Hz) {
   t.number("loop", "spin_margin_us", spin_margin_us, 0, 999999, "us");
   const double period_us = 1e6 / rate_Hz;

@@ -1,11 +1,12 @@
 #pragma once
-// The keys every board session file has (RWA and SAFE): [loop] rate, overrun policy, real-time
+// The keys every board session file has (RWA and SAFE): [output] what the run directory holds, [loop] rate, overrun policy, real-time
 // priority and spin margin, [link] device, baud, board id and timeouts, and [emulator] the radio
 // and the command watchdog of the emulated board (daemon/emulator/radio_options.hpp).
 
 #include <string>
 #include <string_view>
 
+#include "daemon/config/output_options.hpp"
 #include "daemon/config/toml_checker.hpp"
 #include "daemon/core/scheduler.hpp"
 #include "daemon/emulator/radio_options.hpp"
@@ -38,6 +39,9 @@ void read_loop_and_link(TomlChecker& t, Config& c, double max_rate_Hz) {
 // Refuses a report timeout shorter than three control periods (one lost report would stop the
 // session). Call after the whole file is read.
 void check_report_timeout(TomlChecker& t, double report_timeout_s, double rate_Hz);
+
+// [output] telemetry and figures (daemon/config/output_options.hpp).
+void read_output_options(TomlChecker& t, OutputOptions& o);
 
 // Reads the `[emulator]` keys every emulated board has (radio, watchdog, seed) and refuses a
 // watchdog shorter than two control periods at `rate_Hz`; `watchdog_effect` ends that message

@@ -101,6 +101,7 @@ void rwa_keys(TomlChecker& t, RwaConfig& c) {
 
   t.strings("faults", "host", c.host_faults, "TARGET:KIND[=VALUE]@START[-END], as --fault");
   t.strings("faults", "board", c.board_faults, "as --board-fault");
+  read_output_options(t, c.output);
 
   check_report_timeout(t, c.report_timeout_s, c.rate_Hz);
 }

@@ -13,6 +13,7 @@
 #include "controllers/common/controller_types.hpp"
 #include "controllers/rwa/wheel_distribution.hpp"
 #include "daemon/config/config_error.hpp"
+#include "daemon/config/output_options.hpp"
 #include "daemon/core/scheduler.hpp"
 #include "daemon/emulator/radio_options.hpp"
 
@@ -99,6 +100,7 @@ struct RwaConfig {
   GuidanceOptions guidance;
   EmulatorOptions emulator;
   NumericalOptions numerical;  // used when plant = Numerical
+  OutputOptions output;
   std::vector<std::string> host_faults;   // applied by the daemon (thesis-style)
   std::vector<std::string> board_faults;  // applied inside the emulated board
 

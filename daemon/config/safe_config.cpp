@@ -89,6 +89,7 @@ void safe_keys(TomlChecker& t, SafeConfig& c) {
   read_emulator(t, c);
   t.strings("faults", "host", c.host_faults, "TARGET:KIND[=VALUE]@START[-END], as --fault");
   t.strings("faults", "board", c.board_faults, "as --board-fault");
+  read_output_options(t, c.output);
 
   check_report_timeout(t, c.report_timeout_s, c.rate_Hz);
   t.check(c.pose_timeout_s * c.control_profile().camera_rate_Hz >= 2.0, "camera", "pose_timeout_s",

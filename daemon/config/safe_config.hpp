@@ -12,6 +12,7 @@
 #include "controllers/common/controller_types.hpp"
 #include "controllers/safe/safe_gains.hpp"
 #include "daemon/config/config_error.hpp"
+#include "daemon/config/output_options.hpp"
 #include "daemon/core/scheduler.hpp"
 #include "daemon/emulator/radio_options.hpp"
 
@@ -76,6 +77,7 @@ struct SafeConfig {
   SafeEmulatorOptions bench;
   std::vector<std::string> host_faults;
   std::vector<std::string> board_faults;
+  OutputOptions output;
   std::filesystem::path out_dir;     // empty: runs/<name>-<UTC time>
 
   // The profile's control set-up with this file's overrides applied.

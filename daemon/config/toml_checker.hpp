@@ -131,9 +131,11 @@ class TomlChecker {
     if (errors_.size() == before) out = value;
   }
 
-  void boolean(const std::string& table, const std::string& key, bool& out) {
+  // `note` says what the key does, for the written file's comment.
+  void boolean(const std::string& table, const std::string& key, bool& out,
+               const char* note = "true or false") {
     if (writing_) {
-      written_.key(table, key, out ? "true" : "false", "true or false");
+      written_.key(table, key, out ? "true" : "false", note);
       return;
     }
     const toml::node* node = find(table, key);

@@ -17,6 +17,7 @@
 
 #include <spdlog/logger.h>
 
+#include "daemon/config/output_options.hpp"
 #include "daemon/core/fault_spec.hpp"
 #include "daemon/session/emulator_process.hpp"
 #include "daemon/session/session_runner.hpp"
@@ -40,6 +41,8 @@ struct BoardSessionSetup {
   std::chrono::nanoseconds period{0};  // the control period
   int channel_count = 1;               // the recorder's (RWA: wheels)
   std::uint64_t seed = 1;              // host faults' random draws (link:loss)
+  OutputOptions output;                // telemetry.csv and the figures, or not
+  double duration_s = 0.0;             // the session's length (simulate: the rows to reserve)
   // The events.log words of the safe stop, e.g. ", 0 V acknowledged by the board".
   const char* acknowledged = "";
   const char* not_acknowledged = "";
@@ -103,7 +106,8 @@ class BoardSession : public SessionBody {
         clock_(simulate() ? static_cast<timing::Clock&>(manual_clock_)
                           : static_cast<timing::Clock&>(steady_clock_)),
         events_(dir_ / "events.log", clock_),
-        recorder_(recorder_options(dir_, events_, s.channel_count, host_faults)),
+        output_(s.output),
+        recorder_(recorder_options(s, dir_, events_, host_faults)),
         host_rng_(s.seed ^ 0x9E3779B97F4A7C15ULL),
         words_{s.acknowledged, s.not_acknowledged} {}
 
@@ -154,6 +158,7 @@ class BoardSession : public SessionBody {
   timing::ManualClock manual_clock_;
   timing::Clock& clock_;
   EventsLog events_;
+  const OutputOptions output_;
   TelemetryRecorder<Layout> recorder_;
   std::mt19937_64 host_rng_;
   std::unique_ptr<EmulatorProcess> emulator_;
@@ -164,13 +169,18 @@ class BoardSession : public SessionBody {
   std::string stop_reason_ = "completed";
 
  private:
-  static RecorderOptions recorder_options(const std::filesystem::path& dir, EventsLog& events,
-                                          int channel_count, const std::vector<FaultSpec>& faults) {
+  static RecorderOptions recorder_options(const BoardSessionSetup& s, const std::filesystem::path& dir,
+                                          EventsLog& events, const std::vector<FaultSpec>& faults) {
     RecorderOptions o;
-    o.csv_path = dir / "telemetry.csv";
-    o.channel_count = channel_count;
+    if (s.output.telemetry) o.csv_path = dir / "telemetry.csv";
+    o.channel_count = s.channel_count;
     o.events = &events;
     o.fault_labels = fault_texts(faults);
+    if (s.mode == SessionMode::Simulate) {
+      o.synchronous = true;
+      o.expected_records = static_cast<std::size_t>(
+          s.duration_s / std::chrono::duration<double>(s.period).count() + 2.0);
+    }
     return o;
   }
 

@@ -15,6 +15,9 @@
 // (default 20 + 100 ms) of telemetry plus what sits in the queue; the OS page cache survives the
 // process. fsync bounds the loss on a power cut.
 //
+// Synchronous (RecorderOptions::synchronous, for `simulate`): no thread; the producer's calls
+// handle each item at once, the CSV is written in 64 KiB blocks and flushed at stop().
+//
 // Memory: every record is kept (RWA: 288 bytes each, ~1 MB/s at 1 kHz) up to max_kept_records; past
 // that the kept set is thinned to every 2nd, 4th, ... record (kept_stride() says which), the CSV
 // still has every record, and the last record is always kept.
@@ -53,7 +56,9 @@ struct RecorderEvent {
 };
 
 struct RecorderOptions {
-  std::filesystem::path csv_path;     // DIR/telemetry.csv (created or truncated)
+  // DIR/telemetry.csv (created or truncated); empty: no CSV, the records are still kept and
+  // their flags still logged ([output] telemetry = false).
+  std::filesystem::path csv_path;
   // Channels whose columns the Layout repeats in the CSV (RWA: wheels), 1 .. Layout::kMaxChannels.
   int channel_count = 1;
   std::size_t queue_capacity = 8192;  // records (~2.4 MB); > 8 s at 1 kHz of disk stall
@@ -63,6 +68,13 @@ struct RecorderOptions {
   std::chrono::milliseconds fsync_interval{1000};
   bool keep_records = true;
   std::size_t max_kept_records = 1'000'000;  // ~288 MB
+  // Records the session will push, reserved up front (0: unknown, grown as they come).
+  std::size_t expected_records = 0;
+  // No thread: every record and event is handled inside try_push / post_event. For a session on
+  // a manual clock (`simulate`): it pushes far faster than the thread polls (500 000 rows/s fill
+  // the 8192-row queue within one 20 ms poll), and no row may be dropped; nothing there waits on
+  // the wall clock, so handling them in line costs the loop no deadline.
+  bool synchronous = false;
   // Names of the fault_flags bits (the --fault specs, in order), for events.log.
   std::vector<std::string> fault_labels;
   EventsLog* events = nullptr;  // optional; must outlive the recorder
@@ -100,8 +112,18 @@ class TelemetryRecorder {
   void stop();
 
   // Producer (control thread). Never blocks; false when the queue is full (counted as a drop).
-  bool try_push(const Record& record) noexcept { return queue_.try_push(record); }
-  bool post_event(const RecorderEvent& event) noexcept { return events_queue_.try_push(event); }
+  // Synchronous: the item goes through the queue (its counters stay the statistics) and is
+  // handled at once.
+  bool try_push(const Record& record) noexcept {
+    if (!queue_.try_push(record)) return false;
+    if (options_.synchronous) handle_queued_record();
+    return true;
+  }
+  bool post_event(const RecorderEvent& event) noexcept {
+    if (!events_queue_.try_push(event)) return false;
+    if (options_.synchronous) handle_queued_event();
+    return true;
+  }
 
   // Any thread. Exact after stop().
   [[nodiscard]] RecorderStats stats() const;
@@ -123,6 +145,8 @@ class TelemetryRecorder {
  private:
   void run();
   void drain(bool final_pass);
+  void handle_queued_record() noexcept;
+  void handle_queued_event() noexcept;
   void handle_record(const Record& record);
   void log_flag_changes(const Record& record);
   void log_event(const RecorderEvent& event);

@@ -46,9 +46,17 @@ template <class Layout>
 TelemetryRecorder<Layout>::TelemetryRecorder(RecorderOptions options)
     : options_(std::move(options)),
       channel_count_(std::clamp(options_.channel_count, 1, Layout::kMaxChannels)),
-      queue_(std::max<std::size_t>(options_.queue_capacity, 1)),
-      events_queue_(std::max<std::size_t>(options_.event_queue_capacity, 1)) {
+      // Synchronous: an item never waits in a queue, one slot is all it passes through.
+      queue_(options_.synchronous ? 1 : std::max<std::size_t>(options_.queue_capacity, 1)),
+      events_queue_(options_.synchronous ? 1
+                                         : std::max<std::size_t>(options_.event_queue_capacity, 1)) {
   assert(options_.channel_count >= 1 && options_.channel_count <= Layout::kMaxChannels);
+  if (options_.keep_records && options_.expected_records > 0) {
+    kept_.reserve(std::min(options_.expected_records, std::max<std::size_t>(options_.max_kept_records, 2)));
+  }
+  if (options_.csv_path.empty()) {
+    return;
+  }
   file_ = std::fopen(options_.csv_path.c_str(), "w");
   if (file_ == nullptr) {
     throw std::runtime_error("cannot open telemetry file '" + options_.csv_path.string() +
@@ -66,6 +74,9 @@ TelemetryRecorder<Layout>::~TelemetryRecorder() { stop(); }
 template <class Layout>
 void TelemetryRecorder<Layout>::start() {
   assert(!thread_.joinable() && !stopped_);
+  if (options_.synchronous) {
+    return;
+  }
   thread_ = std::thread([this] { run(); });
   pthread_setname_np(thread_.native_handle(), "hil-recorder");
 }
@@ -93,8 +104,10 @@ void TelemetryRecorder<Layout>::stop() {
   write_stop_summary();
   write_buffer();
   flush(true);
-  std::fclose(file_);
-  file_ = nullptr;
+  if (file_ != nullptr) {
+    std::fclose(file_);
+    file_ = nullptr;
+  }
 }
 
 template <class Layout>
@@ -154,9 +167,31 @@ void TelemetryRecorder<Layout>::drain(bool final_pass) {
 }
 
 template <class Layout>
+void TelemetryRecorder<Layout>::handle_queued_record() noexcept {
+  Record record;
+  if (!queue_.try_pop(record)) {
+    return;
+  }
+  handle_record(record);
+  if (buffer_.size() >= (1u << 16)) {
+    write_buffer();
+  }
+}
+
+template <class Layout>
+void TelemetryRecorder<Layout>::handle_queued_event() noexcept {
+  RecorderEvent event;
+  if (events_queue_.try_pop(event)) {
+    log_event(event);
+  }
+}
+
+template <class Layout>
 void TelemetryRecorder<Layout>::handle_record(const Record& record) {
-  Layout::append_csv_row(buffer_, record, channel_count_);
-  ++pending_rows_;
+  if (file_ != nullptr) {
+    Layout::append_csv_row(buffer_, record, channel_count_);
+    ++pending_rows_;
+  }
   log_flag_changes(record);
   keep(record);
   last_record_ = record;
@@ -267,10 +302,13 @@ void TelemetryRecorder<Layout>::write_stop_summary() {
                       recorder_detail::fmt_s(e.total_s) + " in total");
   }
   const RecorderStats s = stats();
+  const std::string written =
+      options_.csv_path.empty()
+          ? std::to_string(s.pushed) + " records kept, no telemetry.csv (output.telemetry = false)"
+          : std::to_string(s.written) + " records written to " + options_.csv_path.filename().string();
   log->write_at(t_end, s.dropped > 0 ? EventLevel::Warn : EventLevel::Info, "recorder",
-                std::to_string(s.written) + " records written to " +
-                    options_.csv_path.filename().string() + ", " + std::to_string(s.dropped) +
-                    " dropped, " + std::to_string(s.write_errors) + " write errors");
+                written + ", " + std::to_string(s.dropped) + " dropped, " +
+                    std::to_string(s.write_errors) + " write errors");
 }
 
 template <class Layout>

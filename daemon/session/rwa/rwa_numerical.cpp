@@ -239,7 +239,7 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
   as_run.host_faults = fault_texts(request.faults);
   result.dir = prepare_run_directory(cfg.out_dir, cfg.name, cfg.source, rwa_config_toml(as_run));
   RecorderOptions recorder_options;
-  recorder_options.csv_path = result.dir / "telemetry.csv";
+  if (cfg.output.telemetry) recorder_options.csv_path = result.dir / "telemetry.csv";
   recorder_options.channel_count = wheels;
   // Room for every row: the manual clock outruns the recorder thread, nothing may be dropped.
   recorder_options.queue_capacity = static_cast<std::size_t>(rows) + 16;
@@ -271,7 +271,7 @@ NumericalRunResult run_rwa_numerical(const NumericalRunRequest& request) {
   result.real_time_factor = simulated_s / result.wall_s;
   result.steps_per_s = static_cast<double>(result.plant_steps) / result.wall_s;
   write_numerical_summary(result.dir, setup, request, result);
-  if (request.write_plots) {
+  if (request.write_plots && cfg.output.figures) {
     std::vector<std::string> errors;
     write_numerical_figure(result.dir, setup, request.faults, result.records, errors);
     for (const auto& e : errors) std::fprintf(stderr, "plot not written: %s\n", e.c_str());

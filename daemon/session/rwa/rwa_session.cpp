@@ -80,6 +80,8 @@ BoardSessionSetup board_session_setup(const RwaRunRequest& r) {
           .period = std::chrono::nanoseconds(static_cast<long>(1e9 / c.rate_Hz)),
           .channel_count = c.wheel_count(),
           .seed = c.emulator.seed,
+          .output = c.output,
+          .duration_s = c.duration_s,
           .acknowledged = ", 0 V acknowledged by the board",
           .not_acknowledged = ", 0 V not acknowledged: the board watchdog zeroes the wheels"};
 }
@@ -278,9 +280,11 @@ void RwaSession::write_summary(const SessionOutcome& outcome, const drivers::Lin
   summary["metrics"] = ordered_json::parse(metrics_json.dump());
   summary["recorder"] = {{"records", recorder_.stats().pushed}, {"dropped", recorder_.stats().dropped}};
   std::ofstream(dir_ / "summary.json") << summary.dump(2) << '\n';
-  const auto plots =
-      write_rwa_plots(dir_, records, std::string(controllers::to_string(cfg_.profile)), cfg_.name);
-  for (const auto& error : plots.errors) events_.write(EventLevel::Warn, "plots", error);
+  if (output_.figures) {
+    const auto plots =
+        write_rwa_plots(dir_, records, std::string(controllers::to_string(cfg_.profile)), cfg_.name);
+    for (const auto& error : plots.errors) events_.write(EventLevel::Warn, "plots", error);
+  }
 
   std::fprintf(stderr, "run directory: %s\n", dir_.string().c_str());
   const auto& settling = metrics.settling_time_s;

@@ -122,6 +122,8 @@ BoardSessionSetup board_session_setup(const SafeRunRequest& r) {
           .mode = r.mode,
           .period = timing::from_s(1.0 / c.rate_Hz),
           .seed = c.emulator.seed,
+          .output = c.output,
+          .duration_s = c.duration_s,
           .acknowledged = ", all valves closed, acknowledged by the board",
           .not_acknowledged = ", closing not acknowledged: the board watchdog closes the valves"};
 }
@@ -339,12 +341,14 @@ void SafeSession::write_summary(const SessionOutcome& outcome, const drivers::Li
   summary["recorder"] = {{"records", recorder_.stats().pushed}, {"dropped", recorder_.stats().dropped}};
   std::ofstream(dir_ / "summary.json") << summary.dump(2) << '\n';
 
-  const std::string title = cfg_.name + ", " + std::string(configuration_name(cfg_.configuration)) +
-                            ", " + std::string(controllers::to_string(cfg_.profile)) + " profile";
-  const auto plots = write_safe_plots(
-      dir_, records,
-      {.title = title, .band_m = cfg_.settle_band_m, .start_m = cfg_.start_m, .target_m = cfg_.target_m});
-  for (const auto& error : plots.errors) events_.write(EventLevel::Warn, "plots", error);
+  if (output_.figures) {
+    const std::string title = cfg_.name + ", " + std::string(configuration_name(cfg_.configuration)) +
+                              ", " + std::string(controllers::to_string(cfg_.profile)) + " profile";
+    const auto plots = write_safe_plots(
+        dir_, records,
+        {.title = title, .band_m = cfg_.settle_band_m, .start_m = cfg_.start_m, .target_m = cfg_.target_m});
+    for (const auto& error : plots.errors) events_.write(EventLevel::Warn, "plots", error);
+  }
 
   std::fprintf(stderr, "run directory: %s\n", dir_.string().c_str());
   std::fprintf(stderr,
