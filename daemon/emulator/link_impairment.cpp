@@ -91,7 +91,7 @@ void LinkImpairment::push(std::span<const std::byte> bytes, timing::TimePoint no
       ++stats_.bytes_outage;
       continue;
     }
-    if (queue_.size() >= config_.capacity_bytes) {
+    if (queued_bytes() >= config_.capacity_bytes) {
       ++stats_.bytes_overflow;
       continue;
     }
@@ -109,23 +109,30 @@ void LinkImpairment::push(std::span<const std::byte> bytes, timing::TimePoint no
 }
 
 std::optional<timing::TimePoint> LinkImpairment::next_delivery() const noexcept {
-  if (queue_.empty()) return std::nullopt;
-  return queue_.front().at;
+  if (head_ == queue_.size()) return std::nullopt;
+  return queue_[head_].at;
 }
 
 std::size_t LinkImpairment::pop_due(timing::TimePoint now, std::vector<TimedByte>& out) {
   std::size_t n = 0;
-  while (!queue_.empty() && queue_.front().at <= now) {
-    out.push_back(queue_.front());
-    queue_.pop_front();
+  while (head_ < queue_.size() && queue_[head_].at <= now) {
+    out.push_back(queue_[head_++]);
     ++n;
   }
   stats_.bytes_out += n;
+  if (head_ == queue_.size()) {
+    queue_.clear();
+    head_ = 0;
+  } else if (head_ >= 4096 && head_ * 2 >= queue_.size()) {
+    queue_.erase(queue_.begin(), queue_.begin() + static_cast<std::ptrdiff_t>(head_));
+    head_ = 0;
+  }
   return n;
 }
 
 void LinkImpairment::clear() noexcept {
   queue_.clear();
+  head_ = 0;
   line_free_.reset();
   last_delivery_.reset();
   in_frame_ = false;

@@ -24,7 +24,6 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <optional>
 #include <random>
 #include <span>
@@ -91,7 +90,7 @@ class LinkImpairment {
   void clear() noexcept;
 
   [[nodiscard]] std::chrono::nanoseconds byte_time() const noexcept { return byte_time_; }
-  [[nodiscard]] std::size_t queued_bytes() const noexcept { return queue_.size(); }
+  [[nodiscard]] std::size_t queued_bytes() const noexcept { return queue_.size() - head_; }
   [[nodiscard]] const LinkImpairmentStats& stats() const noexcept { return stats_; }
 
  private:
@@ -113,7 +112,10 @@ class LinkImpairment {
   bool in_frame_ = false;
   bool frame_lost_ = false;
   std::chrono::nanoseconds frame_delay_{0};  // latency + jitter of the current frame
-  std::deque<TimedByte> queue_;
+  // Bytes in flight from queue_[head_] on: a vector that keeps its storage as bytes come and go
+  // (a deque allocates a block every 32 bytes), emptied or compacted as pop_due() drains it.
+  std::vector<TimedByte> queue_;
+  std::size_t head_ = 0;
   LinkImpairmentStats stats_;
 };
 

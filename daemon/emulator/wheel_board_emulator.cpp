@@ -15,7 +15,9 @@ WheelBoardEmulator::WheelBoardEmulator(WheelBoardConfig config, std::mt19937_64&
       rng_(rng),
       physics_period_(period_of(config_.physics_rate_Hz)),
       physics_dt_s_(timing::to_s(physics_period_)),
-      physics_time_(power_on) {
+      physics_time_(power_on),
+      has_wheel_faults_(std::any_of(config_.faults.begin(), config_.faults.end(),
+                                    [](const FaultSpec& f) { return f.target == FaultTarget::Wheel; })) {
   assert(!config_.wheels.empty() && config_.wheels.size() <= protocol::kMaxWheels);
   assert(config_.physics_rate_Hz > 0.0);
   assert(config_.tach_delay.count() >= 0);
@@ -30,7 +32,8 @@ WheelBoardEmulator::WheelBoardEmulator(WheelBoardConfig config, std::mt19937_64&
 }
 
 void WheelBoardEmulator::update_faults(timing::TimePoint t) {
-  const auto t_s = fault_time_s(t);
+  // Every physics step comes here; without a wheel fault there is no window to look up.
+  const auto t_s = has_wheel_faults_ ? fault_time_s(t) : std::nullopt;
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
     Wheel& wheel = wheels_[i];
     wheel.failure = sim::WheelFailure::Healthy;

@@ -124,6 +124,7 @@ class WheelBoardEmulator final : public BoardCore {
   double physics_dt_s_;
   timing::TimePoint physics_time_;  // time of the last completed physics step
   std::uint64_t physics_steps_ = 0;
+  bool has_wheel_faults_;
   std::vector<Wheel> wheels_;
 
   // Tachometer sample history: speed of every wheel after each physics step, ring-indexed by

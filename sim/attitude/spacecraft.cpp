@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <array>
 #include <cassert>
 #include <cmath>
 
@@ -94,6 +95,31 @@ Eigen::Matrix3d dcm_LN(double t_s, double orbit_rate_rad_s) noexcept {
   return dcm_from_quat(quat_from_axis_angle(Eigen::Vector3d::UnitY(), -orbit_rate_rad_s * t_s));
 }
 
+// The sines of Eq. 4.13 at the last two stage times asked for. RK4 asks for t, t + h/2 twice and
+// t + h, and the next step starts where this one ends: two of the four stage times of a step
+// are new. Keyed by the exact time, so a hit returns the very numbers a fresh evaluation gives.
+class SpacecraftModel::WaveCache {
+ public:
+  const Eigen::Vector3d& at(double t_s) noexcept {
+    for (Entry& e : entries_) {
+      if (e.valid && e.t_s == t_s) return e.waves;
+    }
+    Entry& e = entries_[next_];
+    next_ = 1 - next_;
+    e = {true, t_s, disturbance_waves(t_s)};
+    return e.waves;
+  }
+
+ private:
+  struct Entry {
+    bool valid = false;
+    double t_s = 0.0;
+    Eigen::Vector3d waves;
+  };
+  std::array<Entry, 2> entries_{};
+  int next_ = 0;
+};
+
 SpacecraftModel::SpacecraftModel(const SpacecraftParams& params)
     : params_(params), n_(static_cast<int>(params.wheel_axes_B.cols())) {
   assert(check_params(params_) == SpacecraftParamsStatus::Ok);
@@ -136,13 +162,20 @@ Eigen::Vector3d SpacecraftModel::omega_BL_B_rad_s(const SpacecraftState& x) cons
 
 Eigen::Vector3d SpacecraftModel::disturbance_torque_B_Nm(double t_s,
                                                          const SpacecraftState& x) const noexcept {
+  WaveCache waves;
+  return disturbance_torque_B_Nm(t_s, dcm_from_quat(x.q_BL), omega_BL_B_rad_s(x), waves);
+}
+
+Eigen::Vector3d SpacecraftModel::disturbance_torque_B_Nm(double t_s, const Eigen::Matrix3d& C_BL,
+                                                         const Eigen::Vector3d& omega_BL_B_rad_s,
+                                                         WaveCache& waves) const noexcept {
   Eigen::Vector3d tau_e = Eigen::Vector3d::Zero();
   if (params_.disturbance.gravity_gradient) {
-    tau_e += gravity_gradient_torque_B_Nm(x.q_BL, J_tot_,  // = Js under the thesis convention
+    tau_e += gravity_gradient_torque_B_Nm(C_BL, J_tot_,  // = Js under the thesis convention
                                           params_.orbit_rate_rad_s);  // Eq. 4.12
   }
   if (params_.disturbance.sinusoid_scale != 0.0) {
-    tau_e += sinusoidal_disturbance_B_Nm(t_s, omega_BL_B_rad_s(x),
+    tau_e += sinusoidal_disturbance_B_Nm(waves.at(t_s), omega_BL_B_rad_s,
                                          params_.disturbance.sinusoid_scale);  // Eq. 4.13
   }
   return tau_e;
@@ -150,12 +183,22 @@ Eigen::Vector3d SpacecraftModel::disturbance_torque_B_Nm(double t_s,
 
 StateDerivative SpacecraftModel::derivatives(double t_s, const SpacecraftState& x,
                                              const SpacecraftInput& u) const noexcept {
+  WaveCache waves;
+  return derivatives(t_s, x, u, waves);
+}
+
+StateDerivative SpacecraftModel::derivatives(double t_s, const SpacecraftState& x,
+                                             const SpacecraftInput& u,
+                                             WaveCache& waves) const noexcept {
   // Thesis §4.1.2-§4.1.3: rigid body with reaction wheels, quaternion kinematics relative to L.
   assert(x.wheel_speed_rad_s.size() == n_);
   const WheelAxes_B& A = params_.wheel_axes_B;
   const Eigen::Vector3d& w = x.omega_BI_B_rad_s;
   const WheelVector tau_rw = reaction_torque_Nm(x, u);
-  const Eigen::Vector3d tau_e = disturbance_torque_B_Nm(t_s, x) + u.extra_torque_B_Nm;
+  // C_BL once for the orbit rate and the gravity gradient.
+  const Eigen::Matrix3d C_BL = dcm_from_quat(x.q_BL);
+  const Eigen::Vector3d omega_BL = w - orbit_rate_B_rad_s(C_BL, params_.orbit_rate_rad_s);  // Eq. 4.9
+  const Eigen::Vector3d tau_e = disturbance_torque_B_Nm(t_s, C_BL, omega_BL, waves) + u.extra_torque_B_Nm;
 
   const Eigen::Vector3d H_B =
       J_tot_ * w + A * Jw_.cwiseProduct(x.wheel_speed_rad_s);  // Eqs. 4.2-4.3: Js w + A Jw Omega
@@ -165,13 +208,29 @@ StateDerivative SpacecraftModel::derivatives(double t_s, const SpacecraftState& 
                                            + tau_e);      // Eq. 4.4: + tau_e
   dx.wheel_accel_rad_s2 = -tau_rw.cwiseQuotient(Jw_)      // S-1: -Jw^-1 tau_rw
                           - A.transpose() * dx.omega_BI_B_dot_rad_s2;  // S-1: - A^T dw/dt
-  dx.q_BL_dot = quat_derivative(x.q_BL, omega_BL_B_rad_s(x));          // Eqs. 4.7, 4.9, 4.11
+  dx.q_BL_dot = quat_derivative(x.q_BL, omega_BL);                    // Eqs. 4.7, 4.9, 4.11
   return dx;
 }
 
 SpacecraftState SpacecraftModel::step(double t_s, const SpacecraftState& x,
                                       const SpacecraftInput& u, double dt_s) const noexcept {
-  const auto f = [&](double t, const SpacecraftState& s) { return derivatives(t, s, u); };
+  WaveCache waves;
+  return step(t_s, x, u, dt_s, waves);
+}
+
+SpacecraftState SpacecraftModel::steps(double t_s, const SpacecraftState& x,
+                                       const SpacecraftInput& u, double dt_s,
+                                       int count) const noexcept {
+  WaveCache waves;
+  SpacecraftState next = x;
+  for (int k = 0; k < count; ++k) next = step(t_s + k * dt_s, next, u, dt_s, waves);
+  return next;
+}
+
+SpacecraftState SpacecraftModel::step(double t_s, const SpacecraftState& x,
+                                      const SpacecraftInput& u, double dt_s,
+                                      WaveCache& waves) const noexcept {
+  const auto f = [&](double t, const SpacecraftState& s) { return derivatives(t, s, u, waves); };
   SpacecraftState next = Rk4Integrator::step(f, t_s, x, dt_s);
   next.q_BL = quat_normalized(next.q_BL);
   if (u.drive != WheelDrive::Voltage) {

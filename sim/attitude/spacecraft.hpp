@@ -150,6 +150,11 @@ class SpacecraftModel {
   // applied to wheels at or through Omega = 0 (momentum-preserving: the body takes the change).
   [[nodiscard]] SpacecraftState step(double t_s, const SpacecraftState& x, const SpacecraftInput& u,
                                      double dt_s) const noexcept;
+  // `count` such steps from t_s (step k at t_s + k dt_s), the same numbers as calling step() for
+  // each; the disturbance's sines of a stage time are computed once, however many stages of
+  // consecutive steps share that time.
+  [[nodiscard]] SpacecraftState steps(double t_s, const SpacecraftState& x, const SpacecraftInput& u,
+                                      double dt_s, int count) const noexcept;
 
   // tau_rw (n) that derivatives() applies for this state and input (Eq. 4.27 in Voltage mode).
   [[nodiscard]] WheelVector reaction_torque_Nm(const SpacecraftState& x,
@@ -168,6 +173,15 @@ class SpacecraftModel {
   [[nodiscard]] double kinetic_energy_J(const SpacecraftState& x) const noexcept;
 
  private:
+  class WaveCache;
+  [[nodiscard]] StateDerivative derivatives(double t_s, const SpacecraftState& x,
+                                            const SpacecraftInput& u, WaveCache& waves) const noexcept;
+  [[nodiscard]] SpacecraftState step(double t_s, const SpacecraftState& x, const SpacecraftInput& u,
+                                     double dt_s, WaveCache& waves) const noexcept;
+  [[nodiscard]] Eigen::Vector3d disturbance_torque_B_Nm(double t_s, const Eigen::Matrix3d& C_BL,
+                                                        const Eigen::Vector3d& omega_BL_B_rad_s,
+                                                        WaveCache& waves) const noexcept;
+
   SpacecraftParams params_;
   int n_;
   Eigen::Matrix3d J_hub_;

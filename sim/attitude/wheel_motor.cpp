@@ -28,7 +28,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 double sgn(double x) noexcept { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }  // FLAG-5
 
 // Steps 1-3 of the header: saturation, dead zone, limiter; fills voltage, current, tau_m.
-WheelMotorOutput drive(const WheelMotorParams& p, double voltage_cmd_V, double Omega,
+// Inline: the bench wheel's RK4 evaluates it five times a physics step, 20 000 times a second
+// of a simulated four-wheel session.
+inline WheelMotorOutput drive(const WheelMotorParams& p, double voltage_cmd_V, double Omega,
                        WheelFailure failure) noexcept {
   WheelMotorOutput out;
   const double Ra = p.armature_resistance_ohm;
@@ -130,12 +132,22 @@ bool wheel_stops_within_step(const WheelMotorParams& p, double voltage_cmd_V, Wh
 
 double wheel_bench_step(const WheelMotorParams& p, WheelFailure failure, double wheel_speed_rad_s,
                         double voltage_cmd_V, double dt_s) noexcept {
+  // wheel_motor's net torque (Eq. 4.26) without the outputs the step does not use.
   const auto f = [&](double /*t_s*/, double Omega) {
-    return wheel_accel_rad_s2(p, wheel_motor(p, voltage_cmd_V, Omega, failure).net_torque_Nm, 0.0);
+    const double tau_m = drive(p, voltage_cmd_V, Omega, failure).motor_torque_Nm;
+    return wheel_accel_rad_s2(p, tau_m - friction_torque_Nm(p, Omega, tau_m), 0.0);
   };
   const double old_speed = wheel_speed_rad_s;
-  const double new_speed = Rk4Integrator::step(f, 0.0, old_speed, dt_s);
-  if (wheel_stops_within_step(p, voltage_cmd_V, failure, old_speed, new_speed, dt_s)) {
+  // k1 is the wheel's acceleration at the start of the step, the one wheel_stops_within_step
+  // would compute again (net torque / Jw - 0 is net torque / Jw exactly).
+  const double accel = f(0.0, old_speed);
+  const double new_speed = Rk4Integrator::step_from(f, 0.0, old_speed, accel, dt_s);
+  // wheel_stops_within_step's conditions, the cheap ones first: a spinning wheel that keeps its
+  // sign and is not decelerating to rest within the step needs no stiction test.
+  const bool crosses_zero = old_speed == 0.0 || (old_speed > 0.0 && new_speed <= 0.0) ||
+                            (old_speed < 0.0 && new_speed >= 0.0);
+  const bool stops = accel * old_speed < 0.0 && std::abs(old_speed) <= std::abs(accel) * dt_s;
+  if ((crosses_zero || stops) && wheel_sticks_at_rest(p, voltage_cmd_V, failure)) {
     return 0.0;
   }
   return new_speed;

@@ -18,9 +18,14 @@ class Rk4Integrator {
   // One step of length dt_s from (t_s, x).
   template <class F, class State>
   static State step(const F& f, double t_s, const State& x, double dt_s) {
-    using D = std::decay_t<decltype(f(t_s, x))>;
+    return step_from(f, t_s, x, f(t_s, x), dt_s);
+  }
+
+  // The same step, given k1 = f(t_s, x): for a caller that needs the derivative at the start for
+  // more than the step.
+  template <class F, class State, class D>
+  static State step_from(const F& f, double t_s, const State& x, const D& k1, double dt_s) {
     const double h = dt_s;
-    const D k1 = f(t_s, x);
     const State x2 = x + (0.5 * h) * k1;
     const D k2 = f(t_s + 0.5 * h, x2);
     const State x3 = x + (0.5 * h) * k2;

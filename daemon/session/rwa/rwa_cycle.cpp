@@ -37,7 +37,7 @@ CycleResult RwaSession::read(const CycleTick& tick) noexcept {
   }
   const Eigen::Vector3d omega_before = x_.omega_BI_B_rad_s;
   const double h = dt / substeps_;
-  for (int s = 0; s < substeps_; ++s) x_ = model_.step(t + s * h, x_, input, h);
+  x_ = model_.steps(t, x_, input, h, substeps_);
   omega_dot_prev_ = (x_.omega_BI_B_rad_s - omega_before) / dt;
   const Eigen::Vector3d torque_B = A_.matrix().leftCols(n_) * input.reaction_torque_Nm.head(n_);
   for (int k = 0; k < 3; ++k) rec_.torque_B_Nm[k] = torque_B[k];

@@ -51,6 +51,27 @@ TEST(ConfigToml, DefaultsOfEveryKindReadBackToTheDefaults) {
   EXPECT_EQ(load_safe_config(dir / "safe_defaults.toml").board_id, safe.board_id);
 }
 
+TEST(ConfigToml, OutputTableIsWrittenWithItsMeaningAndReadsBackTurnedOff) {
+  const test::ScratchDir dir("config_toml_test");
+  RwaConfig rwa;
+  rwa.name = "rwa";
+  const std::string defaults = rwa_config_toml(rwa);
+  EXPECT_THAT(defaults, HasSubstr("[output]\ntelemetry = true  # true or false: write telemetry.csv"));
+  EXPECT_THAT(defaults, HasSubstr("figures = true  # true or false: write the PNG figures"));
+  // A campaign case's file: both off, read back off, by RWA and SAFE loaders alike.
+  rwa.output = {.telemetry = false, .figures = false};
+  const RwaConfig rwa_back = load_rwa_config(dir.write("rwa_bare.toml", rwa_config_toml(rwa)));
+  EXPECT_FALSE(rwa_back.output.telemetry);
+  EXPECT_FALSE(rwa_back.output.figures);
+  SafeConfig safe;
+  safe.name = "safe";
+  EXPECT_THAT(safe_config_toml(safe), HasSubstr("[output]\ntelemetry = true"));
+  safe.output = {.telemetry = false, .figures = true};
+  const SafeConfig safe_back = load_safe_config(dir.write("safe_bare.toml", safe_config_toml(safe)));
+  EXPECT_FALSE(safe_back.output.telemetry);
+  EXPECT_TRUE(safe_back.output.figures);
+}
+
 // Numbers compare as doubles (an integer may come back as a float), arrays element by element.
 bool same_value(const toml::node& a, const toml::node& b) {
   if (a.is_number()) return b.is_number() && a.value<double>() == b.value<double>();

@@ -77,6 +77,21 @@ TEST(RwaConfig, ReadsTheGuidanceAndRefusesABadOne) {
               HasSubstr(":2: controller.integral_gain_nm = -1 is out of range"));
 }
 
+TEST(RwaConfig, ReadsTheOutputTableBothOnByDefault) {
+  const test::ScratchDir dir("rwa_config_test");
+  const auto defaults = load_rwa_config(dir.write("plain.toml", ""));
+  EXPECT_TRUE(defaults.output.telemetry);
+  EXPECT_TRUE(defaults.output.figures);
+  const auto bare = load_rwa_config(
+      dir.write("bare.toml", "[output]\ntelemetry = false\nfigures = false\n"));
+  EXPECT_FALSE(bare.output.telemetry);
+  EXPECT_FALSE(bare.output.figures);
+  EXPECT_TRUE(load_rwa_config(dir.write("csv.toml", "[output]\nfigures = false\n")).output.telemetry);
+  EXPECT_THAT(error_of("[output]\ntelemetry = 0\n"),
+              HasSubstr(":2: output.telemetry must be true or false"));
+  EXPECT_THAT(error_of("[output]\nplots = false\n"), HasSubstr("unknown key output.plots"));
+}
+
 TEST(RwaConfig, RefusesAWatchdogShorterThanTwoControlPeriods) {
   EXPECT_THAT(error_of("[loop]\nrate_hz = 10\n[emulator]\nwatchdog_ms = 150\n"),
               HasSubstr("emulator.watchdog_ms = 150.000000 is shorter than two control periods "

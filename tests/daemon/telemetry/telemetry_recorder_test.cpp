@@ -84,6 +84,37 @@ TEST(RwaTelemetryRecorder, HeaderNamesUnitsAndOnlyTheConfiguredWheels) {
   EXPECT_EQ(split(row).size(), header.size());
 }
 
+TEST(RwaTelemetryRecorder, SynchronousWithoutCsvKeepsEveryRecordAndWritesNoFile) {
+  test::ScratchDir dir("telemetry_recorder_test");
+  // Far more than the queue would hold: a synchronous recorder handles each push at once.
+  constexpr std::uint64_t kRecords = 20000;
+  RecorderOptions o = options_for(dir);
+  o.csv_path.clear();
+  o.synchronous = true;
+  o.expected_records = kRecords;
+  timing::ManualClock clock;
+  EventsLog events(dir / "events.log", clock);
+  o.events = &events;
+  RwaTelemetryRecorder recorder(o);
+  recorder.start();
+  for (std::uint64_t i = 0; i < kRecords; ++i) {
+    ASSERT_TRUE(recorder.try_push(make_record(i)));
+  }
+  ASSERT_TRUE(recorder.post_event({.t_s = 1.0, .text = "an event", .value = 2.0}));
+  recorder.stop();
+  EXPECT_FALSE(std::filesystem::exists(dir / "telemetry.csv"));
+  const auto& kept = recorder.records();
+  ASSERT_EQ(kept.size(), kRecords);
+  EXPECT_EQ(kept.back().t_s, make_record(kRecords - 1).t_s);
+  const RecorderStats stats = recorder.stats();
+  EXPECT_EQ(stats.pushed, kRecords);
+  EXPECT_EQ(stats.dropped, 0U);
+  EXPECT_EQ(stats.written, 0U);
+  const std::string log = test::read_text(dir / "events.log");
+  EXPECT_NE(log.find("an event (2)"), std::string::npos) << log;
+  EXPECT_NE(log.find("20000 records kept, no telemetry.csv"), std::string::npos) << log;
+}
+
 TEST(RwaTelemetryRecorder, WritesEveryPushedRecordInOrderAndKeepsThem) {
   test::ScratchDir dir("telemetry_recorder_test");
   constexpr std::uint64_t kRecords = 1000;
