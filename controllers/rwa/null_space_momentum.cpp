@@ -44,6 +44,14 @@ WheelMatrix NullSpaceMomentumManager::projector(const WheelVector& effectiveness
 
 WheelVector NullSpaceMomentumManager::torque_Nm(const WheelVector& wheel_speed_rad_s,
                                                 const WheelVector& effectiveness) const noexcept {
+  if (gain_1_s_ == 0.0) {
+    return WheelVector::Zero(A_.wheel_count());
+  }
+  return torque_Nm(wheel_speed_rad_s, projector(effectiveness));
+}
+
+WheelVector NullSpaceMomentumManager::torque_Nm(const WheelVector& wheel_speed_rad_s,
+                                                const WheelMatrix& projector) const noexcept {
   const int n = A_.wheel_count();
   assert(wheel_speed_rad_s.size() == n);
   if (gain_1_s_ == 0.0) {
@@ -51,7 +59,7 @@ WheelVector NullSpaceMomentumManager::torque_Nm(const WheelVector& wheel_speed_r
   }
   const WheelVector momentum_error_Nms =
       wheel_inertia_kg_m2_.cwiseProduct(wheel_speed_rad_s - target_speed_rad_s_);
-  return gain_1_s_ * (projector(effectiveness) * momentum_error_Nms);
+  return gain_1_s_ * (projector * momentum_error_Nms);
 }
 
 }  // namespace hilstation::controllers

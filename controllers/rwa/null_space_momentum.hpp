@@ -27,6 +27,10 @@ class NullSpaceMomentumManager {
   // The null-space wheel torque [N m] for the given speeds and effectiveness (1 = healthy).
   [[nodiscard]] WheelVector torque_Nm(const WheelVector& wheel_speed_rad_s,
                                       const WheelVector& effectiveness) const noexcept;
+  // The same from P = projector(effectiveness), for a caller that keeps P while the
+  // effectiveness holds.
+  [[nodiscard]] WheelVector torque_Nm(const WheelVector& wheel_speed_rad_s,
+                                      const WheelMatrix& projector) const noexcept;
   // P of the header comment (n x n), exposed for tests.
   [[nodiscard]] WheelMatrix projector(const WheelVector& effectiveness) const noexcept;
 

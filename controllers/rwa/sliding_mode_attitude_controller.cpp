@@ -62,7 +62,13 @@ SlidingModeAttitudeController::SlidingModeAttitudeController(
       null_space_(std::move(null_space)),
       effectiveness_(all_healthy(A.wheel_count())) {
   assert(drive_.wheel_count() == A_.wheel_count());
+  refresh_allocation();
   reset();
+}
+
+void SlidingModeAttitudeController::refresh_allocation() noexcept {
+  allocator_ = pseudo_inverse_allocator(A_, effectiveness_);
+  if (null_space_.has_value()) null_space_projector_ = null_space_->projector(effectiveness_);
 }
 
 void SlidingModeAttitudeController::reset() noexcept {
@@ -82,6 +88,7 @@ void SlidingModeAttitudeController::set_wheel_effectiveness(
     const WheelVector& effectiveness) noexcept {
   assert(effectiveness.size() == A_.wheel_count());
   effectiveness_ = effectiveness.cwiseMax(0.0).cwiseMin(1.0);
+  refresh_allocation();
 }
 
 AttitudeCommand SlidingModeAttitudeController::update(const AttitudeError& error,
@@ -165,10 +172,10 @@ AttitudeCommand SlidingModeAttitudeController::update(const AttitudeError& error
   if (g.allocation == Allocation::transpose) {
     u_r = A_.matrix().transpose() * u_B;  // Eq. 4.39: u_r = A^T u_B
   } else {
-    u_r = allocate_pseudo_inverse(A_, u_B, effectiveness_).wheel_torque_Nm;
+    u_r = allocate_pseudo_inverse(allocator_, u_B).wheel_torque_Nm;
   }
   if (null_space_.has_value()) {
-    u_r += null_space_->torque_Nm(wheel_speed_rad_s, effectiveness_);
+    u_r += null_space_->torque_Nm(wheel_speed_rad_s, null_space_projector_);
   }
 
   const WheelDriveOutput drive = drive_.apply(u_r, wheel_speed_rad_s);  // Eq. 4.28 + limits

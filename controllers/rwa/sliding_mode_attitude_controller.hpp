@@ -148,11 +148,16 @@ class SlidingModeAttitudeController {
   [[nodiscard]] const WheelDistribution& distribution() const noexcept { return A_; }
 
  private:
+  void refresh_allocation() noexcept;
+
   SmcGains gains_;
   WheelDistribution A_;
   WheelDriveStage drive_;
   std::optional<NullSpaceMomentumManager> null_space_;
   WheelVector effectiveness_;
+  // From effectiveness_, recomputed when it is set: the allocation and the null-space projector.
+  PseudoInverseAllocator allocator_;
+  WheelMatrix null_space_projector_;
   SmcStatus status_;
   bool has_previous_ = false;
   bool previous_saturated_ = false;

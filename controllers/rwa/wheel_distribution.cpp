@@ -129,23 +129,38 @@ WheelMatrix pseudo_inverse_3xn(const DistributionMatrix& M, double rank_toleranc
 AllocationResult allocate_pseudo_inverse(const WheelDistribution& A,
                                          const Eigen::Vector3d& torque_B_Nm,
                                          const WheelVector& effectiveness) noexcept {
+  return allocate_pseudo_inverse(pseudo_inverse_allocator(A, effectiveness), torque_B_Nm);
+}
+
+PseudoInverseAllocator pseudo_inverse_allocator(const WheelDistribution& A,
+                                                const WheelVector& effectiveness) noexcept {
   const int n = A.wheel_count();
   assert(effectiveness.size() == n);
-  WheelVector e = effectiveness;
+  PseudoInverseAllocator p;
+  p.effectiveness = effectiveness;
+  WheelVector& e = p.effectiveness;
   for (int i = 0; i < n; ++i) {
     e(i) = e(i) > kExcludedEffectiveness ? std::min(e(i), 1.0) : 0.0;
   }
-  const DistributionMatrix A_e = A.matrix() * e.asDiagonal();  // delivered = A diag(e) tau_w
-  const WheelMatrix A_e_pinv = pseudo_inverse_3xn(A_e);
+  p.A_e = A.matrix() * e.asDiagonal();  // delivered = A diag(e) tau_w
+  p.A_e_pinv = pseudo_inverse_3xn(p.A_e);
+  p.rank = rank_3xn(p.A_e);
+  return p;
+}
+
+AllocationResult allocate_pseudo_inverse(const PseudoInverseAllocator& allocator,
+                                         const Eigen::Vector3d& torque_B_Nm) noexcept {
+  const WheelVector& e = allocator.effectiveness;
+  const DistributionMatrix& A_e = allocator.A_e;
   AllocationResult result;
-  result.wheel_torque_Nm = A_e_pinv * torque_B_Nm;
-  for (int i = 0; i < n; ++i) {
+  result.wheel_torque_Nm = allocator.A_e_pinv * torque_B_Nm;
+  for (int i = 0; i < e.size(); ++i) {
     if (e(i) == 0.0) {
       result.wheel_torque_Nm(i) = 0.0;  // excluded wheel: exactly zero, never 0 * something
     }
   }
   result.torque_achieved_B_Nm = A_e * result.wheel_torque_Nm;
-  result.rank = rank_3xn(A_e);
+  result.rank = allocator.rank;
   const double scale = std::max(1.0, torque_B_Nm.norm());
   result.exact = (result.torque_achieved_B_Nm - torque_B_Nm).norm() <= 1e-9 * scale;
   return result;

@@ -80,6 +80,20 @@ AllocationResult allocate_pseudo_inverse(const WheelDistribution& A,
                                          const Eigen::Vector3d& torque_B_Nm,
                                          const WheelVector& effectiveness) noexcept;
 
+// What allocate_pseudo_inverse computes from the effectiveness alone, for a caller that allocates
+// every cycle with the same mask (the sliding-mode law between fault edges; three 3 x 3 eigen
+// decompositions a cycle otherwise). Allocating with it gives the same numbers.
+struct PseudoInverseAllocator {
+  WheelVector effectiveness;  // 0 for an excluded wheel, at most 1
+  DistributionMatrix A_e;     // A diag(e)
+  WheelMatrix A_e_pinv;       // (A diag(e))^+
+  int rank = 0;
+};
+PseudoInverseAllocator pseudo_inverse_allocator(const WheelDistribution& A,
+                                                const WheelVector& effectiveness) noexcept;
+AllocationResult allocate_pseudo_inverse(const PseudoInverseAllocator& allocator,
+                                         const Eigen::Vector3d& torque_B_Nm) noexcept;
+
 // Pseudo-inverse of a 3 x n matrix via the 3 x 3 Gram matrix: M^+ = M^T (M M^T)^+.
 // Singular values below rank_tolerance are treated as zero. Exposed for tests and the
 // null-space projector.

@@ -90,6 +90,12 @@ TimingSnapshot Scheduler::make_snapshot() const noexcept {
 std::pair<CycleResult, timing::TimePoint> Scheduler::run_phases(CyclePhases& phases,
                                                                 const CycleTick& tick) noexcept {
   const bool one_clock = &stopwatch_ == &clock_;
+  if (!one_clock && tick.index % std::max<std::uint64_t>(timing_.stopwatch_every_cycles, 1) != 0) {
+    CycleResult result = phases.read(tick);
+    if (result == CycleResult::Ok) result = phases.update(tick);
+    if (result == CycleResult::Ok) result = phases.write(tick);
+    return {result, clock_.now()};
+  }
   const timing::TimePoint began = one_clock ? tick.now : stopwatch_.now();
   CycleResult result = phases.read(tick);
   const timing::TimePoint after_read = stopwatch_.now();

@@ -62,6 +62,10 @@ struct LoopTiming {
   // Hybrid wait: sleep to this before each deadline, then spin to it (Clock::wait_until); 0 = sleep
   // to the deadline. Must be below the period: on a SteadyClock it is CPU the thread burns.
   std::chrono::nanoseconds spin_margin{0};
+  // With a separate stopwatch (a manual-clock run): time the phases of every Nth cycle only (the
+  // first included). A steady-clock read costs 0.1-0.2 us in a VM (kvm-clock), four a cycle as
+  // much as the whole write phase of `simulate`; the sample still says what a phase costs.
+  std::uint64_t stopwatch_every_cycles = 1;
 
   friend bool operator==(const LoopTiming&, const LoopTiming&) = default;
 };

@@ -51,7 +51,9 @@ SessionOutcome run_session(SessionBody& body, const SessionSetup& setup) {
 
   // On a manual clock the phases take no time; the stopwatch says what they cost the CPU.
   timing::SteadyClock stopwatch;
-  Scheduler scheduler(setup.clock, setup.timing, signals ? &StopSignals::flag() : nullptr,
+  LoopTiming timing = setup.timing;
+  if (!setup.clock.is_wall_clock()) timing.stopwatch_every_cycles = 16;
+  Scheduler scheduler(setup.clock, timing, signals ? &StopSignals::flag() : nullptr,
                       setup.clock.is_wall_clock() ? nullptr : &stopwatch);
   std::optional<ProgressLine> progress;
   if (setup.progress) {
