@@ -48,5 +48,21 @@ TEST(Disturbances, SinusoidOfEq4_13ScalesWithKdAndGrowsWithRateSquared) {
   EXPECT_EQ(sinusoidal_disturbance_B_Nm(t, w, 0.0), Eigen::Vector3d::Zero());
 }
 
+// The forms the spacecraft model calls (C_BL computed once, the sines once per stage time) give
+// exactly the numbers of the quaternion and time forms.
+TEST(Disturbances, DcmAndWaveFormsOfEqs4_11To4_13EqualTheQuaternionAndTimeForms) {
+  const Quaternion q = quat_normalized(Quaternion(0.3, -0.5, 0.2, 0.7));
+  const Eigen::Matrix3d C = dcm_from_quat(q);
+  const Eigen::Matrix3d J = Eigen::Vector3d(0.0015, 0.0017, 0.0020).asDiagonal();
+  const double w0 = 0.0011;
+  EXPECT_EQ(orbit_rate_B_rad_s(C, w0), orbit_rate_B_rad_s(q, w0));
+  EXPECT_EQ(gravity_gradient_torque_B_Nm(C, J, w0), gravity_gradient_torque_B_Nm(q, J, w0));
+  const Eigen::Vector3d w(0.01, -0.2, 0.05);
+  for (const double t : {0.0, 0.001, 12.345, 600.0}) {
+    EXPECT_EQ(sinusoidal_disturbance_B_Nm(disturbance_waves(t), w, 1e-4),
+              sinusoidal_disturbance_B_Nm(t, w, 1e-4));
+  }
+}
+
 }  // namespace
 }  // namespace hilstation::sim

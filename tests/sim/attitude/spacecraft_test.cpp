@@ -109,6 +109,30 @@ TEST(Spacecraft, ConservesInertialAngularMomentumWithGivenReactionTorques) {
   EXPECT_GT(x.omega_BI_B_rad_s.norm(), 0.3);  // the torques really spun the body
 }
 
+// steps() shares Eq. 4.13's sines between the RK4 stages of consecutive steps: the numbers must
+// be the ones step() by step gives, bit for bit (`simulate`'s summaries depend on it).
+TEST(Spacecraft, StepsGiveExactlyTheStatesOfOneStepAtATimeWithEveryDisturbance) {
+  SpacecraftParams p = spacecraft_params(ModelProfile::Lab, a1());
+  p.disturbance.sinusoid_scale = 1e-3;  // gravity gradient on too
+  const SpacecraftModel m(p);
+  SpacecraftState one = m.state_held_in_lvlh(thesis_initial_quaternion());
+  one.wheel_speed_rad_s = WheelVector::Constant(4, 12.0);
+  SpacecraftState many = one;
+  SpacecraftInput u;
+  u.drive = WheelDrive::ReactionTorque;
+  u.reaction_torque_Nm << 2e-4, -1e-4, 3e-4, 1e-4;
+  const double h = 0.002;
+  for (int cycle = 0; cycle < 50; ++cycle) {
+    const double t = cycle * 0.02;
+    for (int k = 0; k < 10; ++k) one = m.step(t + k * h, one, u, h);
+    many = m.steps(t, many, u, h, 10);
+    ASSERT_EQ(many.q_BL, one.q_BL) << cycle;
+    ASSERT_EQ(many.omega_BI_B_rad_s, one.omega_BI_B_rad_s) << cycle;
+    ASSERT_EQ(many.wheel_speed_rad_s, one.wheel_speed_rad_s) << cycle;
+  }
+  EXPECT_GT((one.omega_BI_B_rad_s - m.state_held_in_lvlh(thesis_initial_quaternion()).omega_BI_B_rad_s).norm(), 1e-3);
+}
+
 TEST(Spacecraft, ConservesKineticEnergyWhenWheelsCoastWithoutFriction) {
   for (const InertiaConvention conv : {InertiaConvention::JsIncludesWheelAxialInertia,
                                        InertiaConvention::JsExcludesWheelAxialInertia}) {

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/common/rk4_integrator.hpp"
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -177,6 +179,35 @@ TEST(WheelBench, FullVoltageHoldsWheelAtTheSpeedLimit) {
   const double limit = WheelMotorParams{}.speed_limit_rad_s;
   EXPECT_LE(bench.wheel_speed_rad_s(), limit * 1.001);
   EXPECT_GE(bench.wheel_speed_rad_s(), limit * 0.99);
+}
+
+// wheel_bench_step reuses RK4's k1 for the stiction test and tests the sign conditions first: it
+// must give exactly what the plain composition of the header's functions gives.
+TEST(WheelBench, StepIsBitForBitRk4OfEq4_26ThenTheStictionRule) {
+  const auto reference = [](const WheelMotorParams& p, WheelFailure failure, double speed,
+                            double volts, double dt) {
+    const auto f = [&](double, double Omega) {
+      return wheel_accel_rad_s2(p, wheel_motor(p, volts, Omega, failure).net_torque_Nm, 0.0);
+    };
+    const double next = Rk4Integrator::step(f, 0.0, speed, dt);
+    return wheel_stops_within_step(p, volts, failure, speed, next, dt) ? 0.0 : next;
+  };
+  int stops = 0;
+  for (const ModelProfile profile : {ModelProfile::Lab, ModelProfile::Thesis}) {
+    const WheelMotorParams p = wheel_motor_params(2, profile);
+    for (const WheelFailure failure :
+         {WheelFailure::Healthy, WheelFailure::Coasting, WheelFailure::Shorted}) {
+      for (const double speed : {-600.0, -150.0, -0.02, 0.0, 1e-4, 0.3, 80.0, 523.6, 600.0}) {
+        for (const double volts : {-12.0, -1.2, -0.5, 0.0, 1.1, 1.16, 3.0, 9.0, 20.0}) {
+          const double got = wheel_bench_step(p, failure, speed, volts, 1e-3);
+          ASSERT_EQ(got, reference(p, failure, speed, volts, 1e-3))
+              << static_cast<int>(failure) << " " << speed << " rad/s " << volts << " V";
+          stops += got == 0.0 ? 1 : 0;
+        }
+      }
+    }
+  }
+  EXPECT_GT(stops, 10);  // the stiction rule was exercised
 }
 
 TEST(WheelBench, CoastingWheelStopsAndStaysExactlyAtRest) {
