@@ -158,6 +158,8 @@ RwaConfig case_session(const CampaignConfig& campaign, const CampaignCase& c) {
   s.emulator.seed = c.emulator_seed;
   s.inertia_scale = c.inertia_scale;
   if (c.q0_vector) s.q0_vector = *c.q0_vector;
+  s.output.telemetry = campaign.keep_telemetry;
+  s.output.figures = campaign.keep_figures;
   return s;
 }
 

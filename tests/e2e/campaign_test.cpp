@@ -58,6 +58,8 @@ TEST(Campaign, TheSmokeCampaignRunsEveryCaseAndTheSlidingModeLawPassesMoreThanPd
     const fs::path c = dir / "c" / "cases" / name;
     EXPECT_TRUE(fs::exists(c / "summary.json")) << c;
     EXPECT_TRUE(fs::exists(c / "case.toml")) << c;
+    EXPECT_FALSE(fs::exists(c / "telemetry.csv")) << c;
+    EXPECT_FALSE(fs::exists(c / "attitude.png")) << c;
   }
   for (const char* file : {"report.md", "pass-rate.png", "settling.png", "envelope-orthogonal3.png",
                            "envelope-standard4.png"}) {
@@ -157,7 +159,7 @@ TEST(Campaign, ACaseThatCrashesOrHangsIsRecordedWithItsStderr) {
 
 namespace {
 
-// docs/results-campaign-rwa.md is what the code computes today: its 2,400 cases rerun with the
+// docs/results-campaign-rwa.md is what the code computes today: its 3,000 cases rerun with the
 // documented command from a folder laid out as the repository (config/, docs/), compared byte
 // for byte. Numerics are judged in the plain suite (under ASan the floating-point code is -O1).
 TEST(CampaignReport, RegeneratesTheCommittedCampaignResults) {

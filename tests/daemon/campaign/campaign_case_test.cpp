@@ -132,6 +132,8 @@ TEST(CampaignCase, TheCaseFileLoadsBackToTheCase) {
     EXPECT_EQ(back.emulator.tach_noise_rad_s, *x.tach_noise_rad_s);
     EXPECT_EQ(back.emulator.motor_constant_scale, x.motor_constant_scale);
     EXPECT_EQ(back.emulator.seed, x.emulator_seed);
+    EXPECT_FALSE(back.output.telemetry);  // a campaign keeps no telemetry unless asked
+    EXPECT_FALSE(back.output.figures);
     if (x.fault) {
       ASSERT_EQ(back.host_faults.size(), 1u);
       EXPECT_EQ(back.host_faults[0], *x.fault);
