@@ -35,11 +35,14 @@ namespace hilstation::daemon {
 template <class Board, class ReportMessage, class Report>
 class InProcessBoard {
  public:
-  // Says hello and arms the board at `now`, as a client's configure() and activate() do. Each
-  // radio direction draws from its own stream of `seed` (streams 2 and 3, as the process does).
+  // Says hello and arms the board at `now`, as a client's configure() and activate() do; like
+  // activate(), the Arm goes again every kArmRetry until a board_status shows the armed flag (a
+  // lost Arm left the board disarmed for the whole session: 1.2 % of the cases of a campaign at
+  // 0-3 % frame loss). Each radio direction draws from its own stream of `seed` (streams 2 and
+  // 3, as the process does).
   InProcessBoard(Board& board, std::uint8_t board_id, const LinkImpairmentConfig& radio,
                  std::uint64_t seed, timing::TimePoint now)
-      : board_(board), board_id_(board_id), radio_(radio, seed) {
+      : board_(board), board_id_(board_id), radio_(radio, seed), next_arm_(now + kArmRetry) {
     (void)send(protocol::Hello{.board_kind = protocol::BoardKind::Host}, now);
     (void)send(protocol::Arm{.armed = true}, now);
   }
@@ -48,6 +51,10 @@ class InProcessBoard {
   // sequence number.
   std::uint16_t send(protocol::Message message, timing::TimePoint now) {
     advance(now);
+    if (arming_ && now >= next_arm_) {
+      next_arm_ += kArmRetry;
+      (void)send(protocol::Arm{.armed = true}, now);
+    }
     const std::uint16_t seq = seq_++;
     const auto encoded =
         protocol::encode({.board_id = board_id_, .seq = seq, .message = std::move(message)});
@@ -86,6 +93,7 @@ class InProcessBoard {
         break;
       }
     }
+    arming_ = false;
     (void)send(protocol::Arm{.armed = false}, t);
     result.waited = std::chrono::duration_cast<milliseconds>(t - now);
     return result;
@@ -97,7 +105,9 @@ class InProcessBoard {
   void advance(timing::TimePoint now) {
     for (const TimedByte& b : radio_.exchange(board_, now)) {
       if (decoder_.push(b.value, frame_) != protocol::DecodeStatus::Frame) continue;
-      if (const auto* m = std::get_if<ReportMessage>(&frame_.message)) {
+      if (const auto* s = std::get_if<protocol::BoardStatus>(&frame_.message)) {
+        if ((s->flags & protocol::board_flag::kArmed) != 0) arming_ = false;
+      } else if (const auto* m = std::get_if<ReportMessage>(&frame_.message)) {
         report_ = drivers::report_of(*m, b.at.time_since_epoch().count());
         ++generation_;
         const Sent& sent = sent_at_[m->ack_seq % sent_at_.size()];
@@ -124,9 +134,13 @@ class InProcessBoard {
   [[nodiscard]] timing::TimingSummary round_trip() const noexcept { return rtt_.summary(); }
 
  private:
+  static constexpr std::chrono::milliseconds kArmRetry{100};  // as BoardClient::activate()
+
   Board& board_;
   std::uint8_t board_id_;
   BoardRadio radio_;
+  bool arming_ = true;  // no board_status with the armed flag seen yet
+  timing::TimePoint next_arm_;
   protocol::FrameDecoder decoder_;
   protocol::Frame frame_;
   struct Sent {
