@@ -97,27 +97,6 @@ fw_frame to_c(const protocol::Frame& frame) {
   return f;
 }
 
-std::vector<std::vector<std::uint8_t>> golden_wire_frames() {
-  std::ifstream doc(std::string(HILSTATION_SOURCE_DIR) + "/docs/protocol.md");
-  EXPECT_TRUE(doc.good()) << "docs/protocol.md not found";
-  std::vector<std::vector<std::uint8_t>> frames;
-  std::string line;
-  bool inside = false;
-  while (std::getline(doc, line)) {
-    if (line == "```golden") {
-      inside = true;
-    } else if (inside && line == "```") {
-      break;
-    } else if (inside && !line.starts_with("{")) {
-      std::vector<std::uint8_t> bytes;
-      std::istringstream in(line);
-      unsigned value = 0;
-      while (in >> std::hex >> value) bytes.push_back(static_cast<std::uint8_t>(value));
-      frames.push_back(bytes);
-    }
-  }
-  return frames;
-}
 
 protocol::Frame random_frame(std::mt19937_64& rng) {
   auto u8 = [&rng] { return static_cast<std::uint8_t>(rng()); };

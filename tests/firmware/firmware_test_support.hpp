@@ -16,14 +16,14 @@
 #include "firmware/ports/host/host_port.h"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/messages.hpp"
+#include "support/golden_frames.hpp"
 
 namespace hilstation::firmware_test {
 
 [[nodiscard]] protocol::Frame to_cpp(const fw_frame& frame);
 [[nodiscard]] fw_frame to_c(const protocol::Frame& frame);
 
-// The hex lines of the ```golden block, as bytes.
-[[nodiscard]] std::vector<std::vector<std::uint8_t>> golden_wire_frames();
+using test::golden_wire_frames;  // docs/protocol.md's golden frames (support/golden_frames.hpp)
 
 // A frame of a random type with random fields (finite floats, valid counts).
 [[nodiscard]] protocol::Frame random_frame(std::mt19937_64& rng);

@@ -15,6 +15,7 @@
 
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
+#include "support/golden_frames.hpp"
 
 extern "C" {
 #include <simavr/avr_adc.h>
@@ -49,27 +50,6 @@ std::string elf_path(const char* board) {
   return std::string(HILSTATION_FIRMWARE_AVR_DIR) + "/" + board + ".elf";
 }
 
-// The hex lines of docs/protocol.md's golden block, in order.
-std::vector<std::vector<std::uint8_t>> golden_wire_frames() {
-  std::ifstream doc(std::string(HILSTATION_SOURCE_DIR) + "/docs/protocol.md");
-  std::vector<std::vector<std::uint8_t>> frames;
-  std::string line;
-  bool inside = false;
-  while (std::getline(doc, line)) {
-    if (line == "```golden") {
-      inside = true;
-    } else if (inside && line == "```") {
-      break;
-    } else if (inside && !line.starts_with("{")) {
-      std::vector<std::uint8_t> bytes;
-      std::istringstream in(line);
-      unsigned value = 0;
-      while (in >> std::hex >> value) bytes.push_back(static_cast<std::uint8_t>(value));
-      frames.push_back(bytes);
-    }
-  }
-  return frames;
-}
 
 // One simulated ATmega2560 running an ELF, its USART0 wired to byte vectors.
 class SimulatedAvr {
@@ -222,7 +202,7 @@ enum Golden : std::size_t { kHelloHost, kHelloWheel, kHeartbeat, kArm, kBoardSta
                             kVolts3, kWheelSpeed, kValveCommand, kValveReport };
 
 TEST(AvrWheelBoard, AnswersTheGoldenHelloArmAndWheelVoltageAndDrivesItsPins) {
-  const auto golden = golden_wire_frames();
+  const auto golden = test::golden_wire_frames();
   ASSERT_EQ(golden.size(), 10u);
   SimulatedAvr mcu(elf_path("wheel_board"), 4);
   ASSERT_TRUE(mcu.loaded());
@@ -288,7 +268,7 @@ TEST(AvrWheelBoard, ReportsTheTachometerVoltageOnTheAdcAsSpeed) {
 }
 
 TEST(AvrValveBoard, OpensTheGoldenValveCommandsValvesOnPortCAndClosesThemOnTheWatchdog) {
-  const auto golden = golden_wire_frames();
+  const auto golden = test::golden_wire_frames();
   ASSERT_EQ(golden.size(), 10u);
   SimulatedAvr mcu(elf_path("valve_board"), 4);
   ASSERT_TRUE(mcu.loaded());
