@@ -53,7 +53,7 @@ TEST(Campaign, TheSmokeCampaignRunsEveryCaseAndTheSlidingModeLawPassesMoreThanPd
   EXPECT_GT(law["smc"]["passes"].get<int>(), law["pd"]["passes"].get<int>());
   EXPECT_EQ(j["strata"]["law/fault_kind"]["smc/none"]["pass_rate"], 1.0);
   for (int i = 0; i < 24; ++i) {
-    char name[8];
+    char name[16];
     std::snprintf(name, sizeof name, "%05d", i);
     const fs::path c = dir / "c" / "cases" / name;
     EXPECT_TRUE(fs::exists(c / "summary.json")) << c;
