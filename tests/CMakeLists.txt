@@ -40,7 +40,14 @@ hilstation_tests(firmware unit hilstation_firmware_ports_host hilstation_protoco
 # The bench that runs a C board on the host port with protocol/ as the host side.
 target_sources(firmware_tests PRIVATE firmware/firmware_test_support.cpp)
 hilstation_tests(daemon unit hilstation_daemon_cli)
-hilstation_tests(e2e e2e hilstation_daemon_cli EXCLUDE "CampaignOnSlurm.*")
+hilstation_tests(e2e e2e hilstation_daemon_cli EXCLUDE "CampaignOnSlurm.*:Campaign.*:CampaignReport.*")
+
+# A campaign keeps every core busy (its pool, or the Slurm tasks): alone, so that it never shares
+# the machine with the real-time HIL sessions, whose control bands it would disturb (an offset
+# estimate of 81 mV against 50 mV, a chatter index of 0.042 against 0.04, in a CI run where the
+# 3,000-case results campaign ran beside them).
+gtest_discover_tests(e2e_tests TEST_FILTER "Campaign.*:CampaignReport.*" DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS e2e RUN_SERIAL TRUE)
 
 # The Slurm engine against a real Slurm: a private one-node cluster (munged, slurmctld, slurmd)
 # started before and stopped after the tests that submit to it, its files in a folder of its
@@ -59,7 +66,8 @@ set_tests_properties(SlurmCluster.Start SlurmCluster.Stop PROPERTIES LABELS e2e
                      RESOURCE_LOCK slurm_cluster)
 gtest_discover_tests(e2e_tests TEST_FILTER "CampaignOnSlurm.*" DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS e2e FIXTURES_REQUIRED slurm_cluster RESOURCE_LOCK slurm_cluster
-                                ENVIRONMENT "HILSTATION_SLURM_CLUSTER=${slurm_cluster}")
+                                ENVIRONMENT "HILSTATION_SLURM_CLUSTER=${slurm_cluster}"
+                                RUN_SERIAL TRUE)
 
 # Includes keep to the link graph: no lower library includes a higher one, no cycle.
 add_test(NAME Layering.IncludesFollowTheLinkGraphWithoutCycles
