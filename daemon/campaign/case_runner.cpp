@@ -135,12 +135,13 @@ std::optional<int> await_child(pid_t pid, std::chrono::steady_clock::time_point 
   timed_out = false;
   bool ended = false;
   while (!ended) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) {
       timed_out = true;
       break;
     }
+    // Rounded up: a truncated 0.9 ms would end the wait before the deadline.
+    const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - now);
     if (stop != nullptr && stop->load()) break;
     pollfd p{.fd = pidfd, .events = POLLIN, .revents = 0};
     const int wait_ms = static_cast<int>(std::min<long>(left.count(), kStopCheckMs));
