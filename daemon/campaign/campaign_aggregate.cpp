@@ -160,7 +160,7 @@ nlohmann::ordered_json campaign_json(const CampaignConfig& campaign, const Campa
   j["seed"] = campaign.seed;
   j["cases"] = campaign.cases;
   ordered_json sessions = ordered_json::array();
-  for (const auto& s : campaign.sessions) sessions.push_back(s.stem().string());
+  for (const auto& s : campaign.sessions) sessions.push_back(s.source.stem().string());
   j["sessions"] = sessions;
   j["laws"] = campaign.laws;
   j["duration_s"] = campaign.duration_s;

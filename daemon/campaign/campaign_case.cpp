@@ -85,6 +85,11 @@ std::array<double, 3> initial_q_vector(double angle_deg, double u_z, double u_ph
   return q;
 }
 
+// The session of case `index` (its pair is index % pairs: sessions outer, laws inner).
+const RwaConfig& session_of(const CampaignConfig& campaign, int index) {
+  return campaign.sessions[static_cast<std::size_t>(index % campaign.pairs()) / campaign.laws.size()];
+}
+
 }  // namespace
 
 std::string case_directory_name(int index) {
@@ -103,9 +108,9 @@ CampaignCase campaign_case(const CampaignConfig& campaign, int index) {
   c.index = index;
   c.draw = index / pairs;
   const int pair = index % pairs;
-  c.session = campaign.sessions[static_cast<std::size_t>(pair) / campaign.laws.size()];
+  const RwaConfig& session = session_of(campaign, index);
+  c.session = session.source;
   c.law = campaign.laws[static_cast<std::size_t>(pair) % campaign.laws.size()];
-  const RwaConfig session = load_rwa_config(c.session);
   c.configuration = std::string(configuration_name(session.configuration));
 
   CaseStream s(campaign.seed, static_cast<std::uint64_t>(c.draw));
@@ -145,7 +150,7 @@ CampaignCase campaign_case(const CampaignConfig& campaign, int index) {
 }
 
 RwaConfig case_session(const CampaignConfig& campaign, const CampaignCase& c) {
-  RwaConfig s = load_rwa_config(c.session);
+  RwaConfig s = session_of(campaign, c.index);
   s.law = c.law == "pd" ? AttitudeLaw::Pd : AttitudeLaw::SlidingMode;
   s.duration_s = campaign.duration_s;
   s.settle_band_deg = campaign.pass.band_deg;

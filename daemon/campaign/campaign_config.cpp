@@ -6,7 +6,6 @@
 #include <algorithm>
 
 #include "daemon/campaign/slurm_engine.hpp"
-#include "daemon/config/rwa_config.hpp"
 #include "daemon/config/toml_checker.hpp"
 
 namespace hilstation::daemon {
@@ -52,9 +51,11 @@ void campaign_keys(TomlChecker& t, CampaignConfig& c) {
           "campaign.sessions must name at least one RWA session file");
   for (const auto& s : sessions) {
     const std::filesystem::path p(s);
-    c.sessions.push_back(p.is_absolute() ? p : std::filesystem::absolute(c.source).parent_path() / p);
-    t.check(std::filesystem::is_regular_file(c.sessions.back()), "campaign", "sessions",
-            "campaign.sessions: " + c.sessions.back().string() + " does not exist");
+    RwaConfig session;
+    session.source = p.is_absolute() ? p : std::filesystem::absolute(c.source).parent_path() / p;
+    t.check(std::filesystem::is_regular_file(session.source), "campaign", "sessions",
+            "campaign.sessions: " + session.source.string() + " does not exist");
+    c.sessions.push_back(session);
   }
   t.strings("campaign", "laws", c.laws);
   check_members(t, "campaign", "laws", c.laws, {"smc", "pd"});
@@ -111,9 +112,10 @@ void campaign_keys(TomlChecker& t, CampaignConfig& c) {
 CampaignConfig load_campaign_config(const std::filesystem::path& path) {
   CampaignConfig c = load_session_file(path, CampaignConfig{}, campaign_keys);
   c.source = std::filesystem::absolute(c.source);
-  for (const auto& session : c.sessions) {  // a typo in a session file stops the campaign here
-    if (load_rwa_config(session).plant != SessionPlant::Hil) {
-      throw ConfigError(path.string() + ": campaign.sessions: " + session.string() +
+  for (RwaConfig& session : c.sessions) {  // a typo in a session file stops the campaign here
+    session = load_rwa_config(session.source);
+    if (session.plant != SessionPlant::Hil) {
+      throw ConfigError(path.string() + ": campaign.sessions: " + session.source.string() +
                         " is a numerical study; a campaign runs HIL sessions offline");
     }
   }

@@ -10,13 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "daemon/config/rwa_config.hpp"
+
 namespace hilstation::daemon {
 
 // A uniform draw in [lo, hi]; lo == hi is a fixed value.
 struct DrawRange {
   double lo = 0.0;
   double hi = 0.0;
-  friend bool operator==(const DrawRange&, const DrawRange&) = default;
 };
 
 // [fault]: one wheel fault per case (or none), the --fault grammar's fields drawn.
@@ -61,7 +62,9 @@ struct CampaignConfig {
   std::filesystem::path source;  // the campaign file
   std::string name;              // campaign.name, default the file's stem
 
-  std::vector<std::filesystem::path> sessions;  // RWA session files (absolute)
+  // The RWA session files as loaded once (source: the absolute path); every case is drawn from
+  // these, so a file edited while a campaign runs changes none of its cases.
+  std::vector<RwaConfig> sessions;
   std::vector<std::string> laws{"smc", "pd"};   // session.law values
   int cases = 100;
   std::uint64_t seed = 1;

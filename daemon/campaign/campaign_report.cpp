@@ -304,7 +304,7 @@ std::vector<std::filesystem::path> write_campaign_report(const CampaignConfig& c
                              : "") + "\n";
   md += "* every draw runs once on each (layout, law) pair: ";
   for (std::size_t i = 0; i < campaign.sessions.size(); ++i) {
-    md += (i ? ", " : "") + campaign.sessions[i].stem().string();
+    md += (i ? ", " : "") + campaign.sessions[i].source.stem().string();
   }
   md += " x ";
   for (std::size_t i = 0; i < campaign.laws.size(); ++i) md += (i ? ", " : "") + law_name(campaign.laws[i]);
