@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
@@ -13,34 +12,12 @@
 #include "daemon/cli/frame_json.hpp"
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
+#include "support/golden_frames.hpp"
 
 namespace hilstation::daemon {
 namespace {
 
-struct GoldenVector {
-  std::string json_line;
-  std::string hex_line;
-};
-
-std::vector<GoldenVector> read_golden_vectors() {
-  std::ifstream doc(std::string(HILSTATION_SOURCE_DIR) + "/docs/protocol.md");
-  EXPECT_TRUE(doc.good()) << "docs/protocol.md not found";
-  std::vector<GoldenVector> vectors;
-  std::string line;
-  bool inside = false;
-  while (std::getline(doc, line)) {
-    if (line == "```golden") {
-      inside = true;
-    } else if (inside && line == "```") {
-      break;
-    } else if (inside) {
-      GoldenVector v{.json_line = line, .hex_line = {}};
-      std::getline(doc, v.hex_line);
-      vectors.push_back(v);
-    }
-  }
-  return vectors;
-}
+using test::read_golden_vectors;
 
 std::string to_hex(std::span<const std::byte> bytes) {
   std::ostringstream out;
