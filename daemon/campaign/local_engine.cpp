@@ -51,7 +51,7 @@ int run_local_campaign(const LocalCampaign& run, const std::atomic<bool>& stop) 
     watcher.request_stop();
   }
   if (error) std::rethrow_exception(error);
-  progress.finish(done, not_ok);
+  if (!halt) progress.finish(done, not_ok);  // a stopped campaign says so itself, not "took"
   return static_cast<int>(run.cases.size()) - done;
 }
 
