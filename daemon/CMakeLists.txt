@@ -1,5 +1,6 @@
 # The daemon by job, each folder a library (docs/architecture.md):
 #   core -> telemetry, results, emulator -> config -> session -> session/<testbed> -> cli;
+#   session -> console -> cli;
 #   config, results -> campaign -> cli.
 hilstation_library(daemon/core hilstation_drivers hilstation_timing)
 hilstation_library(daemon/telemetry hilstation_daemon_core)
@@ -14,10 +15,13 @@ hilstation_library(daemon/session hilstation_daemon_config hilstation_daemon_tel
 hilstation_library(daemon/session/rwa hilstation_daemon_session)
 hilstation_library(daemon/session/safe hilstation_daemon_session)
 hilstation_library(daemon/session/formation hilstation_daemon_session)
+hilstation_library(daemon/console hilstation_daemon_session)
 hilstation_library(daemon/campaign hilstation_daemon_config hilstation_daemon_results)
 hilstation_library(daemon/cli hilstation_daemon_session_rwa hilstation_daemon_session_safe
-                   hilstation_daemon_session_formation hilstation_daemon_campaign CLI11::CLI11)
-target_compile_definitions(hilstation_daemon_cli PRIVATE HILSTATION_VERSION="${PROJECT_VERSION}")
+                   hilstation_daemon_session_formation hilstation_daemon_console
+                   hilstation_daemon_campaign CLI11::CLI11)
+target_compile_definitions(hilstation_daemon_cli PRIVATE HILSTATION_VERSION="${PROJECT_VERSION}"
+                           HILSTATION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(hilstation cli/main.cpp)
 target_link_libraries(hilstation PRIVATE hilstation_daemon_cli hilstation_warnings)

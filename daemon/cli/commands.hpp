@@ -23,6 +23,7 @@ void add_runs_command(CLI::App& app, int& exit_code);
 void add_compare_command(CLI::App& app, int& exit_code);
 void add_config_command(CLI::App& app, int& exit_code);
 void add_campaign_command(CLI::App& app, int& exit_code);
+void add_ctl_command(CLI::App& app, int& exit_code);
 
 // `hilstation simulate CONFIG --out DIR --quiet` as a call: its exit code; throws as the command
 // does (a campaign runs its cases through it, daemon/campaign/case_runner.hpp).

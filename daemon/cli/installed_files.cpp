@@ -18,6 +18,17 @@ std::optional<std::filesystem::path> installed_share_dir() {
   return share;
 }
 
+std::optional<std::filesystem::path> console_page_dir() {
+  std::error_code ec;
+  const auto has_page = [&](const std::filesystem::path& dir) {
+    return std::filesystem::is_regular_file(dir / "index.html", ec);
+  };
+  if (const auto share = installed_share_dir(); share && has_page(*share / "web")) return *share / "web";
+  const std::filesystem::path source = std::filesystem::path(HILSTATION_SOURCE_DIR) / "web";
+  if (has_page(source)) return source;
+  return std::nullopt;
+}
+
 std::filesystem::path resolve_session_file(const std::string& name) {
   const std::filesystem::path given(name);
   std::error_code ec;

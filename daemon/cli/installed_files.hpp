@@ -16,6 +16,10 @@ namespace hilstation::daemon {
 // <exe dir>/../share/hilstation when it exists (an installed binary), else nothing.
 [[nodiscard]] std::optional<std::filesystem::path> installed_share_dir();
 
+// The console page (web/ with its npm packages installed): the source tree's, found from a build
+// tree's binary (<source>/build/daemon/hilstation), or <share>/web; nothing when neither exists.
+[[nodiscard]] std::optional<std::filesystem::path> console_page_dir();
+
 // A session file as the user named it: the path when it exists; else, for a bare name
 // ("rwa_orthogonal3" or "rwa_orthogonal3.toml"), the installed share folder's config/ file of
 // that name. Throws std::invalid_argument naming every place it looked.

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   hilstation::daemon::add_compare_command(app, exit_code);
   hilstation::daemon::add_config_command(app, exit_code);
   hilstation::daemon::add_campaign_command(app, exit_code);
+  hilstation::daemon::add_ctl_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

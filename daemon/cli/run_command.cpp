@@ -6,12 +6,15 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "daemon/cli/commands.hpp"
 #include "daemon/cli/installed_files.hpp"
 #include "daemon/config/rwa_config.hpp"
 #include "daemon/config/toml_checker.hpp"
+#include "daemon/console/console_server.hpp"
+#include "daemon/console/udp_feed.hpp"
 #include "daemon/session/formation/formation_session.hpp"
 #include "daemon/session/rwa/rwa_numerical.hpp"
 #include "daemon/session/rwa/rwa_session.hpp"
@@ -34,7 +37,80 @@ struct RunOptions {
   std::vector<double> target_m;
   bool emulate = false;
   bool quiet = false;
+  // The live console (`run` only; docs/console.md).
+  std::string listen = "127.0.0.1:8080";
+  bool no_listen = false;
+  std::string token_file;
+  std::string web_root;
+  std::string udp;
 };
+
+// --listen, --token-file and --web-root as the server takes them; throws naming what is wrong.
+ConsoleOptions console_options(const RunOptions& o, double rate_Hz) {
+  ConsoleOptions c;
+  const auto colon = o.listen.rfind(':');
+  int port = -1;
+  if (colon != std::string::npos) {
+    try {
+      std::size_t used = 0;
+      port = std::stoi(o.listen.substr(colon + 1), &used);
+      if (used != o.listen.size() - colon - 1) port = -1;
+    } catch (const std::exception&) {
+      port = -1;
+    }
+  }
+  if (colon == std::string::npos || port < 0 || port > 65535) {
+    throw std::invalid_argument("--listen \"" + o.listen + "\": expected ADDR:PORT, e.g. 127.0.0.1:8080 (port 0: any free port)");
+  }
+  c.address = o.listen.substr(0, colon);
+  if (c.address.size() > 2 && c.address.front() == '[' && c.address.back() == ']') {
+    c.address = c.address.substr(1, c.address.size() - 2);
+  }
+  c.port = static_cast<std::uint16_t>(port);
+  if (!o.token_file.empty()) {
+    std::ifstream in(o.token_file);
+    std::string token;
+    if (!in || !std::getline(in, token) || token.empty()) {
+      throw std::invalid_argument("--token-file " + o.token_file + ": cannot read a token from its first line");
+    }
+    c.token = token;
+  }
+  if (!c.token && !is_loopback_address(c.address)) {
+    throw std::invalid_argument("--listen " + o.listen + " is not a loopback address: a console "
+                                "reachable from other machines needs --token-file FILE");
+  }
+  if (!o.web_root.empty()) {
+    c.web_root = o.web_root;
+  } else if (const auto page = console_page_dir()) {
+    c.web_root = *page;
+  }
+  c.rate_Hz = rate_Hz;
+  return c;
+}
+
+// Runs a HIL session with its console and PlotJuggler feed: a console that cannot start is said
+// plainly and the session runs without it.
+template <class Session>
+int run_live(Session& session, const RunOptions& o, double console_rate_Hz) {
+  std::unique_ptr<ConsoleServer> console;
+  std::unique_ptr<UdpFeed> udp;
+  if (!o.no_listen) {
+    console = std::make_unique<ConsoleServer>(session, console_options(o, console_rate_Hz));
+    if (const auto problem = console->start()) {
+      std::fprintf(stderr, "console: not started (%s); the session runs without it\n", problem->c_str());
+      console.reset();
+    } else {
+      session.attach(*console);
+      std::fprintf(stderr, "console: %s\n", console->url().c_str());
+    }
+  }
+  if (!o.udp.empty()) {
+    udp = std::make_unique<UdpFeed>(o.udp, session.points());
+    session.attach(*udp);
+    std::fprintf(stderr, "plotjuggler: one JSON object per cycle to udp://%s\n", o.udp.c_str());
+  }
+  return session.run();
+}
 
 // session.plant = "numerical": the thesis §4.4 study, offline only, no board.
 int run_numerical(const RwaRunRequest& session, SessionMode mode) {
@@ -82,7 +158,9 @@ int run_safe(const RunOptions& o, SessionMode mode) {
   request.board_faults = joined(c.board_faults, o.board_faults);
   (void)parse_fault_specs(request.board_faults);  // refuse a typo before anything starts
   request.progress = !o.quiet;
-  return run_safe_session(request);
+  if (mode == SessionMode::Simulate) return run_safe_session(request);
+  SafeSession session(request);
+  return run_live(session, o, c.console_rate_Hz);
 }
 
 // session.kind = "formation": the thesis §2.3 / §3.2 studies, offline only.
@@ -148,7 +226,9 @@ int run(const RunOptions& o, SessionMode mode) {
   (void)parse_fault_specs(request.board_faults);  // refuse a typo before anything starts
   request.progress = !o.quiet;
   if (c.plant == SessionPlant::Numerical) return run_numerical(request, mode);
-  return run_rwa_session(request);
+  if (mode == SessionMode::Simulate) return run_rwa_session(request);
+  RwaSession session(request);
+  return run_live(session, o, c.console_rate_Hz);
 }
 
 CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
@@ -184,6 +264,17 @@ CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
     cmd->add_flag("--emulate", o->emulate,
                   "Start the board emulator (RWA: wheel board; SAFE: valve board, platform and "
                   "camera) and connect to it (same as link.device = \"emulate\")");
+    cmd->add_option("--listen", o->listen,
+                    "The live console's ADDR:PORT (port 0: any free port; docs/console.md)")
+        ->capture_default_str();
+    cmd->add_flag("--no-listen", o->no_listen, "No live console");
+    cmd->add_option("--token-file", o->token_file,
+                    "File whose first line is the console's token (required off loopback)");
+    cmd->add_option("--web-root", o->web_root,
+                    "Folder of the console page (default: web/ of the source tree or the "
+                    "installed share folder)");
+    cmd->add_option("--udp", o->udp,
+                    "HOST:PORT: one JSON object per cycle to PlotJuggler's UDP server");
   }
   cmd->callback([o, mode, &exit_code] {
     o->config_path = resolve_session_file(o->config_path).string();

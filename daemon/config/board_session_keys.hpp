@@ -17,9 +17,9 @@ namespace hilstation::daemon {
 // shorter than the control period at `rate_Hz`: the thread would spin through whole cycles.
 void read_spin_margin(TomlChecker& t, int& spin_margin_us, double rate_Hz);
 
-// [loop] and [link] into the fields of the same names of an RwaConfig or SafeConfig (rate_Hz up to
-// max_rate_Hz, overrun, realtime_priority, spin_margin_us, link, baud_Bd, board_id,
-// report_timeout_s, handshake_timeout_s).
+// [loop], [link] and [console] into the fields of the same names of an RwaConfig or SafeConfig
+// (rate_Hz up to max_rate_Hz, overrun, realtime_priority, spin_margin_us, link, baud_Bd,
+// board_id, report_timeout_s, handshake_timeout_s, console_rate_Hz).
 template <class Config>
 void read_loop_and_link(TomlChecker& t, Config& c, double max_rate_Hz) {
   t.number("loop", "rate_hz", c.rate_Hz, 1.0, max_rate_Hz, "Hz");
@@ -34,6 +34,7 @@ void read_loop_and_link(TomlChecker& t, Config& c, double max_rate_Hz) {
   t.number("link", "board_id", c.board_id, 1, 254);
   t.number("link", "report_timeout_s", c.report_timeout_s, 0.01, 60.0, "s");
   t.number("link", "handshake_timeout_s", c.handshake_timeout_s, 0.1, 60.0, "s");
+  t.number("console", "rate_hz", c.console_rate_Hz, 0.1, 1000.0, "Hz");
 }
 
 // Refuses a report timeout shorter than three control periods (one lost report would stop the

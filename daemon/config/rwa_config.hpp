@@ -66,6 +66,7 @@ struct RwaConfig {
   double duration_s = 40.0;
 
   double rate_Hz = 50.0;
+  double console_rate_Hz = 20.0;  // [console] rate_hz: live samples per key and client
   OverrunPolicy overrun = OverrunPolicy::SkipMissed;
   int realtime_priority = 80;  // SCHED_FIFO priority tried at start; 0 = do not try
   int spin_margin_us = 0;       // hybrid wait: sleep to this before each deadline, then spin

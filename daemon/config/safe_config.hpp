@@ -45,6 +45,7 @@ struct SafeConfig {
   double tail_window_s = 10.0;   // summary's hold window at the end of the run
 
   double rate_Hz = 10.0;         // control law (thesis: 10 Hz, spec G7)
+  double console_rate_Hz = 20.0;  // [console] rate_hz: live samples per key and client
   OverrunPolicy overrun = OverrunPolicy::SkipMissed;
   int realtime_priority = 80;
   int spin_margin_us = 0;       // hybrid wait: sleep to this before each deadline, then spin

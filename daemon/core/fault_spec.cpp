@@ -75,6 +75,16 @@ std::pair<FaultTarget, int> target_of(std::string_view spec, std::string_view te
 
 }  // namespace
 
+std::pair<FaultTarget, int> parse_fault_target(std::string_view text) {
+  try {
+    return target_of(text, text);
+  } catch (const std::invalid_argument& e) {
+    // target_of's message describes a whole spec; a bare target needs only its first part.
+    const std::string what = e.what();
+    throw std::invalid_argument(what.substr(0, what.find(" (form ")));
+  }
+}
+
 FaultSpec parse_fault_spec(std::string_view text) {
   FaultSpec fault;
   fault.text = std::string(text);

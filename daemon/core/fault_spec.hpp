@@ -24,6 +24,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace hilstation::daemon {
@@ -49,6 +50,9 @@ struct FaultSpec {
 // Throws std::invalid_argument with a message quoting the spec and saying what is wrong.
 [[nodiscard]] FaultSpec parse_fault_spec(std::string_view text);
 [[nodiscard]] std::vector<FaultSpec> parse_fault_specs(const std::vector<std::string>& texts);
+// A bare target ("wheel2", "link"): its kind and 1-based channel (0 for link, board, camera).
+// Throws std::invalid_argument saying what is wrong.
+[[nodiscard]] std::pair<FaultTarget, int> parse_fault_target(std::string_view text);
 // The specs as the user wrote them: parse_fault_specs(fault_texts(f)) == f.
 [[nodiscard]] std::vector<std::string> fault_texts(const std::vector<FaultSpec>& faults);
 

@@ -80,7 +80,7 @@ SessionOutcome run_session(SessionBody& body, const SessionSetup& setup) {
 }
 
 int session_exit_code(const std::string& stop_reason, int signal_number) noexcept {
-  if (stop_reason == "completed") return 0;
+  if (stop_reason == "completed" || stop_reason == "operator") return 0;
   if (stop_reason == "signal") return 128 + signal_number;
   return 2;
 }

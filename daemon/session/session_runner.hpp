@@ -69,7 +69,8 @@ struct SessionOutcome {
 // body's destructor makes a board it armed safe).
 SessionOutcome run_session(SessionBody& body, const SessionSetup& setup);
 
-// 0 completed, 128 + signal for "signal", 2 for every other stop reason (a fault).
+// 0 completed or stopped by the operator's console command, 128 + signal for "signal", 2 for
+// every other stop reason (a fault).
 int session_exit_code(const std::string& stop_reason, int signal_number) noexcept;
 
 }  // namespace hilstation::daemon

@@ -6,6 +6,7 @@
 #include <ctime>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace hilstation::daemon {
 namespace {
@@ -77,6 +78,7 @@ void EventsLog::write_at(double session_time_s, EventLevel level, std::string_vi
   char t_buf[48];
   std::snprintf(t_buf, sizeof t_buf, " t=%.6f ", session_time_s);
   line += t_buf;
+  const std::size_t from_level = line.size();
   line += to_string(level);
   line += ' ';
   append_one_line(line, category);
@@ -88,6 +90,14 @@ void EventsLog::write_at(double session_time_s, EventLevel level, std::string_vi
   std::fwrite(line.data(), 1, line.size(), file_);
   std::fflush(file_);
   ++lines_;
+  if (listener_) {
+    listener_(session_time_s, std::string_view(line).substr(from_level, line.size() - from_level - 1));
+  }
+}
+
+void EventsLog::set_listener(std::function<void(double, std::string_view)> listener) {
+  const std::lock_guard lock(mutex_);
+  listener_ = std::move(listener);
 }
 
 std::uint64_t EventsLog::lines_written() const {

@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <string_view>
 
@@ -52,6 +53,11 @@ class EventsLog {
   void write_at(double session_time_s, EventLevel level, std::string_view category,
                 std::string_view message);
 
+  // Every line also goes to `listener` (session time, the line from the level on, without the
+  // wall clock), called under the log's lock in the writing thread. Set it before any other
+  // thread writes.
+  void set_listener(std::function<void(double session_time_s, std::string_view line)> listener);
+
   [[nodiscard]] std::uint64_t lines_written() const;
   [[nodiscard]] const std::filesystem::path& path() const noexcept { return path_; }
 
@@ -62,6 +68,7 @@ class EventsLog {
   mutable std::mutex mutex_;
   std::FILE* file_ = nullptr;  // guarded by mutex_
   std::uint64_t lines_ = 0;    // guarded by mutex_
+  std::function<void(double, std::string_view)> listener_;
 };
 
 }  // namespace hilstation::daemon

@@ -35,6 +35,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -128,6 +129,19 @@ class TelemetryRecorder {
   // Any thread. Exact after stop().
   [[nodiscard]] RecorderStats stats() const;
 
+  // Before start(): `observer` sees every record after it is kept (recorder thread; synchronous:
+  // the producer's). The console's live samples come from here.
+  void set_observer(std::function<void(const Record&)> observer) { observer_ = std::move(observer); }
+  // Any thread, while the recorder runs: fn(kept records so far, in time order) under the lock
+  // that keeping takes (fn must be quick: the recorder thread waits for it).
+  template <class Fn>
+  void visit_kept(Fn&& fn) const {
+    std::lock_guard lock(kept_mutex_);
+    fn(static_cast<const std::vector<Record>&>(kept_));
+  }
+  // Any thread: the name of fault_flags bit `index` in events.log (a fault added at run time).
+  void set_fault_label(std::size_t index, std::string label);
+
   // After stop(): the kept records, in time order.
   [[nodiscard]] const std::vector<Record>& records() const;
   [[nodiscard]] std::vector<Record> take_records();
@@ -169,7 +183,11 @@ class TelemetryRecorder {
   // Recorder thread state (also touched by the constructor and after join by stop()).
   std::FILE* file_ = nullptr;
   std::string buffer_;
-  std::vector<Record> kept_;
+  std::vector<Record> kept_;  // guarded by kept_mutex_ where another thread may read it
+  mutable std::mutex kept_mutex_;
+  std::function<void(const Record&)> observer_;
+  std::vector<std::string> fault_labels_;  // guarded by labels_mutex_
+  std::mutex labels_mutex_;
   Record last_record_{};
   bool have_last_ = false;
   bool last_kept_ = false;

@@ -51,6 +51,7 @@ TelemetryRecorder<Layout>::TelemetryRecorder(RecorderOptions options)
       events_queue_(options_.synchronous ? 1
                                          : std::max<std::size_t>(options_.event_queue_capacity, 1)) {
   assert(options_.channel_count >= 1 && options_.channel_count <= Layout::kMaxChannels);
+  fault_labels_ = options_.fault_labels;
   if (options_.keep_records && options_.expected_records > 0) {
     kept_.reserve(std::min(options_.expected_records, std::max<std::size_t>(options_.max_kept_records, 2)));
   }
@@ -194,6 +195,7 @@ void TelemetryRecorder<Layout>::handle_record(const Record& record) {
   }
   log_flag_changes(record);
   keep(record);
+  if (observer_) observer_(record);
   last_record_ = record;
   have_last_ = true;
   ++seen_;
@@ -209,6 +211,7 @@ void TelemetryRecorder<Layout>::keep(const Record& record) {
   if (!last_kept_) {
     return;
   }
+  std::lock_guard lock(kept_mutex_);
   if (kept_.size() >= std::max<std::size_t>(options_.max_kept_records, 2)) {
     // Thin to every other kept record: kept_[j] is record j * stride, keep even j.
     std::size_t w = 0;
@@ -241,8 +244,11 @@ void TelemetryRecorder<Layout>::log_flag_changes(const Record& record) {
     const std::uint32_t bit = 1u << i;
     if ((fault_changed & bit) != 0 && log != nullptr) {
       std::string label = "fault " + std::to_string(i);
-      if (i < options_.fault_labels.size()) {
-        label += " (" + options_.fault_labels[i] + ")";
+      {
+        std::lock_guard lock(labels_mutex_);
+        if (i < fault_labels_.size() && !fault_labels_[i].empty()) {
+          label += " (" + fault_labels_[i] + ")";
+        }
       }
       const bool on = (record.fault_flags & bit) != 0;
       log->write_at(record.t_s, on ? EventLevel::Warn : EventLevel::Info, "fault",
@@ -385,8 +391,16 @@ auto TelemetryRecorder<Layout>::records() const -> const std::vector<Record>& {
 }
 
 template <class Layout>
+void TelemetryRecorder<Layout>::set_fault_label(std::size_t index, std::string label) {
+  std::lock_guard lock(labels_mutex_);
+  if (fault_labels_.size() <= index) fault_labels_.resize(index + 1);
+  fault_labels_[index] = std::move(label);
+}
+
+template <class Layout>
 auto TelemetryRecorder<Layout>::take_records() -> std::vector<Record> {
   assert(stopped_);
+  std::lock_guard lock(kept_mutex_);
   kept_count_.store(0, std::memory_order_relaxed);
   return std::move(kept_);
 }

@@ -20,7 +20,8 @@ CycleResult RwaSession::read(const CycleTick& tick) noexcept {
   rec_ = RwaTelemetry{};
   rec_.t_s = std::chrono::duration<double>(tick.index * period_).count();
   rec_.wheel_count = n_;
-  faults_ = active_host_faults(request_.host_faults, rec_.t_s, host_rng_);
+  live_.take_commands([this](const SessionCommand& c) { apply_command(c); });
+  faults_ = active_host_faults(live_.faults(), rec_.t_s, host_rng_);
   rec_.fault_flags = faults_.flags;
   read_report((faults_.link_drop || faults_.board_silent) ? std::nullopt : port_->latest(tick.now));
 
@@ -70,8 +71,9 @@ void RwaSession::read_report(
 CycleResult RwaSession::update(const CycleTick& tick) noexcept {
   check_controllability();
   const Eigen::Vector3d omega_LI_B = sim::orbit_rate_B_rad_s(x_.q_BL, params_.orbit_rate_rad_s);
-  const controllers::SlewReference ref =
-      guidance_ ? guidance_->at(rec_.t_s) : controllers::SlewReference{};
+  const controllers::SlewReference ref = guidance_ ? guidance_->at(rec_.t_s - guidance_start_s_)
+                                                  : controllers::SlewReference{.q_DL = target_q_};
+  for (int k = 0; k < 4; ++k) rec_.target_q_DL[k] = ref.q_DL[k];
   error_ = controllers::make_attitude_error(x_.q_BL, model_.omega_BL_B_rad_s(x_), omega_LI_B,
                                             ref.q_DL, ref.omega_DL_D_rad_s);
   error_.feedforward_torque_B_Nm =
@@ -94,6 +96,7 @@ void RwaSession::check_controllability() noexcept {
   if (healthy != believed_healthy_) {
     believed_healthy_ = healthy;
     controllability_ = controllers::analyze_controllability(A_, healthy);
+    controllability_rank_.store(controllability_.rank, std::memory_order_relaxed);
     if (auto* smc = std::get_if<controllers::SlidingModeAttitudeController>(&law_)) {
       if (cfg_.profile == controllers::GainProfile::lab) {
         smc->set_wheel_effectiveness(controllers::effectiveness_from_mask(healthy, n_));
@@ -120,6 +123,7 @@ CycleResult RwaSession::write(const CycleTick& tick) noexcept {
   std::array<double, sim::kMaxWheels> volts{}, intended_V{};
   for (int i = 0; i < n_; ++i) {
     const double offset_V = offset_observers_[i].offset_V();
+    rec_.offset_estimate_V[i] = offset_V;
     double v = command_.valid ? command_.wheel_voltage_V[i] - offset_V : 0.0;
     intended_V[i] = v;
     offset_max_abs_V_[i] = std::max(offset_max_abs_V_[i], std::abs(offset_V));
@@ -169,6 +173,7 @@ CycleResult RwaSession::write(const CycleTick& tick) noexcept {
 CycleResult RwaSession::check_safety(bool finite) noexcept {
   double max_speed = 0.0;
   for (int i = 0; i < n_; ++i) max_speed = std::max(max_speed, std::abs(rec_.wheel_speed_rad_s[i]));
+  if (operator_stop_ && stop_reason_ == "completed") stop_reason_ = "operator";
   if (!finite) {
     stop_reason_ = "non_finite";
   } else if (port_->failed()) {

@@ -14,6 +14,7 @@
 #include "daemon/session/link_budget.hpp"
 #include "daemon/session/rwa/rwa_metrics.hpp"
 #include "daemon/session/rwa/rwa_plots.hpp"
+#include "sim/common/units.hpp"
 
 namespace hilstation::daemon {
 
@@ -29,17 +30,31 @@ bool rwa_host_fault_applies(const FaultSpec& f, int wheels) {
          (f.target == FaultTarget::Board && f.kind == FaultKind::Silent);
 }
 
-// Everything that can be refused before a file is written: the host faults and the link budget.
-const RwaRunRequest& checked(const RwaRunRequest& r) {
-  const RwaConfig& c = r.config;
-  const std::string session = "an RWA session with " + std::to_string(c.wheel_count()) + " wheels";
-  check_host_faults(r.host_faults,
+void check_rwa_host_faults(std::span<const FaultSpec> faults, int wheels) {
+  const std::string session = "an RWA session with " + std::to_string(wheels) + " wheels";
+  check_host_faults(faults,
                     {.session = session,
                      .takes = "host side: wheelN bias/scale/fail/stuck, link loss/drop, "
                               "board:silent; shorted windings, link latency and corruption belong "
                               "on the board: [faults] board or `hilstation emulate --fault`",
                      .applies = rwa_host_fault_applies,
-                     .channels = c.wheel_count()});
+                     .channels = wheels});
+}
+
+// The attitude a `target` command names (checked by check_target).
+sim::Quaternion target_quaternion(const SessionCommand& c) noexcept {
+  if (c.target_form == TargetForm::EulerDeg) {
+    return sim::quat_from_euler321(
+        Eigen::Vector3d(c.target[0], c.target[1], c.target[2]) * sim::kDegToRad);
+  }
+  const sim::Quaternion q(c.target[0], c.target[1], c.target[2], c.target[3]);
+  return q.normalized();
+}
+
+// Everything that can be refused before a file is written: the host faults and the link budget.
+const RwaRunRequest& checked(const RwaRunRequest& r) {
+  const RwaConfig& c = r.config;
+  check_rwa_host_faults(r.host_faults, c.wheel_count());
   check_link_budget({.rate_Hz = c.rate_Hz,
                      .cycle_bytes = wheel_cycle_wire_bytes(c.wheel_count()),
                      .baud_Bd = c.baud_Bd,
@@ -72,7 +87,8 @@ BoardSessionSetup board_session_setup(const RwaRunRequest& r) {
   as_run.host_faults = fault_texts(r.host_faults);
   as_run.board_faults = r.board_faults;
   if (r.start_emulator) as_run.link = "emulate";
-  return {.name = c.name,
+  return {.kind = "rwa",
+          .name = c.name,
           .out_dir = c.out_dir,
           .source = c.source,
           .effective_config = rwa_config_toml(as_run),
@@ -109,7 +125,11 @@ RwaSession::RwaSession(const RwaRunRequest& request)
       // Lab: each wheel's voltage offset is estimated from its tachometer and taken off its
       // commands (controllers/rwa/wheel_offset_observer.hpp); thesis: off, the law alone copes.
       offset_observer_Hz_(cfg_.offset_observer_Hz.value_or(default_offset_observer_Hz(cfg_))),
-      substeps_(std::max(1, static_cast<int>(std::ceil(1.0 / cfg_.rate_Hz / 0.002)))) {
+      substeps_(std::max(1, static_cast<int>(std::ceil(1.0 / cfg_.rate_Hz / 0.002)))),
+      // 10 % of the torque rating about the stiffest axis by default: the feedback keeps the rest.
+      slew_limits_{.rate_rad_s = cfg_.guidance.slew_rate_rad_s,
+                   .accel_rad_s2 = cfg_.guidance.slew_accel_rad_s2.value_or(
+                       0.1 * sim::kRatedTorque_Nm / model_.total_inertia_B_kg_m2().diagonal().maxCoeff())} {
   const double period_s = 1.0 / cfg_.rate_Hz;
   for (int i = 0; i < n_; ++i) {
     offset_observers_.push_back(value_or_throw(
@@ -124,14 +144,7 @@ RwaSession::RwaSession(const RwaRunRequest& request)
   const Eigen::Vector3d qv0(cfg_.q0_vector[0], cfg_.q0_vector[1], cfg_.q0_vector[2]);
   x_ = model_.state_held_in_lvlh(sim::Quaternion(
       qv0.x(), qv0.y(), qv0.z(), std::sqrt(std::max(0.0, 1.0 - qv0.squaredNorm()))));  // Eq. 4.59
-  if (cfg_.guidance.enabled) {
-    // 10 % of the torque rating about the stiffest axis by default: the feedback keeps the rest.
-    const double accel = cfg_.guidance.slew_accel_rad_s2.value_or(
-        0.1 * sim::kRatedTorque_Nm / model_.total_inertia_B_kg_m2().diagonal().maxCoeff());
-    guidance_.emplace(x_.q_BL, sim::quat_identity(),
-                      controllers::SlewLimits{.rate_rad_s = cfg_.guidance.slew_rate_rad_s,
-                                              .accel_rad_s2 = accel});
-  }
+  if (cfg_.guidance.enabled) guidance_.emplace(x_.q_BL, target_q_, slew_limits_);
   for (int i = 0; i < n_; ++i) believed_healthy_.set(i);
   controllability_ = worst_controllability_ = controllers::analyze_controllability(A_, believed_healthy_);
   events_.write(EventLevel::Info, "session",
@@ -218,6 +231,59 @@ std::string RwaSession::prepare_failure() const {
   return port_->failed() ? "link_failed" : "spin_up_failed";
 }
 
+void RwaSession::status_identity(nlohmann::ordered_json& s) const {
+  s["configuration"] = configuration_name(cfg_.configuration);
+  s["profile"] = controllers::to_string(cfg_.profile);
+  s["law"] = cfg_.law == AttitudeLaw::Pd ? "pd" : "smc";
+  s["mode"] = simulate() ? "simulate" : "hil";
+}
+
+void RwaSession::status_extra(nlohmann::ordered_json& s, bool) const {
+  s["controllability_rank"] = controllability_rank_.load();
+  ordered_json axes = ordered_json::array();
+  for (int i = 0; i < n_; ++i) {
+    const Eigen::Vector3d a = A_.matrix().col(i);
+    axes.push_back({a.x(), a.y(), a.z()});
+  }
+  s["wheel_axes_B"] = axes;
+}
+
+void RwaSession::check_host_faults_of(std::span<const FaultSpec> faults) const {
+  check_rwa_host_faults(faults, n_);
+}
+
+std::optional<std::string> RwaSession::check_target(const SessionCommand& c) const {
+  for (int k = 0; k < c.target_size; ++k) {
+    if (!std::isfinite(c.target[static_cast<std::size_t>(k)])) return "target values must be finite";
+  }
+  if (c.target_form == TargetForm::EulerDeg) {
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(c.target[static_cast<std::size_t>(k)]) > 180.0) {
+        return "Euler angles are in degrees within [-180, 180]";
+      }
+    }
+    return std::nullopt;
+  }
+  if (c.target_form == TargetForm::Quaternion) {
+    const double norm = Eigen::Vector4d(c.target[0], c.target[1], c.target[2], c.target[3]).norm();
+    if (std::abs(norm - 1.0) > 1e-3) {
+      return "not a unit quaternion (norm " + std::to_string(norm) + "; scalar last)";
+    }
+    return std::nullopt;
+  }
+  return "an RWA session takes `target euler X Y Z` (degrees) or `target quat Q1 Q2 Q3 Q4`";
+}
+
+void RwaSession::apply_command(const SessionCommand& c) noexcept {
+  if (c.kind == CommandKind::Stop) operator_stop_ = true;
+  if (c.kind != CommandKind::Target) return;
+  target_q_ = target_quaternion(c);
+  if (guidance_) {
+    guidance_.emplace(x_.q_BL, target_q_, slew_limits_);
+    guidance_start_s_ = rec_.t_s;
+  }
+}
+
 std::string RwaSession::progress_text(const RwaTelemetry& r) const {
   char line[256];
   int used = std::snprintf(line, sizeof line,
@@ -275,6 +341,7 @@ void RwaSession::write_summary(const SessionOutcome& outcome, const drivers::Lin
       {"since_s", worst.rank < 3 ? ordered_json(worst_controllability_t_s_) : ordered_json(nullptr)},
       {"converged_claim_valid", worst.rank == 3}};
   summary["safe_stop"] = {{"reason", outcome.stop_reason}, {"acknowledged", outcome.acknowledged}};
+  summary["commands"] = live_.commands_json();
   nlohmann::json metrics_json;
   to_json(metrics_json, metrics);
   summary["metrics"] = ordered_json::parse(metrics_json.dump());

@@ -16,6 +16,7 @@
 //           telemetry, and the checks that end the session in its safe state.
 
 #include <array>
+#include <atomic>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -79,6 +80,13 @@ class RwaSession final : public BoardSession<RwaTelemetryLayout, WheelPort> {
  private:
   std::string progress_text(const RwaTelemetry& r) const override;
   void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link) override;
+  // The console (BoardSession's LiveSession).
+  void status_identity(nlohmann::ordered_json& status) const override;
+  void status_extra(nlohmann::ordered_json& status, bool opened) const override;
+  void check_host_faults_of(std::span<const FaultSpec> faults) const override;
+  std::optional<std::string> check_target(const SessionCommand& command) const override;
+  // A `target` or `stop` command, at the start of a cycle (control thread).
+  void apply_command(const SessionCommand& command) noexcept;
   void read_report(const std::optional<drivers::Versioned<drivers::WheelReport>>& report) noexcept;
   void check_controllability() noexcept;
   [[nodiscard]] CycleResult check_safety(bool finite) noexcept;
@@ -98,11 +106,16 @@ class RwaSession final : public BoardSession<RwaTelemetryLayout, WheelPort> {
   std::vector<controllers::WheelOffsetObserver> offset_observers_;
   std::vector<controllers::AlphaBetaEstimator> estimators_;  // tachometer speed -> rate
   const int substeps_;
+  const controllers::SlewLimits slew_limits_;
   bool spin_up_reached_ = true;
 
   // Control-thread state.
   sim::SpacecraftState x_;
-  std::optional<controllers::EigenaxisSlew> guidance_;  // from the initial attitude to L
+  std::optional<controllers::EigenaxisSlew> guidance_;  // to target_q_, from guidance_start_s_
+  sim::Quaternion target_q_ = sim::quat_identity();     // L until a `target` command
+  double guidance_start_s_ = 0.0;
+  bool operator_stop_ = false;
+  std::atomic<int> controllability_rank_{3};  // for the console's status
   Eigen::Vector3d omega_dot_prev_ = Eigen::Vector3d::Zero();
   std::array<double, sim::kMaxWheels> held_V_{};  // a stuck wheel's command
   std::array<double, sim::kMaxWheels> last_V_{};

@@ -9,6 +9,7 @@
 #include <string>
 #include <type_traits>
 
+#include "daemon/session/live_session.hpp"
 #include "daemon/telemetry/telemetry_csv.hpp"
 #include "daemon/telemetry/telemetry_recorder.hpp"
 
@@ -34,6 +35,12 @@ struct RwaTelemetry {
   double exec_time_us = 0.0;       // previous cycle's read + update + write
   std::uint64_t overruns = 0;      // cumulative
   std::uint64_t link_rx_frames = 0;  // cumulative
+  // For the console only (not in telemetry.csv):
+  std::array<double, 4> target_q_DL{0, 0, 0, 1};               // the reference the law tracks
+  std::array<double, kMaxTelemetryWheels> offset_estimate_V{};  // WheelOffsetObserver
+  std::uint64_t link_lost_frames = 0;
+  std::uint64_t link_crc_errors = 0;
+  double link_rtt_ms = 0.0;  // p50 so far
 };
 static_assert(std::is_trivially_copyable_v<RwaTelemetry>);
 
@@ -61,6 +68,8 @@ struct RwaTelemetryLayout {
   static std::span<const StatusName> status_names() noexcept;
   static std::string csv_header(int wheel_count);
   static void append_csv_row(std::string& out, const RwaTelemetry& record, int wheel_count);
+  // The console's points (docs/console.md) for wheel_count wheels.
+  static std::vector<LiveChannel<RwaTelemetry>> live_channels(int wheel_count);
 };
 
 extern template class TelemetryRecorder<RwaTelemetryLayout>;  // in rwa_telemetry.cpp

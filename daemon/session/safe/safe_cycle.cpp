@@ -12,10 +12,6 @@ namespace hilstation::daemon {
 namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-// The 3 m x 2 m glass table, centred on the origin (docs/vision.md): a pose estimate beyond
-// it is a tracking failure or a platform about to fall off; either way the session stops.
-constexpr double kTableHalfX_m = 1.5;
-constexpr double kTableHalfY_m = 1.0;
 
 double ms_between(std::int64_t from_ns, timing::TimePoint to) {
   return 1e-6 * static_cast<double>(to.time_since_epoch().count() - from_ns);
@@ -41,7 +37,12 @@ CycleResult SafeSession::read(const CycleTick& tick) noexcept {
   const timing::TimePoint now = tick.now;
   rec_ = SafeTelemetry{};
   rec_.t_s = timing::to_s(tick.index * period_);
-  faults_ = active_host_faults(request_.host_faults, rec_.t_s, host_rng_);
+  live_.take_commands([this](const SessionCommand& c) {
+    if (c.kind == CommandKind::Stop) operator_stop_ = true;
+    if (c.kind == CommandKind::Target) target_I_m_ = {c.target[0], c.target[1]};
+  });
+  rec_.target_m = {target_I_m_.x(), target_I_m_.y()};
+  faults_ = active_host_faults(live_.faults(), rec_.t_s, host_rng_);
   rec_.fault_flags = faults_.flags;
   feed_->set_ignoring(faults_.camera_drop);
   if (bench_ != nullptr) bench_->capture_until(now, *feed_);
@@ -61,7 +62,7 @@ CycleResult SafeSession::read(const CycleTick& tick) noexcept {
   pose_ = e.valid ? extrapolate(e, now) : controllers::SafePose{kNan, kNan, kNan};
   rec_.pose_estimate = {pose_.X_m, pose_.Y_m, pose_.theta_rad};
   rec_.rate_estimate = {e.rate.X_dot_m_s, e.rate.Y_dot_m_s, e.rate.theta_rate_rad_s};
-  rec_.error_I_m = {pose_.X_m - profile_.target_I_m.x(), pose_.Y_m - profile_.target_I_m.y()};
+  rec_.error_I_m = {pose_.X_m - target_I_m_.x(), pose_.Y_m - target_I_m_.y()};
 
   const auto report =
       (faults_.board_silent || faults_.link_drop) ? std::nullopt : port_->latest(now);
@@ -88,7 +89,7 @@ CycleResult SafeSession::update(const CycleTick&) noexcept {
     return CycleResult::Ok;
   }
   const controllers::SafePoseRate& rate = last_estimate_.rate;
-  const controllers::SafeBodyError error = body_frame_error(pose_, rate, profile_.target_I_m);
+  const controllers::SafeBodyError error = body_frame_error(pose_, rate, target_I_m_);
   const controllers::SafeSpin spin{rate.theta_rate_rad_s, 0.0};
   const controllers::SafeForceCommand command =
       controllers::safe_control_law(cfg_.configuration, error, spin, profile_.gains);
@@ -138,7 +139,7 @@ std::string SafeSession::stop_check(timing::TimePoint now) const noexcept {
       std::abs(rec_.pose_estimate[1]) > kTableHalfY_m) {
     return "off_table";
   }
-  return "completed";
+  return operator_stop_ ? "operator" : "completed";
 }
 
 }  // namespace hilstation::daemon

@@ -115,7 +115,8 @@ BoardSessionSetup board_session_setup(const SafeRunRequest& r) {
   as_run.host_faults = fault_texts(r.host_faults);
   as_run.board_faults = r.board_faults;
   if (r.start_emulator) as_run.link = as_run.camera = "emulate";  // what --emulate does
-  return {.name = c.name,
+  return {.kind = "safe",
+          .name = c.name,
           .out_dir = c.out_dir,
           .source = c.source,
           .effective_config = safe_config_toml(as_run),
@@ -146,7 +147,8 @@ SafeSession::SafeSession(const SafeRunRequest& request)
     : BoardSession(board_session_setup(checked(request)), request.host_faults),
       request_(request),
       cfg_(request.config),
-      profile_(checked_profile(cfg_)) {
+      profile_(checked_profile(cfg_)),
+      target_I_m_(profile_.target_I_m) {
   events_.write(EventLevel::Info, "session",
                 "SAFE session " + cfg_.name + ", " + std::string(configuration_name(cfg_.configuration)) +
                     ", profile " + std::string(controllers::to_string(cfg_.profile)) + ", mode " +
@@ -262,6 +264,35 @@ std::string SafeSession::prepare_failure() const {
   return port_->failed() ? "link_failed" : "camera_lost";
 }
 
+void SafeSession::status_identity(nlohmann::ordered_json& s) const {
+  s["configuration"] = configuration_name(cfg_.configuration);
+  s["profile"] = controllers::to_string(cfg_.profile);
+  s["mode"] = simulate() ? "simulate" : "hil";
+}
+
+void SafeSession::status_extra(nlohmann::ordered_json& s, bool opened) const {
+  s["table_m"] = {2.0 * kTableHalfX_m, 2.0 * kTableHalfY_m};
+  if (opened && camera_name_.starts_with("http")) s["camera_url"] = camera_name_;
+}
+
+void SafeSession::check_host_faults_of(std::span<const FaultSpec> faults) const {
+  validate_safe_host_faults({faults.begin(), faults.end()});
+}
+
+std::optional<std::string> SafeSession::check_target(const SessionCommand& c) const {
+  if (c.target_form != TargetForm::PositionM) {
+    return "a SAFE session takes `target X Y`: a position on the table in metres";
+  }
+  const double x = c.target[0], y = c.target[1];
+  if (!std::isfinite(x) || !std::isfinite(y) || std::abs(x) > kTableHalfX_m - kTargetEdgeMargin_m ||
+      std::abs(y) > kTableHalfY_m - kTargetEdgeMargin_m) {
+    return "target (" + fmt(x) + ", " + fmt(y) + ") m is not on the table: |X| <= " +
+           fmt(kTableHalfX_m - kTargetEdgeMargin_m) + " m, |Y| <= " +
+           fmt(kTableHalfY_m - kTargetEdgeMargin_m) + " m";
+  }
+  return std::nullopt;
+}
+
 void SafeSession::on_start(timing::TimePoint start,
                            const drivers::LatestValue<TimingSnapshot>& loop) {
   BoardSession::on_start(start, loop);
@@ -338,6 +369,7 @@ void SafeSession::write_summary(const SessionOutcome& outcome, const drivers::Li
   summary["link"] = link_summary_json(link, link_name_);
   summary["faults"] = faults_json(request_.host_faults, request_.board_faults);
   summary["safe_stop"] = {{"reason", outcome.stop_reason}, {"acknowledged", outcome.acknowledged}};
+  summary["commands"] = live_.commands_json();
   summary["recorder"] = {{"records", recorder_.stats().pushed}, {"dropped", recorder_.stats().dropped}};
   std::ofstream(dir_ / "summary.json") << summary.dump(2) << '\n';
 

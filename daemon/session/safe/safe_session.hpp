@@ -58,6 +58,13 @@ void validate_safe_host_faults(const std::vector<FaultSpec>& faults);
 // camera).
 int run_safe_session(const SafeRunRequest& request);
 
+// The 3 m x 2 m glass table, centred on the origin (docs/vision.md): a pose estimate beyond it is
+// a tracking failure or a platform about to fall off; either way the session stops. A target
+// keeps the platform's radius clear of the edges.
+inline constexpr double kTableHalfX_m = 1.5;
+inline constexpr double kTableHalfY_m = 1.0;
+inline constexpr double kTargetEdgeMargin_m = 0.2;
+
 class SafeSession final : public BoardSession<SafeTelemetryLayout, ValvePort> {
  public:
   // Checks the request and the gains, opens the run directory. Throws naming what is wrong.
@@ -80,6 +87,11 @@ class SafeSession final : public BoardSession<SafeTelemetryLayout, ValvePort> {
  private:
   std::string progress_text(const SafeTelemetry& r) const override;
   void close() override;
+  // The console (BoardSession's LiveSession).
+  void status_identity(nlohmann::ordered_json& status) const override;
+  void status_extra(nlohmann::ordered_json& status, bool opened) const override;
+  void check_host_faults_of(std::span<const FaultSpec> faults) const override;
+  std::optional<std::string> check_target(const SessionCommand& command) const override;
   void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link) override;
   [[nodiscard]] bool camera_emulated() const noexcept {
     return simulate() || request_.start_emulator || cfg_.camera == "emulate";
@@ -102,6 +114,8 @@ class SafeSession final : public BoardSession<SafeTelemetryLayout, ValvePort> {
   std::string camera_name_;
 
   // Control-thread state.
+  Eigen::Vector2d target_I_m_;  // the profile's until a `target` command
+  bool operator_stop_ = false;
   std::uint64_t last_report_generation_ = 0;
   timing::TimePoint last_report_at_{};
   std::uint32_t report_flags_ = 0;

@@ -1,6 +1,8 @@
 #include "daemon/session/safe/safe_telemetry.hpp"
 
+#include "daemon/session/live_points.hpp"
 #include "daemon/telemetry/telemetry_recorder_impl.hpp"
+#include "sim/common/units.hpp"
 
 namespace hilstation::daemon {
 namespace {
@@ -43,6 +45,32 @@ void SafeTelemetryLayout::append_csv_row(std::string& out, const SafeTelemetry& 
   append_csv_doubles(out, {r.wake_latency_us, r.exec_time_us});
   append_csv_ints(out, {r.overruns, r.link_rx_frames, r.camera_frames});
   out += '\n';
+}
+
+std::vector<LiveChannel<SafeTelemetry>> SafeTelemetryLayout::live_channels(int) {
+  using R = const SafeTelemetry&;
+  using T = SafeTelemetry;
+  std::vector<LiveChannel<SafeTelemetry>> c;
+  c.push_back(live_channel<T>("safe.x_m", "Platform X (estimate)", "m", [](R r) { return r.pose_estimate[0]; }));
+  c.push_back(live_channel<T>("safe.y_m", "Platform Y (estimate)", "m", [](R r) { return r.pose_estimate[1]; }));
+  c.push_back(live_channel<T>("safe.theta_deg", "Platform heading (estimate)", "deg",
+                              [](R r) { return r.pose_estimate[2] * sim::kRadToDeg; }));
+  c.push_back(live_channel<T>("safe.target_x_m", "Target X", "m", [](R r) { return r.target_m[0]; }));
+  c.push_back(live_channel<T>("safe.target_y_m", "Target Y", "m", [](R r) { return r.target_m[1]; }));
+  c.push_back(live_channel<T>("safe.error_x_m", "Position error X", "m", [](R r) { return r.error_I_m[0]; }));
+  c.push_back(live_channel<T>("safe.error_y_m", "Position error Y", "m", [](R r) { return r.error_I_m[1]; }));
+  c.push_back(live_channel<T>("safe.force_x_N", "Force command x (body)", "N", [](R r) { return r.force_B_N[0]; }));
+  c.push_back(live_channel<T>("safe.force_y_N", "Force command y (body)", "N", [](R r) { return r.force_B_N[1]; }));
+  c.push_back(live_channel<T>("safe.valves_commanded", "Valves commanded (bit i: valve i+1)", "",
+                              [](R r) { return static_cast<double>(r.valves_commanded); }, "integer"));
+  c.push_back(live_channel<T>("safe.valves_applied", "Valves open (board)", "",
+                              [](R r) { return static_cast<double>(r.valves_applied); }, "integer"));
+  c.push_back(live_channel<T>("safe.pose_age_ms", "Pose age", "ms", [](R r) { return r.pose_age_ms; }));
+  c.push_back(live_channel<T>("safe.leds", "LEDs matched", "", [](R r) { return r.leds; }, "integer"));
+  c.push_back(live_channel<T>("safe.status", "Status bits", "",
+                              [](R r) { return static_cast<double>(r.status_flags); }, "integer"));
+  append_link_and_loop_channels(c);
+  return c;
 }
 
 template class TelemetryRecorder<SafeTelemetryLayout>;

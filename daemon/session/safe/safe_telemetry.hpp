@@ -9,6 +9,7 @@
 #include <string>
 #include <type_traits>
 
+#include "daemon/session/live_session.hpp"
 #include "daemon/telemetry/telemetry_csv.hpp"
 #include "daemon/telemetry/telemetry_recorder.hpp"
 
@@ -34,6 +35,11 @@ struct SafeTelemetry {
   std::uint64_t overruns = 0;
   std::uint64_t link_rx_frames = 0;
   std::uint64_t camera_frames = 0;            // frames tracked so far
+  // For the console only (not in telemetry.csv):
+  std::array<double, 2> target_m{};           // X_d, Y_d on the table
+  std::uint64_t link_lost_frames = 0;
+  std::uint64_t link_crc_errors = 0;
+  double link_rtt_ms = 0.0;  // p50 so far
 };
 static_assert(std::is_trivially_copyable_v<SafeTelemetry>);
 
@@ -58,6 +64,8 @@ struct SafeTelemetryLayout {
   static std::span<const StatusName> status_names() noexcept;
   static std::string csv_header(int wheel_count);
   static void append_csv_row(std::string& out, const SafeTelemetry& record, int wheel_count);
+  // The console's points (docs/console.md).
+  static std::vector<LiveChannel<SafeTelemetry>> live_channels(int wheel_count);
 };
 
 extern template class TelemetryRecorder<SafeTelemetryLayout>;  // in safe_telemetry.cpp
