@@ -47,7 +47,11 @@ ParsedCommand parse_fault(SessionCommand c, std::string_view spec) {
   try {
     c.fault = parse_fault_spec(c.starts_now ? std::string(spec) + "@0" : std::string(spec));
   } catch (const std::invalid_argument& e) {
-    return error(e.what());
+    std::string why = e.what();  // without the "@0" that stood for "now"
+    if (const auto at = why.find(std::string(spec) + "@0"); c.starts_now && at != std::string::npos) {
+      why.erase(at + spec.size(), 2);
+    }
+    return error(why);
   }
   if (c.starts_now) c.fault.text = std::string(spec);  // the session stamps "@<time>"
   return {std::move(c), {}};

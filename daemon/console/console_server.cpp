@@ -37,6 +37,7 @@ constexpr auto kRequestTimeout = std::chrono::seconds(30);
 // and the newest are dropped (counted) rather than queued without bound.
 constexpr int kMaxPendingSamples = 1024;
 constexpr const char* kTokenCookie = "hilstation_token";
+constexpr int kWsSendBuffer = 64 * 1024;
 
 std::string endpoint_text(const tcp::socket& socket) {
   beast::error_code ec;
@@ -343,6 +344,9 @@ class ConsoleServer::Impl::HttpConnection : public std::enable_shared_from_this<
         return;
       }
       stream_.expires_never();
+      // The kernel's share of a slow client's backlog stays small: the bounded queue is the rest.
+      beast::error_code ignored;
+      stream_.socket().set_option(asio::socket_base::send_buffer_size(kWsSendBuffer), ignored);
       std::make_shared<WsClient>(stream_.release_socket(), server_)->accept(std::move(req));
       return;
     }

@@ -176,7 +176,9 @@ class BoardSession : public SessionBody, public LiveSession {
       return {.ok = false, .error = "the session is stopping: it takes no more commands"};
     }
     const auto rec = live_row_.try_get();
-    const double next_cycle_s = (rec ? rec->value.t_s : 0.0) + timing::to_s(period_);
+    // Whole microseconds: the time goes into fault texts and the logs.
+    const double next_cycle_s =
+        std::round(1e6 * ((rec ? rec->value.t_s : 0.0) + timing::to_s(period_))) / 1e6;
     return live_.submit(std::move(command), source, next_cycle_s,
                         [this](double t_s, const std::string& message) {
                           events_.write_at(t_s, EventLevel::Info, "command", message);
