@@ -37,7 +37,8 @@ namespace fs = std::filesystem;
 
 class DaemonProcess {
  public:
-  explicit DaemonProcess(const std::vector<std::string>& args) {
+  // `stderr_file`: the process's standard error goes there (e.g. to read the console's URL).
+  explicit DaemonProcess(const std::vector<std::string>& args, const fs::path& stderr_file = {}) {
     std::vector<std::string> storage{HILSTATION_BINARY};
     storage.insert(storage.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -46,6 +47,10 @@ class DaemonProcess {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    if (!stderr_file.empty()) {
+      posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_file.c_str(),
+                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    }
     EXPECT_EQ(posix_spawn(&pid_, HILSTATION_BINARY, &actions, nullptr, argv.data(), environ), 0);
     posix_spawn_file_actions_destroy(&actions);
   }
