@@ -40,6 +40,7 @@ class ConsoleApi {
   [[nodiscard]] ApiResponse history(std::string_view query) const;
   // A body {"command": "TEXT"}.
   [[nodiscard]] ApiResponse command(std::string_view body, std::string_view source) const;
+  [[nodiscard]] CameraImage camera_image() const { return session_.camera_image(); }
   // One command line: {"ok": true, "t_s": T} or {"ok": false, "error": "..."}.
   [[nodiscard]] nlohmann::ordered_json run_command(std::string_view text, std::string_view source) const;
 

@@ -368,13 +368,22 @@ class ConsoleServer::Impl::HttpConnection : public std::enable_shared_from_this<
       if (only(get, "GET")) reply_json(api.status(server_.console_counters()), version, close);
     } else if (path == "/api/history") {
       if (only(get, "GET")) reply_json(api.history(query), version, close);
+    } else if (path == "/api/camera.jpg") {
+      if (only(get, "GET")) {
+        const CameraImage image = api.camera_image();
+        if (image.status != 200) {
+          reply_json(api_error(image.status, image.error), version, close);
+        } else {
+          reply_body(image.jpeg, "image/jpeg", version, close);
+        }
+      }
     } else if (path == "/api/command") {
       if (only(req.method() == http::verb::post, "POST")) {
         reply_json(api.command(req.body(), source_), version, close);
       }
     } else if (path.starts_with("/api/")) {
       reply_json(api_error(404, "no endpoint " + std::string(path) +
-                                    " (dictionary, status, history, command)"),
+                                    " (dictionary, status, history, command, camera.jpg)"),
                  version, close);
     } else if (only(get, "GET")) {
       serve_file(req, path);
@@ -416,12 +425,17 @@ class ConsoleServer::Impl::HttpConnection : public std::enable_shared_from_this<
   }
 
   void reply_json(const ApiResponse& r, unsigned version, bool close) {
+    reply_body(r.body, "application/json", version, close, r.status);
+  }
+
+  void reply_body(std::string body, const char* content_type, unsigned version, bool close,
+                  unsigned status = 200) {
     auto res = std::make_shared<http::response<http::string_body>>(
-        static_cast<http::status>(r.status), version);
-    res->set(http::field::content_type, "application/json");
+        static_cast<http::status>(status), version);
+    res->set(http::field::content_type, content_type);
     res->set(http::field::cache_control, "no-store");
     res->keep_alive(!close);
-    res->body() = r.body;
+    res->body() = std::move(body);
     res->prepare_payload();
     write(res, close);
   }

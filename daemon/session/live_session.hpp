@@ -77,6 +77,13 @@ struct CommandReply {
   double t_s = 0.0;   // when ok: the session time it takes effect
 };
 
+// The console's camera view: a JPEG, or why there is none.
+struct CameraImage {
+  std::string jpeg;
+  unsigned status = 200;  // 404: the session has no camera; 503: no frame yet
+  std::string error;
+};
+
 // A history query's answer: per requested point, [t, value] pairs.
 using PointHistory = std::vector<std::array<double, 2>>;
 
@@ -94,6 +101,10 @@ class LiveSession {
   [[nodiscard]] virtual nlohmann::ordered_json status() const = 0;
   // Checks a command against the session and queues it for the control thread, or says why not.
   [[nodiscard]] virtual CommandReply submit(SessionCommand command, std::string_view source) = 0;
+  // The newest camera frame with what the tracker found drawn on it (SAFE).
+  [[nodiscard]] virtual CameraImage camera_image() const {
+    return {{}, 404, "this session has no camera"};
+  }
   // Before run(): samples and events go to `sink` too (which must outlive the session's run).
   virtual void attach(LiveSink& sink) = 0;
 };

@@ -126,6 +126,7 @@ TEST(Console, ServesTheDictionaryStatusAndTheWholeHistoryOfARunningSession) {
   refused("/api/history?keys=attitude.rho&max=0", 400, "whole number");
   refused("/api/history", 400, "keys=");
   refused("/api/launch", 404, "no endpoint");
+  refused("/api/camera.jpg", 404, "no camera");
   EXPECT_EQ(http_request(s.port, http::verb::post, "/api/status", "{}").status, 405u);
   EXPECT_EQ(s.daemon->wait(60s), 0);
 }
@@ -399,6 +400,17 @@ TEST(Console, ASafeSessionTakesATableTargetAndStopsWithItsValvesClosed) {
   EXPECT_TRUE(status.value("camera_url", "").starts_with("http://127.0.0.1:")) << status.dump();
   const json dict = http_get(s.port, "/api/dictionary").json();
   EXPECT_EQ(dict["kind"], "safe");
+  // The daemon's own copy of the camera: the first request starts the snapshots.
+  HttpAnswer camera;
+  for (int i = 0; i < 50 && camera.status != 200; ++i) {
+    camera = http_get(s.port, "/api/camera.jpg");
+    if (camera.status != 200) std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_EQ(camera.status, 200u) << camera.body;
+  EXPECT_EQ(camera.content_type, "image/jpeg");
+  ASSERT_GE(camera.body.size(), 1000u);
+  EXPECT_EQ(static_cast<unsigned char>(camera.body[0]), 0xFF);
+  EXPECT_EQ(static_cast<unsigned char>(camera.body[1]), 0xD8);
   int rc = -1;
   EXPECT_NE(s.ctl("target 1.4 0", &rc).find("not on the table"), std::string::npos);
   EXPECT_EQ(rc, 1);

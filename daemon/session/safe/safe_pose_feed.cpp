@@ -75,6 +75,39 @@ void SafePoseFeed::on_frame(const cv::Mat& frame, timing::TimePoint arrived_at) 
     state_.rate = estimator_.rate();
   }
   published_.set(state_);
+  keep_snapshot(frame, result);
+}
+
+void SafePoseFeed::keep_snapshot(const cv::Mat& frame, const vision::TrackResult& result) noexcept {
+  const std::int64_t every = snapshot_every_ns_.load(std::memory_order_relaxed);
+  if (every == 0) return;
+  std::lock_guard lock(snapshot_mutex_);
+  if (!snapshot_.frame.empty() && state_.frame_time_ns - snapshot_.frame_time_ns < every) return;
+  try {
+    frame.copyTo(snapshot_.frame);
+    const auto& blobs = tracker_.blobs();
+    snapshot_.candidates_px.clear();
+    for (const auto& b : blobs) snapshot_.candidates_px.push_back(b.centroid_px);
+    snapshot_.leds_px.clear();
+    for (std::size_t i = 0; result.ok() && i < result.leds; ++i) {
+      if (result.blob_of_led[i] < blobs.size()) snapshot_.leds_px.push_back(blobs[result.blob_of_led[i]].centroid_px);
+    }
+    snapshot_.frame_time_ns = state_.frame_time_ns;
+    snapshot_.frame_number = state_.frames;
+  } catch (const std::exception&) {
+    snapshot_.frame.release();  // out of memory: no snapshot, the tracking goes on
+  }
+}
+
+bool SafePoseFeed::snapshot(CameraSnapshot& out) const {
+  std::lock_guard lock(snapshot_mutex_);
+  if (snapshot_.frame.empty()) return false;
+  snapshot_.frame.copyTo(out.frame);
+  out.candidates_px = snapshot_.candidates_px;
+  out.leds_px = snapshot_.leds_px;
+  out.frame_time_ns = snapshot_.frame_time_ns;
+  out.frame_number = snapshot_.frame_number;
+  return true;
 }
 
 }  // namespace hilstation::daemon

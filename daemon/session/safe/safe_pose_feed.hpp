@@ -11,12 +11,17 @@
 // the pose age grow and stops firing once it is stale.
 //
 // Threads: on_frame() from one thread at a time (the vision thread in HIL, the control thread in
-// simulate); latest() and set_ignoring() from any thread.
+// simulate); latest(), set_ignoring(), request_snapshots() and snapshot() from any thread.
+//
+// Snapshots (the console's camera view): once requested, a copy of the newest frame with the
+// blobs the tracker saw is kept at most every `every`; nothing is copied until then.
 
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <optional>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -45,6 +50,15 @@ struct PoseEstimate {
   std::uint64_t restarts = 0;         // estimator restarted after a gap
 };
 
+// A frame as the tracker saw it.
+struct CameraSnapshot {
+  cv::Mat frame;                            // as captured
+  std::vector<cv::Point2d> candidates_px;   // every blob within the area limits
+  std::vector<cv::Point2d> leds_px;         // the blobs matched to the marker's LEDs (a pose)
+  std::int64_t frame_time_ns = 0;           // exposure
+  std::uint64_t frame_number = 0;           // PoseEstimate::frames when it was kept
+};
+
 // A pose estimate carried forward to `t` with its rates (constant velocity and spin).
 [[nodiscard]] controllers::SafePose extrapolate(const PoseEstimate& e, timing::TimePoint t) noexcept;
 
@@ -66,6 +80,11 @@ class SafePoseFeed {
     return published_.try_get();
   }
 
+  // From now on keep a snapshot at most every `every`.
+  void request_snapshots(std::chrono::nanoseconds every) noexcept { snapshot_every_ns_.store(every.count()); }
+  // The newest snapshot into `out` (its buffers reused); false while there is none.
+  bool snapshot(CameraSnapshot& out) const;
+
  private:
   vision::LedTracker tracker_;
   controllers::SafePoseEstimator estimator_;
@@ -77,6 +96,10 @@ class SafePoseFeed {
   std::optional<timing::TimePoint> last_frame_;
   PoseEstimate state_;
   drivers::LatestValue<PoseEstimate> published_;
+  std::atomic<std::int64_t> snapshot_every_ns_{0};
+  mutable std::mutex snapshot_mutex_;
+  CameraSnapshot snapshot_;  // guarded by snapshot_mutex_
+  void keep_snapshot(const cv::Mat& frame, const vision::TrackResult& result) noexcept;
 };
 
 }  // namespace hilstation::daemon

@@ -6,6 +6,8 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "daemon/config/vision_config.hpp"
 #include "daemon/results/summary_json.hpp"
@@ -182,6 +184,7 @@ void SafeSession::open() {
                      "pose estimator"),
       profile_.camera_rate_Hz, timing::from_s(1e-3 * camera_latency_ms()),
       timing::from_s(cfg_.pose_timeout_s));
+  feed_open_.store(true);
   if (simulate()) {
     open_bench();
   } else {
@@ -291,6 +294,29 @@ std::optional<std::string> SafeSession::check_target(const SessionCommand& c) co
            fmt(kTableHalfY_m - kTargetEdgeMargin_m) + " m";
   }
   return std::nullopt;
+}
+
+CameraImage SafeSession::camera_image() const {
+  if (!feed_open_.load()) return {{}, 503, "the camera is not open yet"};
+  // 5 frames a second are plenty to watch; copying more would only cost the vision thread.
+  feed_->request_snapshots(std::chrono::milliseconds(200));
+  CameraSnapshot snap;
+  if (!feed_->snapshot(snap)) return {{}, 503, "no camera frame yet"};
+  cv::Mat image;
+  if (snap.frame.channels() == 1) {
+    cv::cvtColor(snap.frame, image, cv::COLOR_GRAY2BGR);
+  } else {
+    image = snap.frame;
+  }
+  // Grey rings: every candidate blob; green: the blobs the marker's LEDs were matched to.
+  for (const auto& p : snap.candidates_px) cv::circle(image, p, 9, {160, 160, 160}, 1, cv::LINE_AA);
+  for (const auto& p : snap.leds_px) cv::circle(image, p, 12, {60, 220, 60}, 2, cv::LINE_AA);
+  if (image.cols > 800) cv::resize(image, image, {}, 0.5, 0.5, cv::INTER_AREA);
+  std::vector<unsigned char> jpeg;
+  if (!cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 80})) {
+    return {{}, 500, "the frame could not be encoded"};
+  }
+  return {std::string(jpeg.begin(), jpeg.end()), 200, {}};
 }
 
 void SafeSession::on_start(timing::TimePoint start,

@@ -19,6 +19,7 @@
 //   update  the law on a fresh pose (Eqs. 3.64-3.73) and the firing table; else all closed
 //   write   host valve faults, the interlock, the checks that end the session, send, telemetry
 
+#include <atomic>
 #include <filesystem>
 #include <memory>
 #include <random>
@@ -92,6 +93,7 @@ class SafeSession final : public BoardSession<SafeTelemetryLayout, ValvePort> {
   void status_extra(nlohmann::ordered_json& status, bool opened) const override;
   void check_host_faults_of(std::span<const FaultSpec> faults) const override;
   std::optional<std::string> check_target(const SessionCommand& command) const override;
+  CameraImage camera_image() const override;
   void write_summary(const SessionOutcome& outcome, const drivers::LinkStats& link) override;
   [[nodiscard]] bool camera_emulated() const noexcept {
     return simulate() || request_.start_emulator || cfg_.camera == "emulate";
@@ -109,6 +111,7 @@ class SafeSession final : public BoardSession<SafeTelemetryLayout, ValvePort> {
 
   // Hardware (open()).
   std::unique_ptr<SafePoseFeed> feed_;
+  std::atomic<bool> feed_open_{false};  // feed_ may be read by the console's thread
   BenchValvePort* bench_ = nullptr;  // port_ in simulate
   std::unique_ptr<CameraThread> camera_;
   std::string camera_name_;
