@@ -1,0 +1,178 @@
+// Open MCT view: the SAFE glass table from above (canvas), the platform, its target, the valves
+// firing, and the overhead camera's MJPEG stream beside it when the session has one.
+import { apiUrl } from './console-api.js';
+
+// docs/thesis-deviations.md "Thruster layout": bit i = valve i+1, position [m] and push direction.
+const H = 0.2, L = 0.15;
+const VALVES = [
+  ['Lt', [-H, L], [1, 0]], ['Lb', [-H, -L], [1, 0]], ['Rt', [H, L], [-1, 0]], ['Rb', [H, -L], [-1, 0]],
+  ['Bl', [-L, -H], [0, 1]], ['Br', [L, -H], [0, 1]], ['Tl', [-L, H], [0, -1]], ['Tr', [L, H], [0, -1]],
+];
+const KEYS = ['safe.x_m', 'safe.y_m', 'safe.theta_deg', 'safe.target_x_m', 'safe.target_y_m',
+  'safe.valves_commanded', 'safe.valves_applied', 'safe.leds', 'safe.pose_age_ms'];
+const TRAIL_S = 30;
+
+// table_m of /api/status: [x, y] sizes, {x_m, y_m} or {width_m, height_m}; 3 m x 2 m if absent.
+function tableSize(table) {
+  if (Array.isArray(table) && table.length === 2 && table.every(Number.isFinite)) return table;
+  if (table && typeof table === 'object') {
+    const x = table.x_m ?? table.width_m ?? table.x, y = table.y_m ?? table.height_m ?? table.y;
+    if (Number.isFinite(x) && Number.isFinite(y)) return [x, y];
+  }
+  return [3, 2];
+}
+
+function draw(ctx, width, height, [tw, th], s, trail) {
+  const scale = Math.min((width - 40) / tw, (height - 40) / th);
+  const px = (x, y) => [width / 2 + x * scale, height / 2 - y * scale];
+  ctx.clearRect(0, 0, width, height);
+  ctx.fillStyle = '#15191e';
+  ctx.fillRect(0, 0, width, height);
+  // Table, 0.5 m grid, origin (the virtual leader)
+  const [x0, y0] = px(-tw / 2, th / 2);
+  ctx.fillStyle = '#1d2a33';
+  ctx.fillRect(x0, y0, tw * scale, th * scale);
+  ctx.strokeStyle = '#2c3c47';
+  ctx.lineWidth = 1;
+  for (let x = -Math.floor(tw) / 2; x <= tw / 2; x += 0.5) line(ctx, px(x, -th / 2), px(x, th / 2));
+  for (let y = -Math.floor(th) / 2; y <= th / 2; y += 0.5) line(ctx, px(-tw / 2, y), px(tw / 2, y));
+  ctx.strokeStyle = '#9fb3c8';
+  ctx.lineWidth = 2;
+  ctx.strokeRect(x0, y0, tw * scale, th * scale);
+  ctx.fillStyle = '#9fb3c8';
+  ctx.font = '12px sans-serif';
+  ctx.fillText(`${tw} m × ${th} m table   X →   Y ↑`, x0 + 4, y0 - 6);
+  // Trail of the last 30 s
+  ctx.strokeStyle = 'rgba(120, 200, 255, 0.6)';
+  ctx.lineWidth = 1.5;
+  ctx.beginPath();
+  trail.forEach(([x, y], i) => (i ? ctx.lineTo(...px(x, y)) : ctx.moveTo(...px(x, y))));
+  ctx.stroke();
+  // Target
+  if (Number.isFinite(s['safe.target_x_m'])) {
+    const [tx, ty] = px(s['safe.target_x_m'], s['safe.target_y_m'] ?? 0);
+    ctx.strokeStyle = '#3fb950';
+    ctx.lineWidth = 2;
+    line(ctx, [tx - 10, ty], [tx + 10, ty]);
+    line(ctx, [tx, ty - 10], [tx, ty + 10]);
+    ctx.beginPath();
+    ctx.arc(tx, ty, 6, 0, 2 * Math.PI);
+    ctx.stroke();
+  }
+  if (!Number.isFinite(s['safe.x_m'])) return;
+  // Platform, heading (body x) and valves, drawn in the body frame
+  ctx.save();
+  ctx.translate(...px(s['safe.x_m'], s['safe.y_m']));
+  ctx.rotate((-(s['safe.theta_deg'] ?? 0) * Math.PI) / 180);
+  ctx.scale(scale, -scale);
+  ctx.lineWidth = 2 / scale;
+  ctx.fillStyle = 'rgba(200, 210, 220, 0.25)';
+  ctx.strokeStyle = '#e6edf3';
+  ctx.fillRect(-H, -H, 2 * H, 2 * H);
+  ctx.strokeRect(-H, -H, 2 * H, 2 * H);
+  ctx.strokeStyle = '#e5534b';
+  line(ctx, [0, 0], [H * 1.6, 0]);
+  const commanded = s['safe.valves_commanded'] ?? 0, applied = s['safe.valves_applied'] ?? commanded;
+  VALVES.forEach(([, [vx, vy], [dx, dy]], i) => {
+    const on = (applied >> i) & 1, asked = (commanded >> i) & 1;
+    if (on) { // the plume leaves opposite to the push
+      ctx.fillStyle = 'rgba(255, 166, 0, 0.85)';
+      ctx.beginPath();
+      ctx.moveTo(vx, vy);
+      ctx.lineTo(vx - dx * 0.18 - dy * 0.05, vy - dy * 0.18 - dx * 0.05);
+      ctx.lineTo(vx - dx * 0.18 + dy * 0.05, vy - dy * 0.18 + dx * 0.05);
+      ctx.fill();
+    }
+    ctx.fillStyle = on ? '#ffa600' : asked ? '#d29922' : '#57606a';
+    ctx.fillRect(vx - 0.02, vy - 0.02, 0.04, 0.04);
+  });
+  ctx.restore();
+}
+
+function line(ctx, [ax, ay], [bx, by]) {
+  ctx.beginPath();
+  ctx.moveTo(ax, ay);
+  ctx.lineTo(bx, by);
+  ctx.stroke();
+}
+
+function valveText(mask) {
+  return VALVES.map(([name], i) => ((mask >> i) & 1 ? name : '··')).join(' ');
+}
+
+function tableView(stream, status) {
+  const cleanup = [];
+  return {
+    show(element) {
+      element.classList.add('hs-table');
+      const canvas = document.createElement('canvas');
+      const readout = document.createElement('div');
+      readout.className = 'hs-table__readout';
+      const main = document.createElement('div');
+      main.className = 'hs-table__main';
+      main.append(canvas, readout);
+      element.append(main);
+      if (status.camera_url) {
+        const camera = document.createElement('figure');
+        camera.className = 'hs-table__camera';
+        const image = document.createElement('img');
+        image.src = new URL(status.camera_url, window.location.href).host === window.location.host
+          ? apiUrl(status.camera_url) : status.camera_url;
+        image.alt = 'overhead camera';
+        const caption = document.createElement('figcaption');
+        caption.textContent = 'overhead camera (MJPEG)';
+        camera.append(image, caption);
+        element.append(camera);
+      }
+      const size = tableSize(status.table_m);
+      const s = {};
+      const trail = [];
+      let pending = false;
+      const render = () => {
+        pending = false;
+        const width = canvas.clientWidth, height = canvas.clientHeight;
+        if (!width || !height) return;
+        const dpr = window.devicePixelRatio || 1;
+        canvas.width = width * dpr;
+        canvas.height = height * dpr;
+        const ctx = canvas.getContext('2d');
+        ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+        draw(ctx, width, height, size, s, trail);
+        const f = (k, d) => (Number.isFinite(s[k]) ? s[k].toFixed(d) : '–');
+        const ex = s['safe.x_m'] - s['safe.target_x_m'], ey = s['safe.y_m'] - s['safe.target_y_m'];
+        readout.textContent =
+          `x ${f('safe.x_m', 3)} m  y ${f('safe.y_m', 3)} m  θ ${f('safe.theta_deg', 1)}°` +
+          `   target ${f('safe.target_x_m', 2)}, ${f('safe.target_y_m', 2)} m` +
+          `   |error| ${Number.isFinite(ex) ? (Math.hypot(ex, ey) * 1000).toFixed(0) : '–'} mm\n` +
+          `valves ${valveText(s['safe.valves_applied'] ?? s['safe.valves_commanded'] ?? 0)}` +
+          `   LEDs ${f('safe.leds', 0)}   pose age ${f('safe.pose_age_ms', 0)} ms`;
+      };
+      const schedule = () => {
+        if (!pending) { pending = true; requestAnimationFrame(render); }
+      };
+      for (const key of KEYS) {
+        cleanup.push(stream.subscribe(key, (sample) => {
+          s[key] = sample.value;
+          if (key === 'safe.y_m' && Number.isFinite(s['safe.x_m'])) {
+            trail.push([s['safe.x_m'], sample.value, sample.t]);
+            while (trail.length && trail[0][2] < sample.t - TRAIL_S) trail.shift();
+          }
+          schedule();
+        }));
+      }
+      const resize = new ResizeObserver(schedule);
+      resize.observe(main);
+      cleanup.push(() => resize.disconnect());
+      schedule();
+    },
+    destroy() { cleanup.forEach((f) => f()); },
+  };
+}
+
+export function tableViewProvider(stream, status) {
+  return {
+    key: 'hilstation.table', name: 'SAFE table', cssClass: 'icon-object',
+    canView: (d) => d.type === 'hilstation.table',
+    view: () => tableView(stream, status),
+  };
+}

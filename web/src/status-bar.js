@@ -1,0 +1,101 @@
+// The page's top bar: the session status (polled from /api/status once a second) and the command panel.
+import { getJson, sendCommand } from './console-api.js';
+
+const VERBS = {
+  fault: 'wheel1:bias=0.1   (the --fault grammar, SPEC[@START[-END]])',
+  clear: 'wheel1 | valve3 | link | board | camera | all',
+  target: 'euler X Y Z [deg] | quat Q1 Q2 Q3 Q4   (SAFE: X Y [m])',
+  mark: 'an operator note for events.log',
+};
+
+const el = (tag, className, text) => {
+  const e = document.createElement(tag);
+  if (className) e.className = className;
+  if (text !== undefined) e.textContent = text;
+  return e;
+};
+
+const faultText = (f) => (typeof f === 'string' ? f : f.spec ?? f.text ?? JSON.stringify(f));
+
+export function startStatusBar(root, stream, first) {
+  const status = el('div', 'hs-status');
+  const fields = {};
+  for (const [key, label] of [['kind', 'kind'], ['config', 'config'], ['state', 'state'], ['t', 't'], ['faults', 'active faults']]) {
+    const field = el('span', `hs-status__field hs-status__field--${key}`);
+    field.append(el('span', 'hs-status__label', label), (fields[key] = el('span', 'hs-status__value')));
+    status.append(field);
+  }
+  const link = el('span', 'hs-status__link');
+  status.append(link);
+
+  const panel = el('form', 'hs-command');
+  const verb = el('select', 'hs-command__verb');
+  for (const v of Object.keys(VERBS)) verb.append(new Option(v, v));
+  const argument = el('input', 'hs-command__argument');
+  argument.placeholder = VERBS.fault;
+  argument.spellcheck = false;
+  const send = el('button', 'hs-command__send', 'Send');
+  send.type = 'submit';
+  const stop = el('button', 'hs-command__stop', 'STOP session');
+  stop.type = 'button';
+  const answer = el('output', 'hs-command__answer');
+  panel.append(verb, argument, send, stop, answer);
+  verb.onchange = () => { argument.placeholder = VERBS[verb.value]; argument.focus(); };
+
+  const show = async (text) => {
+    answer.className = 'hs-command__answer hs-command__answer--pending';
+    answer.textContent = `${text} …`;
+    const reply = await sendCommand(text);
+    answer.className = `hs-command__answer hs-command__answer--${reply.ok ? 'ok' : 'error'}`;
+    answer.textContent = reply.ok
+      ? `✓ ${text}: accepted, effective at t = ${Number(reply.t_s).toFixed(2)} s`
+      : `✗ ${text}: ${reply.error}`;
+    return reply;
+  };
+  panel.onsubmit = (event) => {
+    event.preventDefault();
+    const text = `${verb.value} ${argument.value.trim()}`.trim();
+    show(text).then((reply) => reply.ok && (argument.value = ''));
+  };
+  // Two clicks: the first arms the button for 4 s, the second sends `stop`.
+  let armed = null;
+  stop.onclick = () => {
+    if (!armed) {
+      stop.textContent = 'Confirm STOP';
+      stop.classList.add('hs-command__stop--armed');
+      armed = setTimeout(() => { armed = null; stop.textContent = 'STOP session'; stop.classList.remove('hs-command__stop--armed'); }, 4000);
+      return;
+    }
+    clearTimeout(armed);
+    armed = null;
+    stop.textContent = 'STOP session';
+    stop.classList.remove('hs-command__stop--armed');
+    show('stop');
+  };
+  root.append(status, panel);
+
+  const update = (s) => {
+    fields.kind.textContent = s.kind.toUpperCase();
+    fields.config.textContent = [s.config, s.profile, s.law].filter(Boolean).join(' · ');
+    fields.state.textContent = s.state;
+    fields.state.className = `hs-status__value hs-state hs-state--${s.state}`;
+    fields.t.textContent = `${s.t_s.toFixed(1)} s` + (s.duration_s ? ` / ${s.duration_s.toFixed(0)} s` : '');
+    const faults = s.faults_active || [];
+    fields.faults.replaceChildren(...(faults.length ? faults.map((f) => el('span', 'hs-fault', faultText(f))) : [el('span', 'hs-dim', 'none')]));
+  };
+  const showLink = () => {
+    link.textContent = stream.connected ? `live${stream.dropped ? ` · ${stream.dropped} samples dropped` : ''}` : 'no live link';
+    link.className = `hs-status__link hs-status__link--${stream.connected ? 'up' : 'down'}`;
+  };
+  stream.onStateChange = showLink;
+  showLink();
+  update(first);
+  setInterval(async () => {
+    try {
+      update(await getJson('/api/status'));
+    } catch {
+      fields.state.textContent = 'unreachable (session over?)';
+      fields.state.className = 'hs-status__value hs-state hs-state--gone';
+    }
+  }, 1000);
+}

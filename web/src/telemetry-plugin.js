@@ -1,0 +1,114 @@
+// Open MCT plugin: the session's points as objects under "hilstation session", their history and
+// their live samples, and the settle band of the Euler angles as plot limits.
+import { getJson } from './console-api.js';
+import { toSession, toUtc } from './session-time.js';
+import { eulerDeg } from './quaternion.js';
+
+export const NS = 'hilstation';
+export const POINT_TYPE = 'hilstation.point';
+export const id = (key) => ({ namespace: NS, key });
+const SETTLE_BAND_DEG = 0.5; // [session] settle_band_deg of the shipped RWA files
+const EULER = /^attitude\.euler_([xyz])_deg$/;
+
+function pointObject(point) {
+  const value = { key: 'value', name: point.name, hints: { range: 1 } };
+  if (point.unit) value.unit = point.unit;
+  if (point.format === 'string') value.format = 'string';
+  return {
+    identifier: id(point.key),
+    name: point.name, // Open MCT adds the unit where it shows the name
+    type: POINT_TYPE,
+    location: `${NS}:points`,
+    telemetry: {
+      values: [
+        { key: 'utc', source: 'utc', name: 'Time', format: 'utc', hints: { domain: 1 } },
+        { key: 't', name: 'Session time', unit: 's', hints: {} },
+        value,
+      ],
+    },
+  };
+}
+
+const datum = (t, value) => ({ utc: toUtc(t), t, value });
+
+// The band follows the target: the Euler angles of the newest target quaternion +- 0.5 deg.
+class SettleBand {
+  constructor(stream) {
+    this.center = [0, 0, 0];
+    this.listeners = new Set();
+    const q = [0, 0, 0, 1];
+    [1, 2, 3, 4].forEach((i) =>
+      stream.subscribe(`attitude.target_q${i}`, (s) => {
+        q[i - 1] = s.value;
+        if (i === 4) this.update(eulerDeg(q));
+      }),
+    );
+  }
+  update(center) {
+    if (center.every((c, i) => Math.abs(c - this.center[i]) < 0.01)) return;
+    this.center = center;
+    for (const listener of this.listeners) listener();
+  }
+  limits(axis) {
+    const c = this.center['xyz'.indexOf(axis)];
+    const line = (v) => ({ color: 'yellow', value: v });
+    return { WARNING: { low: line(c - SETTLE_BAND_DEG), high: line(c + SETTLE_BAND_DEG) } };
+  }
+}
+
+// objects: extra domain objects (plots, views, layouts) by key, shown in the tree as `folders`.
+export function HilstationPlugin({ dictionary, stream, objects, folders }) {
+  return function install(openmct) {
+    const all = new Map();
+    for (const point of dictionary.points) all.set(point.key, pointObject(point));
+    for (const [key, object] of Object.entries(objects)) all.set(key, { identifier: id(key), ...object });
+    all.set('points', {
+      identifier: id('points'), name: 'Telemetry points', type: 'folder', location: `${NS}:root`,
+      composition: dictionary.points.map((p) => id(p.key)),
+    });
+    all.set('root', {
+      identifier: id('root'), name: 'hilstation session', type: 'folder', location: 'ROOT',
+      composition: [...folders.map(id), id('points')],
+    });
+
+    openmct.types.addType(POINT_TYPE, {
+      name: 'hilstation telemetry point', cssClass: 'icon-telemetry', creatable: false,
+    });
+    openmct.objects.addRoot(id('root'));
+    openmct.objects.addProvider(NS, {
+      get: (identifier) => Promise.resolve(structuredClone(all.get(identifier.key))),
+    });
+
+    const band = new SettleBand(stream);
+    const isPoint = (d) => d.type === POINT_TYPE;
+    openmct.telemetry.addProvider({
+      supportsRequest: isPoint,
+      async request(domainObject, options) {
+        const key = domainObject.identifier.key;
+        const start = Math.max(0, toSession(options.start));
+        const end = toSession(options.end);
+        if (end < 0) return [];
+        const answer = await getJson('/api/history', {
+          keys: key, start: start.toFixed(3), end: end.toFixed(3), max: options.size || 5000,
+        });
+        const samples = (answer.samples[key] || []).map(([t, v]) => datum(t, v));
+        return options.strategy === 'latest' ? samples.slice(-1) : samples;
+      },
+      supportsSubscribe: isPoint,
+      subscribe: (domainObject, callback) =>
+        stream.subscribe(domainObject.identifier.key, (s) => callback(datum(s.t, s.value))),
+      supportsLimits: (d) => isPoint(d) && EULER.test(d.identifier.key),
+      getLimits: (domainObject) => ({
+        limits: async () => band.limits(EULER.exec(domainObject.identifier.key)[1]),
+      }),
+      subscribeToLimits(domainObject, callback) {
+        const listener = () => callback(band.limits(EULER.exec(domainObject.identifier.key)[1]));
+        band.listeners.add(listener);
+        return () => band.listeners.delete(listener);
+      },
+      // The band is drawn as limit lines; a sample outside it is not an alarm (the slew starts
+      // outside by design), so no sample is marked.
+      getLimitEvaluator: () => ({ evaluate: () => undefined }),
+    });
+  };
+}
