@@ -109,6 +109,12 @@ if(NOT HILSTATION_SANITIZE)
   set_tests_properties(Packaging.DebianPackageInstallsAndRunsFromAScratchRoot PROPERTIES LABELS e2e)
 endif()
 
+# The console page in Chromium. The plain tree only: the page and the browser are the same in the
+# sanitizer tree, and its slower daemon would only stretch the waits.
+if(NOT HILSTATION_SANITIZE)
+  add_subdirectory(browser)
+endif()
+
 # The fuzz target carries its own ASan and UBSan (clang -fsanitize=fuzzer,address,undefined),
 # so the sanitizer tree would only build and run the same binary a second time.
 if(NOT HILSTATION_SANITIZE)

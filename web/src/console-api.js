@@ -36,9 +36,11 @@ export async function sendCommand(text) {
 }
 
 // One WebSocket for every subscriber: counts subscriptions per key, resubscribes after a
-// reconnect, hands each sample {key, t, value} to the listeners of its key.
+// reconnect, hands each sample {key, t, value} to the listeners of its key. Only the keys of the
+// dictionary are asked for (the server refuses a whole subscribe message with an unknown key).
 export class SampleStream {
-  constructor() {
+  constructor(dictionary) {
+    this.known = new Set(dictionary.points.map((p) => p.key));
     this.listeners = new Map(); // key -> Set of callbacks
     this.socket = null;
     this.dropped = 0;
@@ -86,6 +88,10 @@ export class SampleStream {
 
   // Returns the function that ends this subscription.
   subscribe(key, callback) {
+    if (!this.known.has(key)) {
+      console.warn(`console: no point ${key} in this session`);
+      return () => {};
+    }
     let callbacks = this.listeners.get(key);
     if (!callbacks) {
       callbacks = new Set();

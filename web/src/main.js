@@ -27,7 +27,7 @@ async function start() {
   const status = await waitForStatus(message);
   anchorSessionTime(status);
   const dictionary = await getJson('/api/dictionary');
-  const stream = new SampleStream();
+  const stream = new SampleStream(dictionary);
   startStatusBar(document.getElementById('hs-bar'), stream, status);
 
   openmct.setAssetPath('node_modules/openmct/dist');

@@ -48,7 +48,8 @@ function draw(ctx, width, height, [tw, th], s, trail) {
   ctx.beginPath();
   trail.forEach(([x, y], i) => (i ? ctx.lineTo(...px(x, y)) : ctx.moveTo(...px(x, y))));
   ctx.stroke();
-  // Target
+  if (Number.isFinite(s['safe.x_m'])) drawPlatform(ctx, px, scale, s);
+  // Target, over the platform
   if (Number.isFinite(s['safe.target_x_m'])) {
     const [tx, ty] = px(s['safe.target_x_m'], s['safe.target_y_m'] ?? 0);
     ctx.strokeStyle = '#3fb950';
@@ -59,8 +60,10 @@ function draw(ctx, width, height, [tw, th], s, trail) {
     ctx.arc(tx, ty, 6, 0, 2 * Math.PI);
     ctx.stroke();
   }
-  if (!Number.isFinite(s['safe.x_m'])) return;
-  // Platform, heading (body x) and valves, drawn in the body frame
+}
+
+// Platform, heading (body x) and valves, drawn in the body frame
+function drawPlatform(ctx, px, scale, s) {
   ctx.save();
   ctx.translate(...px(s['safe.x_m'], s['safe.y_m']));
   ctx.rotate((-(s['safe.theta_deg'] ?? 0) * Math.PI) / 180);

@@ -79,7 +79,7 @@ export function HilstationPlugin({ dictionary, stream, objects, folders }) {
       get: (identifier) => Promise.resolve(structuredClone(all.get(identifier.key))),
     });
 
-    const band = new SettleBand(stream);
+    const band = dictionary.points.some((p) => p.key === 'attitude.target_q4') ? new SettleBand(stream) : null;
     const isPoint = (d) => d.type === POINT_TYPE;
     openmct.telemetry.addProvider({
       supportsRequest: isPoint,
@@ -97,7 +97,7 @@ export function HilstationPlugin({ dictionary, stream, objects, folders }) {
       supportsSubscribe: isPoint,
       subscribe: (domainObject, callback) =>
         stream.subscribe(domainObject.identifier.key, (s) => callback(datum(s.t, s.value))),
-      supportsLimits: (d) => isPoint(d) && EULER.test(d.identifier.key),
+      supportsLimits: (d) => band !== null && isPoint(d) && EULER.test(d.identifier.key),
       getLimits: (domainObject) => ({
         limits: async () => band.limits(EULER.exec(domainObject.identifier.key)[1]),
       }),
