@@ -58,8 +58,11 @@ function body(wheelAxes) {
 function attitudeView(stream, status) {
   const cleanup = [];
   return {
-    show(element) {
-      element.classList.add('hs-attitude');
+    show(container) {
+      // Open MCT owns the element's classes: the view lives in a root of its own.
+      const root = document.createElement('div');
+      root.className = 'hs-attitude';
+      container.append(root);
       const readout = document.createElement('div');
       readout.className = 'hs-attitude__readout';
       let renderer;
@@ -67,13 +70,13 @@ function attitudeView(stream, status) {
         renderer = new THREE.WebGLRenderer({ antialias: true });
       } catch (e) {
         readout.textContent = `no WebGL in this browser: ${e.message}`;
-        element.append(readout);
+        root.append(readout);
         return;
       }
       const legend = document.createElement('div');
       legend.className = 'hs-attitude__legend';
       legend.innerHTML = '<span>— body</span><span>- - target</span><span class="hs-wheel">● wheels</span><span class="hs-dim">grey: inertial</span>';
-      element.append(renderer.domElement, readout, legend);
+      root.append(renderer.domElement, readout, legend);
 
       const scene = new THREE.Scene();
       scene.background = new THREE.Color(0x1b1f24);
@@ -99,7 +102,7 @@ function attitudeView(stream, status) {
       let pending = false;
       const render = () => {
         pending = false;
-        const width = element.clientWidth, height = element.clientHeight;
+        const width = root.clientWidth, height = root.clientHeight;
         if (width === 0 || height === 0) return;
         renderer.setSize(width, height, false);
         camera.aspect = width / height;
@@ -120,7 +123,7 @@ function attitudeView(stream, status) {
       Q_KEYS.forEach((key, i) => cleanup.push(stream.subscribe(key, (s) => { q[i] = s.value; schedule(); })));
       TARGET_KEYS.forEach((key, i) => cleanup.push(stream.subscribe(key, (s) => { target[i] = s.value; schedule(); })));
       const resize = new ResizeObserver(schedule);
-      resize.observe(element);
+      resize.observe(root);
       cleanup.push(() => resize.disconnect(), () => renderer.dispose());
       // A finished session sends nothing more: start from the newest recorded attitude.
       const now = toSession(Date.now());

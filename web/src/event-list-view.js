@@ -7,11 +7,14 @@ const severity = (text) => (/^(ERROR|WARN|INFO|DEBUG)\b/.exec(text) || [, 'INFO'
 function eventListView(stream) {
   let unsubscribe = () => {};
   return {
-    async show(element) {
-      element.classList.add('hs-events');
+    async show(container) {
+      // Open MCT owns the element's classes: the view lives in a root of its own.
+      const root = document.createElement('div');
+      root.className = 'hs-events';
+      container.append(root);
       const list = document.createElement('ol');
       list.className = 'hs-events__list';
-      element.append(list);
+      root.append(list);
       const seen = new Set();
       // History and live samples may overlap and arrive out of order: each line once, by time.
       const add = (t, text) => {

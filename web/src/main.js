@@ -30,13 +30,16 @@ async function start() {
   const stream = new SampleStream(dictionary);
   startStatusBar(document.getElementById('hs-bar'), stream, status);
 
+  // The realtime window holds the whole session up to 5 minutes (a 60 s session at full width).
+  const window_ms = Math.min(Math.max(status.duration_s || 60, 30), 300) * 1000 + 5000;
+  const clockOffsets = { start: -window_ms, end: 2000 };
   openmct.setAssetPath('node_modules/openmct/dist');
   openmct.install(openmct.plugins.Espresso());
   openmct.install(openmct.plugins.UTCTimeSystem());
   openmct.install(
     openmct.plugins.Conductor({
       menuOptions: [
-        { name: 'Realtime', timeSystem: 'utc', clock: 'local', clockOffsets: { start: -90 * 1000, end: 3 * 1000 } },
+        { name: 'Realtime', timeSystem: 'utc', clock: 'local', clockOffsets },
         { name: 'Fixed', timeSystem: 'utc', bounds: { start: Date.now() - status.t_s * 1000, end: Date.now() } },
       ],
     }),
@@ -56,7 +59,7 @@ async function start() {
   message.remove();
   openmct.start(document.getElementById('hs-openmct'));
   openmct.time.setClock('local');
-  openmct.time.setClockOffsets({ start: -90 * 1000, end: 3 * 1000 });
+  openmct.time.setClockOffsets(clockOffsets);
   window.hilstation = { openmct, stream, dictionary };
 }
 

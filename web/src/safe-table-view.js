@@ -106,15 +106,18 @@ function valveText(mask) {
 function tableView(stream, status) {
   const cleanup = [];
   return {
-    show(element) {
-      element.classList.add('hs-table');
+    show(container) {
+      // Open MCT owns the element's classes: the view lives in a root of its own.
+      const root = document.createElement('div');
+      root.className = 'hs-table';
+      container.append(root);
       const canvas = document.createElement('canvas');
       const readout = document.createElement('div');
       readout.className = 'hs-table__readout';
       const main = document.createElement('div');
       main.className = 'hs-table__main';
       main.append(canvas, readout);
-      element.append(main);
+      root.append(main);
       if (status.camera_url) {
         const camera = document.createElement('figure');
         camera.className = 'hs-table__camera';
@@ -125,7 +128,7 @@ function tableView(stream, status) {
         const caption = document.createElement('figcaption');
         caption.textContent = 'overhead camera (MJPEG)';
         camera.append(image, caption);
-        element.append(camera);
+        root.append(camera);
       }
       const size = tableSize(status.table_m);
       const s = {};
