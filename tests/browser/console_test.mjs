@@ -91,6 +91,7 @@ async function rwa(page) {
     return t > first + 1000 && t;
   }, 20, 'the Euler plot receives new samples');
   check(later > first, `the Euler plot received samples ${((later - first) / 1000).toFixed(1)} s newer`);
+  await euler.locator('.c-plot-legend__view-control').first().click(); // collapsed again
 
   await page.selectOption('.hs-command__verb', 'fault');
   await page.fill('.hs-command__argument', 'wheel1:bias=0.1');
@@ -152,6 +153,7 @@ async function main() {
     page.on('pageerror', (e) => errors.push(e.message));
     await page.goto(url);
     await page.locator('.c-fl-frame').first().waitFor({ timeout: 30000 });
+    log('the console layout is open');
     await (kind === 'rwa' ? rwa(page) : safe(page));
     check(errors.length === 0, `no error in the page${errors.length ? `: ${errors.join('; ')}` : ''}`);
     await stopFromThePage(page, runDir);
