@@ -22,9 +22,12 @@ function tableSize(table) {
   return [3, 2];
 }
 
+// The whole table on the left, its detail around the target on the right.
 function draw(ctx, width, height, [tw, th], s, trail) {
-  const scale = Math.min((width - 40) / tw, (height - 40) / th);
-  const px = (x, y) => [width / 2 + x * scale, height / 2 - y * scale];
+  const detail = detailSize(width, height);
+  const tableWidth = width - detail - 12;
+  const scale = Math.min((tableWidth - 30) / tw, (height - 40) / th);
+  const px = (x, y) => [tableWidth / 2 + x * scale, height / 2 - y * scale];
   ctx.clearRect(0, 0, width, height);
   ctx.fillStyle = '#15191e';
   ctx.fillRect(0, 0, width, height);
@@ -42,13 +45,18 @@ function draw(ctx, width, height, [tw, th], s, trail) {
   ctx.fillStyle = '#9fb3c8';
   ctx.font = '12px sans-serif';
   ctx.fillText(`${tw} m × ${th} m table   X →   Y ↑`, x0 + 4, y0 - 6);
-  // Trail of the last 30 s
-  ctx.strokeStyle = 'rgba(120, 200, 255, 0.6)';
+  paintScene(ctx, px, scale, s, trail);
+  drawDetail(ctx, width, detail, s, trail);
+}
+
+// Trail of the last 30 s, platform, target; px maps table metres to canvas pixels.
+function paintScene(ctx, px, scale, s, trail) {
+  if (Number.isFinite(s['safe.x_m'])) drawPlatform(ctx, px, scale, s);
+  ctx.strokeStyle = 'rgba(120, 200, 255, 0.9)';
   ctx.lineWidth = 1.5;
   ctx.beginPath();
   trail.forEach(([x, y], i) => (i ? ctx.lineTo(...px(x, y)) : ctx.moveTo(...px(x, y))));
   ctx.stroke();
-  if (Number.isFinite(s['safe.x_m'])) drawPlatform(ctx, px, scale, s);
   // Target, over the platform
   if (Number.isFinite(s['safe.target_x_m'])) {
     const [tx, ty] = px(s['safe.target_x_m'], s['safe.target_y_m'] ?? 0);
@@ -60,6 +68,39 @@ function draw(ctx, width, height, [tw, th], s, trail) {
     ctx.arc(tx, ty, 6, 0, 2 * Math.PI);
     ctx.stroke();
   }
+}
+
+// The platform moves centimetres on a 3 m table: a detail of +-DETAIL_M around the target.
+const DETAIL_M = 0.5;
+const GRID_M = 0.1;
+const detailSize = (width, height) => Math.min(height - 12, width * 0.34);
+function drawDetail(ctx, width, size, s, trail) {
+  const x0 = width - size - 6, y0 = 6;
+  const cx = s['safe.target_x_m'] ?? 0, cy = s['safe.target_y_m'] ?? 0;
+  const scale = size / (2 * DETAIL_M);
+  const px = (x, y) => [x0 + size / 2 + (x - cx) * scale, y0 + size / 2 - (y - cy) * scale];
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(x0, y0, size, size);
+  ctx.clip();
+  ctx.fillStyle = '#111820';
+  ctx.fillRect(x0, y0, size, size);
+  ctx.strokeStyle = '#25323c';
+  ctx.lineWidth = 1;
+  for (let x = Math.ceil((cx - DETAIL_M) / GRID_M) * GRID_M; x <= cx + DETAIL_M; x += GRID_M) {
+    line(ctx, px(x, cy - DETAIL_M), px(x, cy + DETAIL_M));
+  }
+  for (let y = Math.ceil((cy - DETAIL_M) / GRID_M) * GRID_M; y <= cy + DETAIL_M; y += GRID_M) {
+    line(ctx, px(cx - DETAIL_M, y), px(cx + DETAIL_M, y));
+  }
+  paintScene(ctx, px, scale, s, trail);
+  ctx.restore();
+  ctx.strokeStyle = '#9fb3c8';
+  ctx.lineWidth = 1;
+  ctx.strokeRect(x0, y0, size, size);
+  ctx.fillStyle = '#9fb3c8';
+  ctx.font = '11px sans-serif';
+  ctx.fillText(`detail ±${DETAIL_M * 100} cm around the target, ${GRID_M * 100} cm grid, trail of the centre`, x0 + 4, y0 + size - 6);
 }
 
 // Platform, heading (body x) and valves, drawn in the body frame
