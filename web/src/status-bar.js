@@ -76,7 +76,7 @@ export function startStatusBar(root, stream, first) {
 
   const update = (s) => {
     fields.kind.textContent = s.kind.toUpperCase();
-    fields.config.textContent = [s.config, s.profile, s.law].filter(Boolean).join(' · ');
+    fields.config.textContent = [s.config, s.configuration, s.profile, s.law].filter(Boolean).join(' · ');
     fields.state.textContent = s.state;
     fields.state.className = `hs-status__value hs-state hs-state--${s.state}`;
     fields.t.textContent = `${s.t_s.toFixed(1)} s` + (s.duration_s ? ` / ${s.duration_s.toFixed(0)} s` : '');
