@@ -93,14 +93,7 @@ async function rwa(page) {
   check(later > first, `the Euler plot received samples ${((later - first) / 1000).toFixed(1)} s newer`);
   await euler.locator('.c-plot-legend__view-control').first().click(); // collapsed again
 
-  await page.selectOption('.hs-command__verb', 'fault');
-  await page.fill('.hs-command__argument', 'wheel1:bias=0.1');
-  await page.click('.hs-command__send');
-  const answer = await until(async () => {
-    const t = await page.locator('.hs-command__answer').innerText();
-    return !t.endsWith('…') && t;
-  }, 10, 'an answer to the fault command');
-  check(answer.startsWith('✓'), `the fault command is accepted: ${answer}`);
+  await command(page, 'fault', 'wheel1:bias=0.1');
   await until(() => page.locator('.hs-events__item', { hasText: 'wheel1:bias=0.1' }).count(), 10,
     'the fault appears in the event list');
   check(true, 'the fault is in the event list');
@@ -110,14 +103,32 @@ async function rwa(page) {
   await screenshot(page, 'console-rwa.png');
 }
 
-// The platform moves: the pose the table view prints changes.
+// Sends a command from the panel and returns the answer it shows.
+async function command(page, verb, argument) {
+  await page.selectOption('.hs-command__verb', verb);
+  await page.fill('.hs-command__argument', argument);
+  await page.click('.hs-command__send');
+  const answer = await until(async () => {
+    const t = await page.locator('.hs-command__answer').innerText();
+    return t.startsWith(`✓ ${verb}`) || t.startsWith(`✗ ${verb}`) ? t : false;
+  }, 10, `an answer to ${verb} ${argument}`);
+  check(answer.startsWith('✓'), `${verb} ${argument} is accepted: ${answer}`);
+}
+
+// A new target from the panel: the platform the table view draws moves towards it.
 async function safe(page) {
-  const pose = () => page.locator('.hs-table__readout').innerText().then((t) => /x (-?\d+\.\d+) m\s+y (-?\d+\.\d+) m/.exec(t));
+  const pose = async () => {
+    const m = /x (-?\d+\.\d+) m\s+y (-?\d+\.\d+) m/.exec(await page.locator('.hs-table__readout').innerText());
+    return m && [Number(m[1]), Number(m[2])];
+  };
   const a = await until(pose, 20, 'the table view shows a pose');
-  const b = await until(async () => { const p = await pose(); return p && p[0] !== a[0] && p; }, 20, 'the platform moves');
-  check(true, `the platform moved from (${a[1]}, ${a[2]}) to (${b[1]}, ${b[2]}) m`);
+  await command(page, 'target', '0.3 0.2');
+  const b = await until(async () => { const p = await pose(); return p && Math.hypot(p[0] - a[0], p[1] - a[1]) > 0.05 && p; },
+    40, 'the platform moves 5 cm towards the new target');
+  check(Math.hypot(0.3 - b[0], 0.2 - b[1]) < Math.hypot(0.3 - a[0], 0.2 - a[1]),
+    `the platform moved from (${a}) to (${b}) m, towards (0.3, 0.2)`);
   check(await page.locator('.hs-table canvas').count() === 1, 'the table view has its canvas');
-  await page.waitForTimeout(6000); // a few seconds of trail
+  await page.waitForTimeout(4000); // a trail to see
   await screenshot(page, 'console-safe.png');
 }
 

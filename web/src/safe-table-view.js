@@ -23,8 +23,8 @@ function tableSize(table) {
 }
 
 // The whole table on the left, its detail around the target on the right.
-function draw(ctx, width, height, [tw, th], s, trail) {
-  const detail = detailSize(width, height);
+function draw(ctx, width, height, [tw, th], s, trail, withCamera) {
+  const detail = Math.min((withCamera ? height / 2 : height) - 12, width * 0.34);
   const tableWidth = width - detail - 12;
   const scale = Math.min((tableWidth - 30) / tw, (height - 40) / th);
   const px = (x, y) => [tableWidth / 2 + x * scale, height / 2 - y * scale];
@@ -47,6 +47,7 @@ function draw(ctx, width, height, [tw, th], s, trail) {
   ctx.fillText(`${tw} m × ${th} m table   X →   Y ↑`, x0 + 4, y0 - 6);
   paintScene(ctx, px, scale, s, trail);
   drawDetail(ctx, width, detail, s, trail);
+  return detail;
 }
 
 // Trail of the last 30 s, platform, target; px maps table metres to canvas pixels.
@@ -73,7 +74,6 @@ function paintScene(ctx, px, scale, s, trail) {
 // The platform moves centimetres on a 3 m table: a detail of +-DETAIL_M around the target.
 const DETAIL_M = 0.5;
 const GRID_M = 0.1;
-const detailSize = (width, height) => Math.min(height - 12, width * 0.34);
 function drawDetail(ctx, width, size, s, trail) {
   const x0 = width - size - 6, y0 = 6;
   const cx = s['safe.target_x_m'] ?? 0, cy = s['safe.target_y_m'] ?? 0;
@@ -100,7 +100,7 @@ function drawDetail(ctx, width, size, s, trail) {
   ctx.strokeRect(x0, y0, size, size);
   ctx.fillStyle = '#9fb3c8';
   ctx.font = '11px sans-serif';
-  ctx.fillText(`detail ±${DETAIL_M * 100} cm around the target, ${GRID_M * 100} cm grid, trail of the centre`, x0 + 4, y0 + size - 6);
+  ctx.fillText(`±${DETAIL_M * 100} cm around the target, ${GRID_M * 100} cm grid`, x0 + 4, y0 + size - 6);
 }
 
 // Platform, heading (body x) and valves, drawn in the body frame
@@ -144,6 +144,26 @@ function valveText(mask) {
   return VALVES.map(([name], i) => ((mask >> i) & 1 ? name : '··')).join(' ');
 }
 
+// The camera's MJPEG stream; says so when no frame came (the emulated camera serves one client,
+// the daemon's own tracker, so a page usually gets none while the session runs).
+function cameraFigure(url) {
+  const figure = document.createElement('figure');
+  figure.className = 'hs-table__camera';
+  const image = document.createElement('img');
+  image.src = new URL(url, window.location.href).host === window.location.host ? apiUrl(url) : url;
+  image.alt = 'overhead camera';
+  const caption = document.createElement('figcaption');
+  caption.textContent = `overhead camera ${url}`;
+  figure.append(image, caption);
+  setTimeout(() => {
+    if (image.naturalWidth === 0) {
+      caption.textContent = `overhead camera: no frame from ${url} in 5 s (the stream serves one client at a time)`;
+      figure.classList.add('hs-table__camera--none');
+    }
+  }, 5000);
+  return figure;
+}
+
 function tableView(stream, status) {
   const cleanup = [];
   return {
@@ -157,20 +177,10 @@ function tableView(stream, status) {
       readout.className = 'hs-table__readout';
       const main = document.createElement('div');
       main.className = 'hs-table__main';
-      main.append(canvas, readout);
-      root.append(main);
-      if (status.camera_url) {
-        const camera = document.createElement('figure');
-        camera.className = 'hs-table__camera';
-        const image = document.createElement('img');
-        image.src = new URL(status.camera_url, window.location.href).host === window.location.host
-          ? apiUrl(status.camera_url) : status.camera_url;
-        image.alt = 'overhead camera';
-        const caption = document.createElement('figcaption');
-        caption.textContent = 'overhead camera (MJPEG)';
-        camera.append(image, caption);
-        root.append(camera);
-      }
+      main.append(canvas);
+      root.append(main, readout);
+      const camera = status.camera_url ? cameraFigure(status.camera_url) : null;
+      if (camera) main.append(camera);
       const size = tableSize(status.table_m);
       const s = {};
       const trail = [];
@@ -184,7 +194,11 @@ function tableView(stream, status) {
         canvas.height = height * dpr;
         const ctx = canvas.getContext('2d');
         ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-        draw(ctx, width, height, size, s, trail);
+        const detail = draw(ctx, width, height, size, s, trail, camera !== null);
+        if (camera) { // under the detail, as wide
+          Object.assign(camera.style, { left: `${width - detail - 6}px`, top: `${detail + 12}px`,
+            width: `${detail}px`, height: `${height - detail - 18}px` });
+        }
         const f = (k, d) => (Number.isFinite(s[k]) ? s[k].toFixed(d) : '–');
         const ex = s['safe.x_m'] - s['safe.target_x_m'], ey = s['safe.y_m'] - s['safe.target_y_m'];
         readout.textContent =

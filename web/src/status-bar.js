@@ -1,11 +1,20 @@
 // The page's top bar: the session status (polled from /api/status once a second) and the command panel.
 import { getJson, sendCommand } from './console-api.js';
 
+// What each verb takes, by session kind (docs/console.md, "Commands").
 const VERBS = {
-  fault: 'wheel1:bias=0.1   (the --fault grammar, SPEC[@START[-END]])',
-  clear: 'wheel1 | valve3 | link | board | camera | all',
-  target: 'euler X Y Z [deg] | quat Q1 Q2 Q3 Q4   (SAFE: X Y [m])',
-  mark: 'an operator note for events.log',
+  rwa: {
+    fault: 'wheel1:bias=0.1   (the --fault grammar: TARGET:KIND[=VALUE][@START[-END]])',
+    clear: 'wheel1 | link | board | all',
+    target: 'euler X Y Z [deg, 3-2-1] | quat Q1 Q2 Q3 Q4 [scalar last]',
+    mark: 'an operator note for events.log',
+  },
+  safe: {
+    fault: 'valve3:fail   (the --fault grammar: TARGET:KIND[=VALUE][@START[-END]])',
+    clear: 'valve3 | link | board | camera | all',
+    target: 'X Y   [m on the table, from its centre]',
+    mark: 'an operator note for events.log',
+  },
 };
 
 const el = (tag, className, text) => {
@@ -29,10 +38,11 @@ export function startStatusBar(root, stream, first) {
   status.append(link);
 
   const panel = el('form', 'hs-command');
+  const hints = VERBS[first.kind] || VERBS.rwa;
   const verb = el('select', 'hs-command__verb');
-  for (const v of Object.keys(VERBS)) verb.append(new Option(v, v));
+  for (const v of Object.keys(hints)) verb.append(new Option(v, v));
   const argument = el('input', 'hs-command__argument');
-  argument.placeholder = VERBS.fault;
+  argument.placeholder = hints.fault;
   argument.spellcheck = false;
   const send = el('button', 'hs-command__send', 'Send');
   send.type = 'submit';
@@ -40,7 +50,7 @@ export function startStatusBar(root, stream, first) {
   stop.type = 'button';
   const answer = el('output', 'hs-command__answer');
   panel.append(verb, argument, send, stop, answer);
-  verb.onchange = () => { argument.placeholder = VERBS[verb.value]; argument.focus(); };
+  verb.onchange = () => { argument.placeholder = hints[verb.value]; argument.focus(); };
 
   const show = async (text) => {
     answer.className = 'hs-command__answer hs-command__answer--pending';
