@@ -1,6 +1,7 @@
 // Browser test of the live console (web/): a real `hilstation run --emulate` session driven from
 // headless Chromium through playwright-core. Usage:
 //   node console_test.mjs --hilstation BIN --source SRC --out DIR --kind rwa|safe [--update-docs]
+// --update-docs also writes the screenshot to docs/console-KIND.png (the operator guide's).
 import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
 import fs from 'node:fs';
@@ -100,6 +101,10 @@ async function rwa(page) {
   await until(() => page.locator('.hs-fault', { hasText: 'wheel1' }).count(), 5, 'the header lists the active fault');
   check(true, 'the header lists the active fault');
   await page.waitForTimeout(3000); // the voltages react to the bias: let the plots show it
+  if (updateDocs) { // the guide's picture: the slew and the bias, then the settled attitude
+    await until(async () => parseFloat(await page.locator('.hs-status__field--t .hs-status__value').innerText()) >= 30,
+      40, 'the session reaches t = 30 s');
+  }
   await screenshot(page, 'console-rwa.png');
 }
 

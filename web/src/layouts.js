@@ -4,7 +4,7 @@ import { id, NS } from './telemetry-plugin.js';
 const has = (dictionary, key) => dictionary.points.some((p) => p.key === key);
 const matching = (dictionary, regex) => dictionary.points.map((p) => p.key).filter((k) => regex.test(k));
 
-function plot(name, yLabel, keys, { band = false } = {}) {
+function plot(name, yLabel, keys, { band = false, range = null } = {}) {
   return {
     name,
     type: 'telemetry.plot.overlay',
@@ -12,7 +12,7 @@ function plot(name, yLabel, keys, { band = false } = {}) {
     composition: keys.map(id),
     configuration: {
       series: keys.map((key) => ({ identifier: id(key), limitLines: band, markers: false })),
-      yAxis: { label: yLabel },
+      yAxis: range ? { label: yLabel, autoscale: false, range } : { label: yLabel },
       legend: { position: 'top', valueToShowWhenCollapsed: 'nearestValue' },
     },
   };
@@ -42,6 +42,8 @@ function flexible(name, columns) {
 function rwa(dictionary) {
   const objects = {
     'plot.euler': plot('Euler angles (3-2-1), ±0.5° settle band', 'deg', matching(dictionary, /^attitude\.euler_/), { band: true }),
+    'plot.error': plot('Attitude error to the target (3-2-1), ±0.5° band', 'deg',
+      ['x', 'y', 'z'].map((a) => `attitude.error_${a}_deg`), { band: true, range: { min: -2, max: 2 } }),
     'plot.rate_error': plot('Rate error', 'rad/s', matching(dictionary, /^attitude\.rate_error_/)),
     'plot.rho': plot('Adaptive gain rho', 'rho', ['attitude.rho']),
     'plot.wheel_speed': plot('Wheel speeds', 'rad/s', matching(dictionary, /^wheel\d+\.speed_rad_s$/)),
@@ -52,7 +54,7 @@ function rwa(dictionary) {
     'view.events': view('Events', 'hilstation.events'),
   };
   objects.layout = flexible('RWA console', [
-    [38, [['plot.euler', 40], ['plot.rate_error', 30], ['plot.rho', 30]]],
+    [38, [['plot.euler', 28], ['plot.error', 28], ['plot.rate_error', 22], ['plot.rho', 22]]],
     [34, [['plot.wheel_speed', 28], ['plot.wheel_voltage', 28], ['plot.rtt', 22], ['plot.wake', 22]]],
     [28, [['view.attitude', 55], ['view.events', 45]]],
   ]);

@@ -1,14 +1,21 @@
 // Open MCT plugin: the session's points as objects under "hilstation session", their history and
-// their live samples, and the settle band of the Euler angles as plot limits.
+// their live samples, the attitude error computed from them, and the settle band as plot limits.
 import { getJson } from './console-api.js';
 import { toSession, toUtc } from './session-time.js';
 import { eulerDeg } from './quaternion.js';
+import { AXES, errorHistory, errorKey, subscribeError } from './attitude-error.js';
 
 export const NS = 'hilstation';
 export const POINT_TYPE = 'hilstation.point';
 export const id = (key) => ({ namespace: NS, key });
 const SETTLE_BAND_DEG = 0.5; // [session] settle_band_deg of the shipped RWA files
 const EULER = /^attitude\.euler_([xyz])_deg$/;
+const ERROR = /^attitude\.error_([xyz])_deg$/;
+export const hasAttitude = (dictionary) => dictionary.points.some((p) => p.key === 'attitude.target_q4');
+// The page's own points, not the server's: the attitude error to the target (RWA).
+export const derivedPoints = (dictionary) => (hasAttitude(dictionary)
+  ? AXES.map((a) => ({ key: errorKey(a), name: `Attitude error ${a} (3-2-1)`, unit: 'deg', format: 'float' }))
+  : []);
 
 function pointObject(point) {
   const value = { key: 'value', name: point.name, hints: { range: 1 } };
@@ -49,8 +56,8 @@ class SettleBand {
     this.center = center;
     for (const listener of this.listeners) listener();
   }
-  limits(axis) {
-    const c = this.center['xyz'.indexOf(axis)];
+  limits(axis, centered) {
+    const c = centered ? 0 : this.center['xyz'.indexOf(axis)];
     const line = (v) => ({ color: 'yellow', value: v });
     return { WARNING: { low: line(c - SETTLE_BAND_DEG), high: line(c + SETTLE_BAND_DEG) } };
   }
@@ -60,11 +67,13 @@ class SettleBand {
 export function HilstationPlugin({ dictionary, stream, objects, folders }) {
   return function install(openmct) {
     const all = new Map();
-    for (const point of dictionary.points) all.set(point.key, pointObject(point));
+    const derived = derivedPoints(dictionary);
+    const points = [...dictionary.points, ...derived];
+    for (const point of points) all.set(point.key, pointObject(point));
     for (const [key, object] of Object.entries(objects)) all.set(key, { identifier: id(key), ...object });
     all.set('points', {
       identifier: id('points'), name: 'Telemetry points', type: 'folder', location: `${NS}:root`,
-      composition: dictionary.points.map((p) => id(p.key)),
+      composition: points.map((p) => id(p.key)),
     });
     all.set('root', {
       identifier: id('root'), name: 'hilstation session', type: 'folder', location: 'ROOT',
@@ -79,8 +88,10 @@ export function HilstationPlugin({ dictionary, stream, objects, folders }) {
       get: (identifier) => Promise.resolve(structuredClone(all.get(identifier.key))),
     });
 
-    const band = dictionary.points.some((p) => p.key === 'attitude.target_q4') ? new SettleBand(stream) : null;
+    const band = hasAttitude(dictionary) ? new SettleBand(stream) : null;
     const isPoint = (d) => d.type === POINT_TYPE;
+    const errorAxis = (d) => ERROR.exec(d.identifier.key)?.[1];
+    const bandAxis = (d) => (EULER.exec(d.identifier.key) || ERROR.exec(d.identifier.key))?.[1];
     openmct.telemetry.addProvider({
       supportsRequest: isPoint,
       async request(domainObject, options) {
@@ -88,6 +99,11 @@ export function HilstationPlugin({ dictionary, stream, objects, folders }) {
         const start = Math.max(0, toSession(options.start));
         const end = toSession(options.end);
         if (end < 0) return [];
+        if (errorAxis(domainObject)) {
+          const samples = (await errorHistory(errorAxis(domainObject), start.toFixed(3), end.toFixed(3), options.size || 5000))
+            .map(([t, v]) => datum(t, v));
+          return options.strategy === 'latest' ? samples.slice(-1) : samples;
+        }
         const answer = await getJson('/api/history', {
           keys: key, start: start.toFixed(3), end: end.toFixed(3), max: options.size || 5000,
         });
@@ -95,14 +111,15 @@ export function HilstationPlugin({ dictionary, stream, objects, folders }) {
         return options.strategy === 'latest' ? samples.slice(-1) : samples;
       },
       supportsSubscribe: isPoint,
-      subscribe: (domainObject, callback) =>
-        stream.subscribe(domainObject.identifier.key, (s) => callback(datum(s.t, s.value))),
-      supportsLimits: (d) => band !== null && isPoint(d) && EULER.test(d.identifier.key),
+      subscribe: (domainObject, callback) => (errorAxis(domainObject)
+        ? subscribeError(stream, errorAxis(domainObject), (t, v) => callback(datum(t, v)))
+        : stream.subscribe(domainObject.identifier.key, (s) => callback(datum(s.t, s.value)))),
+      supportsLimits: (d) => band !== null && isPoint(d) && bandAxis(d) !== undefined,
       getLimits: (domainObject) => ({
-        limits: async () => band.limits(EULER.exec(domainObject.identifier.key)[1]),
+        limits: async () => band.limits(bandAxis(domainObject), errorAxis(domainObject) !== undefined),
       }),
       subscribeToLimits(domainObject, callback) {
-        const listener = () => callback(band.limits(EULER.exec(domainObject.identifier.key)[1]));
+        const listener = () => callback(band.limits(bandAxis(domainObject), errorAxis(domainObject) !== undefined));
         band.listeners.add(listener);
         return () => band.listeners.delete(listener);
       },
