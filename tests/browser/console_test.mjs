@@ -46,6 +46,8 @@ const killDaemon = () => {
 };
 process.on('exit', killDaemon);
 for (const signal of ['SIGINT', 'SIGTERM']) process.on(signal, () => { killDaemon(); process.exit(1); });
+// Before CTest's own timeout (180 s), which would leave the session to its --duration.
+setTimeout(() => { console.error('FAILED: the test took more than 150 s'); process.exit(1); }, 150000).unref();
 
 function startSession(runDir) {
   fs.rmSync(runDir, { recursive: true, force: true });

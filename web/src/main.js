@@ -60,7 +60,6 @@ async function start() {
   openmct.start(document.getElementById('hs-openmct'));
   openmct.time.setClock('local');
   openmct.time.setClockOffsets(clockOffsets);
-  window.hilstation = { openmct, stream, dictionary };
 }
 
 start();
