@@ -31,8 +31,8 @@ async function start() {
   startStatusBar(document.getElementById('hs-bar'), stream, status);
 
   // The realtime window holds the whole session up to 5 minutes (a 60 s session at full width).
-  const window_ms = Math.min(Math.max(status.duration_s || 60, 30), 300) * 1000 + 5000;
-  const clockOffsets = { start: -window_ms, end: 2000 };
+  const windowMs = Math.min(Math.max(status.duration_s || 60, 30), 300) * 1000 + 5000;
+  const clockOffsets = { start: -windowMs, end: 2000 };
   openmct.setAssetPath('node_modules/openmct/dist');
   openmct.install(openmct.plugins.Espresso());
   openmct.install(openmct.plugins.UTCTimeSystem());

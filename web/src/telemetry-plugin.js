@@ -96,19 +96,17 @@ export function HilstationPlugin({ dictionary, stream, objects, folders }) {
       supportsRequest: isPoint,
       async request(domainObject, options) {
         const key = domainObject.identifier.key;
-        const start = Math.max(0, toSession(options.start));
+        const latest = options.strategy === 'latest'; // e.g. size 1: the newest, not a thinned one
         const end = toSession(options.end);
+        const start = Math.max(0, latest ? end - 5 : toSession(options.start));
         if (end < 0) return [];
-        if (errorAxis(domainObject)) {
-          const samples = (await errorHistory(errorAxis(domainObject), start.toFixed(3), end.toFixed(3), options.size || 5000))
-            .map(([t, v]) => datum(t, v));
-          return options.strategy === 'latest' ? samples.slice(-1) : samples;
-        }
-        const answer = await getJson('/api/history', {
-          keys: key, start: start.toFixed(3), end: end.toFixed(3), max: options.size || 5000,
-        });
-        const samples = (answer.samples[key] || []).map(([t, v]) => datum(t, v));
-        return options.strategy === 'latest' ? samples.slice(-1) : samples;
+        const range = [start.toFixed(3), end.toFixed(3), latest ? 5000 : options.size || 5000];
+        const samples = errorAxis(domainObject)
+          ? await errorHistory(errorAxis(domainObject), ...range)
+          : ((await getJson('/api/history', { keys: key, start: range[0], end: range[1], max: range[2] }))
+            .samples[key] || []);
+        const data = samples.map(([t, v]) => datum(t, v));
+        return latest ? data.slice(-1) : data;
       },
       supportsSubscribe: isPoint,
       subscribe: (domainObject, callback) => (errorAxis(domainObject)
