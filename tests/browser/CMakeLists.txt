@@ -1,7 +1,8 @@
-# The live console in headless Chromium (playwright-core from web/node_modules, Debian's
-# /usr/bin/chromium; scripts/install-web.sh installs both): an RWA session watched, faulted and
-# stopped from the page, a SAFE session's table view. Screenshots in the build tree's browser/.
-# Serial: Chromium renders on both cores, and the sessions beside it would miss their bands.
+# The browser tests of the live console (tests/browser/console_test.mjs), one per session kind.
+#
+# playwright-core from web/node_modules drives Debian's /usr/bin/chromium (scripts/install-web.sh
+# installs both); screenshots land in the build tree's browser/. Serial: Chromium renders on both
+# cores, and sessions beside it would miss their bands.
 find_program(HILSTATION_NODE node)
 if(NOT HILSTATION_NODE)
   message(WARNING "no node: the browser tests of the console are not registered")

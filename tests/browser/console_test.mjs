@@ -1,6 +1,6 @@
-// Browser test of the live console (web/): a real `hilstation run --emulate` session driven from
-// headless Chromium through playwright-core. Usage:
-//   node console_test.mjs --hilstation BIN --source SRC --out DIR --kind rwa|safe [--update-docs]
+// Browser test of the live console (web/): a real emulated session in headless Chromium.
+//
+// node console_test.mjs --hilstation BIN --source SRC --out DIR --kind rwa|safe [--update-docs]
 // --update-docs also writes the screenshot to docs/console-KIND.png (the operator guide's).
 import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
@@ -31,7 +31,10 @@ async function until(f, timeout_s, message) {
   const end = Date.now() + timeout_s * 1000;
   for (;;) {
     const value = await f();
-    if (value) return value;
+    if (value) {
+      log('ok:', message);
+      return value;
+    }
     if (Date.now() > end) throw new Error(`FAILED (${timeout_s} s): ${message}`);
     await new Promise((r) => setTimeout(r, 250));
   }
@@ -93,15 +96,14 @@ async function rwa(page) {
     const t = await newestPlotTimestamp(page, euler);
     return t > first + 1000 && t;
   }, 20, 'the Euler plot receives new samples');
-  check(later > first, `the Euler plot received samples ${((later - first) / 1000).toFixed(1)} s newer`);
+  log(`the newest sample of the Euler plot is ${((later - first) / 1000).toFixed(1)} s newer`);
   await euler.locator('.c-plot-legend__view-control').first().click(); // collapsed again
 
   await command(page, 'fault', 'wheel1:bias=0.1');
   await until(() => page.locator('.hs-events__item', { hasText: 'wheel1:bias=0.1' }).count(), 10,
     'the fault appears in the event list');
-  check(true, 'the fault is in the event list');
-  await until(() => page.locator('.hs-fault', { hasText: 'wheel1' }).count(), 5, 'the header lists the active fault');
-  check(true, 'the header lists the active fault');
+  await until(() => page.locator('.hs-fault', { hasText: 'wheel1' }).count(), 5,
+    'the header lists the active fault');
   await page.waitForTimeout(3000); // the voltages react to the bias: let the plots show it
   if (updateDocs) { // the guide's picture: the slew and the bias, then the settled attitude
     await until(async () => parseFloat(await page.locator('.hs-status__field--t .hs-status__value').innerText()) >= 30,
@@ -130,8 +132,10 @@ async function safe(page) {
   };
   const a = await until(pose, 20, 'the table view shows a pose');
   await command(page, 'target', '0.3 0.2');
-  const b = await until(async () => { const p = await pose(); return p && Math.hypot(p[0] - a[0], p[1] - a[1]) > 0.05 && p; },
-    40, 'the platform moves 5 cm towards the new target');
+  const b = await until(async () => {
+    const p = await pose();
+    return p && Math.hypot(p[0] - a[0], p[1] - a[1]) > 0.05 && p;
+  }, 40, 'the platform moves 5 cm towards the new target');
   check(Math.hypot(0.3 - b[0], 0.2 - b[1]) < Math.hypot(0.3 - a[0], 0.2 - a[1]),
     `the platform moved from (${a}) to (${b}) m, towards (0.3, 0.2)`);
   check(await page.locator('.hs-table canvas').count() === 1, 'the table view has its canvas');
@@ -148,7 +152,8 @@ async function stopFromThePage(page, runDir) {
   }, 10, 'an answer to stop');
   check(answer.startsWith('✓'), `stop is accepted: ${answer}`);
   const [code] = daemon.exitCode !== null ? [daemon.exitCode] : await Promise.race([
-    once(daemon, 'exit'), new Promise((_, reject) => setTimeout(() => reject(new Error('FAILED: the session did not end 30 s after stop')), 30000)),
+    once(daemon, 'exit'),
+    new Promise((_, reject) => setTimeout(() => reject(new Error('FAILED: no end 30 s after stop')), 30000)),
   ]);
   check(code === 0, `the session ends with exit code 0 (${code})`);
   const summary = JSON.parse(fs.readFileSync(path.join(runDir, 'summary.json'), 'utf8'));

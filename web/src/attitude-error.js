@@ -1,5 +1,4 @@
-// The attitude error to the target as 3-2-1 Euler angles [deg], computed in the page from
-// attitude.q1..q4 and attitude.target_q1..q4: q_e = conj(q_target) ⊗ q (scalar last).
+// The attitude error to the target: q_e = conj(q_target) ⊗ q as 3-2-1 Euler angles [deg].
 import { getJson } from './console-api.js';
 import { eulerDeg } from './quaternion.js';
 

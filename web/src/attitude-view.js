@@ -36,7 +36,8 @@ function body(wheelAxes) {
     new THREE.BoxGeometry(0.7, 0.7, 0.7),
     new THREE.MeshLambertMaterial({ color: 0x8b949e, transparent: true, opacity: 0.35 }),
   );
-  group.add(box, new THREE.LineSegments(new THREE.EdgesGeometry(box.geometry), new THREE.LineBasicMaterial({ color: 0xc9d1d9 })));
+  const edges = new THREE.EdgesGeometry(box.geometry);
+  group.add(box, new THREE.LineSegments(edges, new THREE.LineBasicMaterial({ color: 0xc9d1d9 })));
   group.add(axisLines(1.0, false));
   for (const axis of wheelAxes) {
     const a = new THREE.Vector3(...axis).normalize();
@@ -75,7 +76,8 @@ function attitudeView(stream, status) {
       }
       const legend = document.createElement('div');
       legend.className = 'hs-attitude__legend';
-      legend.innerHTML = '<span>— body</span><span>- - target</span><span class="hs-wheel">● wheels</span><span class="hs-dim">grey: inertial</span>';
+      legend.innerHTML = '<span>— body</span><span>- - target</span>' +
+        '<span class="hs-wheel">● wheels</span><span class="hs-dim">grey: inertial</span>';
       root.append(renderer.domElement, readout, legend);
 
       const scene = new THREE.Scene();

@@ -41,7 +41,8 @@ function flexible(name, columns) {
 
 function rwa(dictionary) {
   const objects = {
-    'plot.euler': plot('Euler angles (3-2-1), ±0.5° settle band', 'deg', matching(dictionary, /^attitude\.euler_/), { band: true }),
+    'plot.euler': plot('Euler angles (3-2-1), ±0.5° settle band', 'deg',
+      matching(dictionary, /^attitude\.euler_/), { band: true }),
     'plot.error': plot('Attitude error to the target (3-2-1), ±0.5° band', 'deg',
       ['x', 'y', 'z'].map((a) => `attitude.error_${a}_deg`), { band: true, range: { min: -2, max: 2 } }),
     'plot.rate_error': plot('Rate error', 'rad/s', matching(dictionary, /^attitude\.rate_error_/)),

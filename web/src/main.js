@@ -1,5 +1,4 @@
-// The console page: reads the session's status and dictionary, then starts Open MCT with the
-// hilstation plugin and views and opens the session kind's default layout.
+// The console page: status and dictionary, then Open MCT with the hilstation plugin and views.
 import { getJson, SampleStream } from './console-api.js';
 import { anchorSessionTime } from './session-time.js';
 import { HilstationPlugin, NS } from './telemetry-plugin.js';
@@ -46,7 +45,9 @@ async function start() {
   );
   const { objects, folders } = consoleObjects(dictionary);
   openmct.install(HilstationPlugin({ dictionary, stream, objects, folders }));
-  for (const [type, name] of [['hilstation.attitude', 'Attitude 3-D view'], ['hilstation.table', 'SAFE table view'], ['hilstation.events', 'Event list']]) {
+  const views = [['hilstation.attitude', 'Attitude 3-D view'], ['hilstation.table', 'SAFE table view'],
+    ['hilstation.events', 'Event list']];
+  for (const [type, name] of views) {
     openmct.types.addType(type, { name, cssClass: 'icon-object', creatable: false });
   }
   openmct.objectViews.addProvider(attitudeViewProvider(stream, status));

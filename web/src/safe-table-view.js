@@ -1,5 +1,4 @@
-// Open MCT view: the SAFE glass table from above (canvas), the platform, its target, the valves
-// firing, and the overhead camera's MJPEG stream beside it when the session has one.
+// Open MCT view: the SAFE table from above: platform, target, valves firing, detail, camera.
 import { apiUrl } from './console-api.js';
 
 // docs/thesis-deviations.md "Thruster layout": bit i = valve i+1, position [m] and push direction.

@@ -29,7 +29,8 @@ const faultText = (f) => (typeof f === 'string' ? f : f.spec ?? f.text ?? JSON.s
 export function startStatusBar(root, stream, first) {
   const status = el('div', 'hs-status');
   const fields = {};
-  for (const [key, label] of [['kind', 'kind'], ['config', 'config'], ['state', 'state'], ['t', 't'], ['faults', 'active faults']]) {
+  const labels = [['kind', 'kind'], ['config', 'config'], ['state', 'state'], ['t', 't'], ['faults', 'active faults']];
+  for (const [key, label] of labels) {
     const field = el('span', `hs-status__field hs-status__field--${key}`);
     field.append(el('span', 'hs-status__label', label), (fields[key] = el('span', 'hs-status__value')));
     status.append(field);
@@ -69,18 +70,21 @@ export function startStatusBar(root, stream, first) {
   };
   // Two clicks: the first arms the button for 4 s, the second sends `stop`.
   let armed = null;
-  stop.onclick = () => {
-    if (!armed) {
-      stop.textContent = 'Confirm STOP';
-      stop.classList.add('hs-command__stop--armed');
-      armed = setTimeout(() => { armed = null; stop.textContent = 'STOP session'; stop.classList.remove('hs-command__stop--armed'); }, 4000);
-      return;
-    }
+  const disarm = () => {
     clearTimeout(armed);
     armed = null;
     stop.textContent = 'STOP session';
     stop.classList.remove('hs-command__stop--armed');
-    show('stop');
+  };
+  stop.onclick = () => {
+    if (armed) {
+      disarm();
+      show('stop');
+      return;
+    }
+    stop.textContent = 'Confirm STOP';
+    stop.classList.add('hs-command__stop--armed');
+    armed = setTimeout(disarm, 4000);
   };
   root.append(status, panel);
 
@@ -91,10 +95,12 @@ export function startStatusBar(root, stream, first) {
     fields.state.className = `hs-status__value hs-state hs-state--${s.state}`;
     fields.t.textContent = `${s.t_s.toFixed(1)} s` + (s.duration_s ? ` / ${s.duration_s.toFixed(0)} s` : '');
     const faults = s.faults_active || [];
-    fields.faults.replaceChildren(...(faults.length ? faults.map((f) => el('span', 'hs-fault', faultText(f))) : [el('span', 'hs-dim', 'none')]));
+    const chips = faults.map((f) => el('span', 'hs-fault', faultText(f)));
+    fields.faults.replaceChildren(...(chips.length ? chips : [el('span', 'hs-dim', 'none')]));
   };
   const showLink = () => {
-    link.textContent = stream.connected ? `live${stream.dropped ? ` · ${stream.dropped} samples dropped` : ''}` : 'no live link';
+    const dropped = stream.dropped ? ` · ${stream.dropped} messages dropped` : '';
+    link.textContent = stream.connected ? `live${dropped}` : 'no live link';
     link.className = `hs-status__link hs-status__link--${stream.connected ? 'up' : 'down'}`;
   };
   stream.onStateChange = showLink;

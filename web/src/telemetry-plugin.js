@@ -1,5 +1,4 @@
-// Open MCT plugin: the session's points as objects under "hilstation session", their history and
-// their live samples, the attitude error computed from them, and the settle band as plot limits.
+// Open MCT plugin: the session points as objects, their history and live samples, the band.
 import { getJson } from './console-api.js';
 import { toSession, toUtc } from './session-time.js';
 import { eulerDeg } from './quaternion.js';
