@@ -42,11 +42,11 @@ function body(wheelAxes) {
   for (const axis of wheelAxes) {
     const a = new THREE.Vector3(...axis).normalize();
     const wheel = new THREE.Mesh(
-      new THREE.CylinderGeometry(0.16, 0.16, 0.05, 32),
+      new THREE.CylinderGeometry(0.12, 0.12, 0.04, 32),
       new THREE.MeshLambertMaterial({ color: 0xd29922 }),
     );
     wheel.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), a);
-    wheel.position.copy(a.clone().multiplyScalar(0.2));
+    wheel.position.copy(a.clone().multiplyScalar(0.3)); // inside the box, on its spin axis
     const spin = new THREE.Line(
       new THREE.BufferGeometry().setFromPoints([a.clone().multiplyScalar(-0.5), a.clone().multiplyScalar(0.5)]),
       new THREE.LineBasicMaterial({ color: 0xd29922 }),
