@@ -14,7 +14,8 @@ const option = (name) => {
   if (i < 0 || i + 1 >= argv.length) throw new Error(`missing ${name}`);
   return argv[i + 1];
 };
-const hilstation = option('--hilstation'), source = option('--source'), kind = option('--kind');
+const hilstation = path.resolve(option('--hilstation')), source = path.resolve(option('--source'));
+const kind = option('--kind');
 const out = path.resolve(option('--out'));
 const updateDocs = argv.includes('--update-docs');
 const { chromium } = createRequire(path.join(source, 'web/package.json'))('playwright-core');
@@ -139,6 +140,8 @@ async function safe(page) {
   check(Math.hypot(0.3 - b[0], 0.2 - b[1]) < Math.hypot(0.3 - a[0], 0.2 - a[1]),
     `the platform moved from (${a}) to (${b}) m, towards (0.3, 0.2)`);
   check(await page.locator('.hs-table canvas').count() === 1, 'the table view has its canvas');
+  await until(() => page.locator('.hs-table__camera img').evaluate((img) => img.naturalWidth > 0), 10,
+    'the camera view shows the daemon\'s tracked frame');
   await page.waitForTimeout(4000); // a trail to see
   await screenshot(page, 'console-safe.png');
 }

@@ -143,23 +143,44 @@ function valveText(mask) {
   return VALVES.map(([name], i) => ((mask >> i) & 1 ? name : '··')).join(' ');
 }
 
-// The camera's MJPEG stream; says so when no frame came (the emulated camera serves one client,
-// the daemon's own tracker, so a page usually gets none while the session runs).
-function cameraFigure(url) {
+// The camera as the daemon's tracker saw it (GET /api/camera.jpg: grey rings every blob, green the
+// LEDs it matched), refreshed while the view is open; the reason instead when there is no frame.
+function cameraFigure(cleanup) {
   const figure = document.createElement('figure');
   figure.className = 'hs-table__camera';
   const image = document.createElement('img');
-  image.src = new URL(url, window.location.href).host === window.location.host ? apiUrl(url) : url;
   image.alt = 'overhead camera';
   const caption = document.createElement('figcaption');
-  caption.textContent = `overhead camera ${url}`;
+  caption.textContent = 'overhead camera: waiting for a frame';
   figure.append(image, caption);
-  setTimeout(() => {
-    if (image.naturalWidth === 0) {
-      caption.textContent = `overhead camera: no frame from ${url} in 5 s (the stream serves one client at a time)`;
-      figure.classList.add('hs-table__camera--none');
+  let shown = null;
+  let stopped = false;
+  const refresh = async () => {
+    try {
+      const answer = await fetch(apiUrl('/api/camera.jpg'), { cache: 'no-store' });
+      if (answer.ok) {
+        const url = URL.createObjectURL(await answer.blob());
+        image.src = url;
+        if (shown) URL.revokeObjectURL(shown);
+        shown = url;
+        caption.textContent = 'overhead camera, as tracked: green the matched LEDs, grey other blobs';
+        figure.classList.remove('hs-table__camera--none');
+      } else {
+        const why = (await answer.json().catch(() => ({}))).error || `HTTP ${answer.status}`;
+        caption.textContent = `overhead camera: ${why}`;
+        figure.classList.toggle('hs-table__camera--none', !shown);
+      }
+    } catch {
+      caption.textContent = 'overhead camera: the console does not answer';
     }
-  }, 5000);
+    if (!stopped) timer = setTimeout(refresh, 250);
+  };
+  let timer = setTimeout(refresh, 0);
+  cleanup.push(() => {
+    stopped = true;
+    clearTimeout(timer);
+    if (shown) URL.revokeObjectURL(shown);
+  });
   return figure;
 }
 
@@ -178,7 +199,7 @@ function tableView(stream, status) {
       main.className = 'hs-table__main';
       main.append(canvas);
       root.append(main, readout);
-      const camera = status.camera_url ? cameraFigure(status.camera_url) : null;
+      const camera = status.kind === 'safe' ? cameraFigure(cleanup) : null;
       if (camera) main.append(camera);
       const size = tableSize(status.table_m);
       const s = {};
