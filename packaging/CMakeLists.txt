@@ -10,6 +10,15 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/matlab/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/matlab)
 install(FILES 99-hilstation-radio.rules DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/udev)
+# The console page (share/hilstation/web, where `hilstation run` looks for it) with the npm
+# files it loads (scripts/install-web.sh installed them): Open MCT's dist and three's module.
+set(web ${PROJECT_SOURCE_DIR}/web)
+install(FILES ${web}/index.html DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/web)
+install(DIRECTORY ${web}/src DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/web)
+install(DIRECTORY ${web}/node_modules/openmct/dist
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/web/node_modules/openmct OPTIONAL)
+install(FILES ${web}/node_modules/three/build/three.module.js
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/hilstation/web/node_modules/three/build OPTIONAL)
 
 # The package installs under /usr; the unit names the binary there. Units and PAM limits live
 # where systemd and pam_limits read them, whatever the prefix.

@@ -50,8 +50,8 @@ struct SessionNeeds {
   std::string link = "emulate";             // link.device: "emulate" or a link spec
   std::optional<std::string> camera{};      // SAFE camera.source
   std::filesystem::path runs_dir = "runs";  // where its run directories go
-  // Files the session loads from the installed share folder. No session does yet: issue 10 names
-  // the firmware ELF of a config here, issue 11 the console's files.
+  // Files the session loads from the installed share folder: the console page's (a HIL session);
+  // issue 10 names the firmware ELF of a config here.
   std::vector<std::string> firmware{};
   std::vector<std::string> console{};
 };

@@ -119,6 +119,9 @@ struct LoadedConfig {
   std::optional<CheckResult> check;  // absent without CONFIG
 };
 
+// What a HIL session's console loads: its page and the Open MCT script (the files' names).
+std::vector<std::string> console_page_files() { return {"index.html", "openmct.js"}; }
+
 fs::path runs_dir_of(const fs::path& out_dir) { return out_dir.empty() ? "runs" : out_dir; }
 
 // CONFIG's needs; a config that does not load is a FAIL whose fix lines are the loader's
@@ -138,7 +141,8 @@ LoadedConfig load_config(const std::string& name) {
       needs = {.realtime_priority = c.realtime_priority,
                .link = c.link,
                .camera = c.camera,
-               .runs_dir = runs_dir_of(c.out_dir)};
+               .runs_dir = runs_dir_of(c.out_dir),
+               .console = console_page_files()};
       what = "SAFE " + std::string(configuration_name(c.configuration)) + " session";
     } else {
       const RwaConfig c = load_rwa_config(path);
@@ -147,6 +151,7 @@ LoadedConfig load_config(const std::string& name) {
                .realtime_priority = c.realtime_priority,
                .link = c.link,
                .runs_dir = runs_dir_of(c.out_dir)};
+      if (hil) needs.console = console_page_files();
       what = "RWA " + std::string(configuration_name(c.configuration)) +
              (hil ? " session" : " numerical study, offline");
     }
@@ -279,6 +284,19 @@ InstalledFiles installed_files(std::string id, std::string what, std::string pur
   return files;
 }
 
+// The console page `hilstation run` serves (daemon/cli/installed_files.hpp, console_page_dir):
+// its index and the Open MCT script it loads.
+InstalledFiles console_files() {
+  InstalledFiles files{.id = "console", .what = "console page files", .purpose = "the web console"};
+  const auto page = console_page_dir();
+  files.searched.push_back(page ? *page : installed_share_dir().value_or("share/hilstation") / "web");
+  std::error_code ec;
+  for (const fs::path& f : {fs::path("index.html"), fs::path("node_modules/openmct/dist/openmct.js")}) {
+    if (fs::is_regular_file(files.searched[0] / f, ec)) files.found.push_back(files.searched[0] / f);
+  }
+  return files;
+}
+
 std::vector<CheckResult> run_checks(const SessionNeeds& needs,
                                     std::optional<CheckResult> config_check) {
   std::vector<CheckResult> checks;
@@ -303,8 +321,14 @@ std::vector<CheckResult> run_checks(const SessionNeeds& needs,
   checks.push_back(disk_check(runs_dir, free_bytes_for(runs_dir)));
   checks.push_back(installed_files_check(
       installed_files("firmware", "firmware ELFs", "board firmware", ".elf"), needs.firmware));
-  checks.push_back(installed_files_check(
-      installed_files("console", "console files", "the web console", ""), needs.console));
+  // Without its page the console still serves its API: a warning, not a failure.
+  CheckResult console = installed_files_check(console_files(), needs.console);
+  if (console.status == CheckStatus::Fail) {
+    console.status = CheckStatus::Warn;
+    console.fix = "in a source tree: ./scripts/install-web.sh; or install a package built after it "
+                  "(the session runs with the console's API only)";
+  }
+  checks.push_back(std::move(console));
   return checks;
 }
 
@@ -315,6 +339,7 @@ struct DoctorOptions {
 
 int doctor(const DoctorOptions& o) {
   LoadedConfig loaded;  // without CONFIG: the default session's needs, no config check
+  loaded.needs.console = console_page_files();
   if (!o.config.empty()) loaded = load_config(o.config);
   const std::vector<CheckResult> checks = run_checks(loaded.needs, std::move(loaded.check));
   const std::string subject = o.config.empty() ? "this PC (the default session)" : o.config;
