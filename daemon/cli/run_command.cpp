@@ -94,19 +94,20 @@ template <class Session>
 int run_live(Session& session, const RunOptions& o, double console_rate_Hz) {
   std::unique_ptr<ConsoleServer> console;
   std::unique_ptr<UdpFeed> udp;
+  std::vector<std::unique_ptr<LiveAttachment>> attached;  // after the sinks: detached first
   if (!o.no_listen) {
     console = std::make_unique<ConsoleServer>(session, console_options(o, console_rate_Hz));
     if (const auto problem = console->start()) {
       std::fprintf(stderr, "console: not started (%s); the session runs without it\n", problem->c_str());
       console.reset();
     } else {
-      session.attach(*console);
+      attached.push_back(std::make_unique<LiveAttachment>(session, *console));
       std::fprintf(stderr, "console: %s\n", console->url().c_str());
     }
   }
   if (!o.udp.empty()) {
     udp = std::make_unique<UdpFeed>(o.udp, session.points());
-    session.attach(*udp);
+    attached.push_back(std::make_unique<LiveAttachment>(session, *udp));
     std::fprintf(stderr, "plotjuggler: one JSON object per cycle to udp://%s\n", o.udp.c_str());
   }
   return session.run();

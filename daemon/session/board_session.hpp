@@ -86,6 +86,14 @@ class BoardSession : public SessionBody, public LiveSession {
     return session_exit_code(outcome.stop_reason, outcome.signal);
   }
 
+  // The recorder and the events log hand rows and lines to live_, which goes before they do:
+  // they stop handing them first (the recorder is joined on every path, also after a throw).
+  ~BoardSession() override {
+    recorder_.stop();
+    recorder_.set_observer(nullptr);
+    events_.set_listener(nullptr);
+  }
+
   void on_start(timing::TimePoint start,
                 const drivers::LatestValue<TimingSnapshot>& loop) override {
     start_ = start;
@@ -186,6 +194,7 @@ class BoardSession : public SessionBody, public LiveSession {
   }
 
   void attach(LiveSink& sink) override { live_.attach(sink); }
+  void detach(LiveSink& sink) override { live_.detach(sink); }
 
  protected:
   BoardSession(const BoardSessionSetup& s, const std::vector<FaultSpec>& host_faults)

@@ -112,12 +112,28 @@ nlohmann::ordered_json LiveControl::commands_json() const {
   return commands_;
 }
 
+void LiveControl::attach(LiveSink& sink) {
+  std::lock_guard lock(sinks_mutex_);
+  sinks_.push_back(&sink);
+  sink_count_.store(sinks_.size());
+}
+
+void LiveControl::detach(LiveSink& sink) {
+  std::lock_guard lock(sinks_mutex_);
+  std::erase(sinks_, &sink);
+  sink_count_.store(sinks_.size());
+}
+
 void LiveControl::publish_sample(double t_s, std::span<const double> values) const {
+  std::lock_guard lock(sinks_mutex_);
   for (LiveSink* sink : sinks_) sink->on_sample(t_s, values);
 }
 
 void LiveControl::publish_event(double t_s, std::string line) {
-  for (LiveSink* sink : sinks_) sink->on_event(t_s, line);
+  {
+    std::lock_guard lock(sinks_mutex_);
+    for (LiveSink* sink : sinks_) sink->on_event(t_s, line);
+  }
   std::lock_guard lock(mutex_);
   if (events_.size() == kEventLines) events_.pop_front();
   events_.emplace_back(t_s, std::move(line));

@@ -9,6 +9,7 @@
 // the control thread makes later, from the same stamped time), so a refused command changes
 // nothing and status() never reads the control thread's state.
 
+#include <atomic>
 #include <cstddef>
 #include <deque>
 #include <functional>
@@ -57,10 +58,11 @@ class LiveControl {
   // Any thread: {"t_s", "source", "command"} of each accepted command.
   [[nodiscard]] nlohmann::ordered_json commands_json() const;
 
-  // Streams: sinks are attached before the run; samples come from the recorder thread, events
-  // from any thread (kept, the newest kEventLines, for a page opened late).
-  void attach(LiveSink& sink) { sinks_.push_back(&sink); }
-  [[nodiscard]] bool has_sinks() const noexcept { return !sinks_.empty(); }
+  // Streams: samples come from the recorder thread, events from any thread (kept, the newest
+  // kEventLines, for a page opened late); sinks come and go from any thread.
+  void attach(LiveSink& sink);
+  void detach(LiveSink& sink);
+  [[nodiscard]] bool has_sinks() const noexcept { return sink_count_.load() > 0; }
   void publish_sample(double t_s, std::span<const double> values) const;
   void publish_event(double t_s, std::string line);
   [[nodiscard]] std::vector<std::pair<double, std::string>> event_lines() const;
@@ -96,7 +98,9 @@ class LiveControl {
   nlohmann::ordered_json commands_ = nlohmann::ordered_json::array();
   std::deque<std::pair<double, std::string>> events_;
 
+  mutable std::mutex sinks_mutex_;  // a leaf: taken under the events log's lock
   std::vector<LiveSink*> sinks_;
+  std::atomic<std::size_t> sink_count_{0};
 };
 
 }  // namespace hilstation::daemon

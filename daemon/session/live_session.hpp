@@ -105,8 +105,25 @@ class LiveSession {
   [[nodiscard]] virtual CameraImage camera_image() const {
     return {{}, 404, "this session has no camera"};
   }
-  // Before run(): samples and events go to `sink` too (which must outlive the session's run).
+  // Samples and events go to `sink` too, until detach(sink). Any thread.
   virtual void attach(LiveSink& sink) = 0;
+  virtual void detach(LiveSink& sink) = 0;
+};
+
+// A sink attached to a session for the attachment's lifetime: declare it after the sink, so that
+// the session stops calling the sink before the sink goes.
+class LiveAttachment {
+ public:
+  LiveAttachment(LiveSession& session, LiveSink& sink) : session_(session), sink_(sink) {
+    session_.attach(sink_);
+  }
+  ~LiveAttachment() { session_.detach(sink_); }
+  LiveAttachment(const LiveAttachment&) = delete;
+  LiveAttachment& operator=(const LiveAttachment&) = delete;
+
+ private:
+  LiveSession& session_;
+  LiveSink& sink_;
 };
 
 }  // namespace hilstation::daemon
