@@ -143,9 +143,11 @@ TEST(Console, AWebSocketClientGetsItsKeysAtTheConsoleRateAndTheEvents) {
   const std::vector<json> first = ws.read_for(3000ms);
   const auto euler = samples_of(first, "attitude.euler_x_deg");
   const auto wheel = samples_of(first, "wheel1.speed_rad_s");
-  // 20 Hz at most per key ([console] rate_hz default), from a 50 Hz loop.
-  EXPECT_LE(euler.size(), 3 * 20 + 1u);
-  EXPECT_GE(euler.size(), 20u);
+  // 20 Hz at most per key ([console] rate_hz default) of session time, from a 50 Hz loop.
+  ASSERT_GE(euler.size(), 20u);
+  const double span_s = euler.back()["t"].get<double>() - euler.front()["t"].get<double>();
+  EXPECT_LE(static_cast<double>(euler.size() - 1), 20.0 * span_s + 1.0);
+  EXPECT_GE(static_cast<double>(euler.size() - 1), 15.0 * span_s);  // 16.7-20 Hz from 50 Hz rows
   EXPECT_EQ(wheel.size(), euler.size());
   for (std::size_t i = 1; i < euler.size(); ++i) {
     EXPECT_GT(euler[i]["t"].get<double>(), euler[i - 1]["t"].get<double>());
@@ -218,6 +220,61 @@ TEST(Console, AClientThatNeverReadsLosesItsOldestMessagesAndTheSessionRunsOn) {
   const json summary = read_summary(s.run_dir);
   EXPECT_EQ(summary["recorder"]["dropped"], 0);
   EXPECT_NEAR(summary["duration_s"].get<double>(), 14.0, 0.05);
+}
+
+// Resident memory of a process [KiB] (VmRSS), 0 when it cannot be read.
+long resident_kib(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.starts_with("VmRSS:")) return std::stol(line.substr(6));
+  }
+  return 0;
+}
+
+// The load of docs/performance.md "Console load" as a check of what it must not cost: every row
+// recorded, every reading client served, the daemon's memory flat. (Its timing is measured by
+// bench/console_load.py, never judged here.)
+TEST(Console, TwentyReadingClientsAndAStalledOneLoseTheSessionNothing) {
+  const ScratchDir dir("console-load");
+  LiveSession s(dir, kRwa, 12.0);
+  ASSERT_NE(s.port, 0);
+  s.wait_running(0.5);
+  const json dictionary = http_get(s.port, "/api/dictionary").json();
+  std::vector<std::string> every;
+  for (const auto& p : dictionary["points"]) every.push_back(p["key"]);
+  std::vector<std::unique_ptr<ConsoleWebSocket>> readers;
+  for (int i = 0; i < 20; ++i) {
+    readers.push_back(std::make_unique<ConsoleWebSocket>(s.port));
+    ASSERT_TRUE(readers.back()->connected()) << readers.back()->error();
+    readers.back()->send({{"subscribe", every}});
+  }
+  ConsoleWebSocket stalled(s.port, 4096);
+  stalled.send({{"subscribe", every}});
+  std::this_thread::sleep_for(1000ms);
+  const long rss_start = resident_kib(s.daemon->pid());
+  std::vector<std::vector<double>> times(readers.size());  // of each reader's samples
+  const auto end = std::chrono::steady_clock::now() + 7s;
+  while (std::chrono::steady_clock::now() < end) {
+    for (std::size_t i = 0; i < readers.size(); ++i) {
+      for (const auto& m : readers[i]->read_for(20ms)) {
+        for (const auto& sample : samples_of({m}, "attitude.euler_x_deg")) times[i].push_back(sample["t"]);
+      }
+    }
+  }
+  const long rss_end = resident_kib(s.daemon->pid());
+  for (std::size_t i = 0; i < readers.size(); ++i) {
+    ASSERT_GE(times[i].size(), 40u) << "reader " << i;  // 20 Hz over 8 s of session: 160
+    // At most console.rate_hz (20) per second of session time, however late they were read.
+    const double span_s = times[i].back() - times[i].front();
+    EXPECT_LE(static_cast<double>(times[i].size() - 1), 20.0 * span_s + 1.0) << "reader " << i;
+  }
+  EXPECT_LT(rss_end - rss_start, 20 * 1024) << rss_start << " -> " << rss_end << " KiB";
+  EXPECT_EQ(http_get(s.port, "/api/status").json()["console"]["clients"], 21);
+  EXPECT_EQ(s.daemon->wait(60s), 0);
+  const json summary = read_summary(s.run_dir);
+  EXPECT_EQ(summary["recorder"]["dropped"], 0);
+  EXPECT_NEAR(summary["duration_s"].get<double>(), 12.0, 0.05);
 }
 
 TEST(Console, CommandsAreAnsweredOkOrWithTheReasonAndCtlExitsByTheAnswer) {

@@ -74,6 +74,7 @@ class DaemonProcess {
     return -1;
   }
   void signal(int s) const { kill(pid_, s); }
+  [[nodiscard]] pid_t pid() const noexcept { return pid_; }
 
  private:
   pid_t pid_ = -1;
