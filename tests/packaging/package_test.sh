@@ -18,7 +18,10 @@ contents=$(dpkg-deb --contents "$deb")
 for file in ./usr/bin/hilstation ./usr/share/hilstation/config/rwa_orthogonal3.toml \
             ./usr/share/hilstation/config/safe_full.toml ./usr/lib/systemd/system/hilstation@.service \
             ./etc/security/limits.d/hilstation.conf ./usr/share/hilstation/udev/99-hilstation-radio.rules \
-            ./usr/share/doc/hilstation/operator-guide.md ./usr/share/hilstation/matlab/load_run.m; do
+            ./usr/share/doc/hilstation/operator-guide.md ./usr/share/hilstation/matlab/load_run.m \
+            ./usr/share/hilstation/web/index.html ./usr/share/hilstation/web/src/main.js \
+            ./usr/share/hilstation/web/node_modules/openmct/dist/openmct.js \
+            ./usr/share/hilstation/web/node_modules/three/build/three.module.js; do
   grep -q " $file\$" <<<"$contents" || fail "the package lacks $file"
 done
 depends=$(dpkg-deb --field "$deb" Depends)
@@ -34,6 +37,9 @@ grep -q "^@hilstation  -  rtprio   95$" "$root/etc/security/limits.d/hilstation.
 exec_start=$(sed -n 's/^ExecStart=\([^ ]*\) .*/\1/p' "$root/usr/lib/systemd/system/hilstation@.service")
 [ -x "$root$exec_start" ] || fail "the unit starts $exec_start, which the package does not install"
 "$root/usr/bin/hilstation" version | grep -q "^hilstation $version\$" || fail "version does not say $version"
+# The installed binary serves the installed page.
+"$root/usr/bin/hilstation" doctor --json | tr -d ' \n' | grep -q '"id":"console","status":"ok"' ||
+  fail "doctor of the installed binary does not find the console page under share/hilstation/web"
 (cd "$scratch" && "$root/usr/bin/hilstation" simulate rwa_orthogonal3 --duration 3 --quiet --out run) \
   >"$scratch/simulate.log" 2>&1 || { cat "$scratch/simulate.log" >&2; fail "simulate of the installed rwa_orthogonal3 failed"; }
 for file in summary.json effective-config.toml telemetry.csv attitude.png; do
