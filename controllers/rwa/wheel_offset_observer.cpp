@@ -23,9 +23,7 @@ Result<WheelOffsetObserver> WheelOffsetObserver::make(const sim::WheelMotorParam
   if (!(kt > 0.0 && kb > 0.0 && ra > 0.0 && jw > 0.0)) {
     return unexpected(ConfigError::motor_constant_not_positive);
   }
-  WheelOffsetObserver o;
-  o.motor_ = motor;
-  o.dt_s_ = dt_s;
+  WheelOffsetObserver o(sim::WheelBenchStep(motor, dt_s));
   o.limit_V_ = config.offset_limit_V;
   o.enabled_ = config.bandwidth_Hz > 0.0;
   if (o.enabled_) {
@@ -40,8 +38,7 @@ Result<WheelOffsetObserver> WheelOffsetObserver::make(const sim::WheelMotorParam
 }
 
 double WheelOffsetObserver::step(double speed_rad_s, double commanded_V) const noexcept {
-  return sim::wheel_bench_step(motor_, sim::WheelFailure::Healthy, speed_rad_s,
-                               commanded_V + offset_V_, dt_s_);
+  return bench_(sim::WheelFailure::Healthy, speed_rad_s, commanded_V + offset_V_);
 }
 
 void WheelOffsetObserver::predict(double commanded_V, std::uint16_t seq) noexcept {

@@ -69,11 +69,10 @@ class WheelOffsetObserver {
     double speed_before_rad_s = 0.0;  // predicted speed when this command reached the board
   };
 
-  WheelOffsetObserver() = default;
+  explicit WheelOffsetObserver(const sim::WheelBenchStep& bench) : bench_(bench) {}
   [[nodiscard]] double step(double speed_rad_s, double commanded_V) const noexcept;
 
-  sim::WheelMotorParams motor_;
-  double dt_s_ = 0.0;
+  sim::WheelBenchStep bench_;  // the motor model over one period
   double l1_ = 0.0, l2_ = 0.0;
   double limit_V_ = 0.0;
   bool enabled_ = false;

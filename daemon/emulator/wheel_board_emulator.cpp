@@ -23,9 +23,7 @@ WheelBoardEmulator::WheelBoardEmulator(WheelBoardConfig config, std::mt19937_64&
   assert(config_.tach_delay.count() >= 0);
   wheels_.reserve(config_.wheels.size());
   for (const auto& params : config_.wheels) {
-    Wheel wheel;
-    wheel.params = params;
-    wheels_.push_back(wheel);
+    wheels_.emplace_back(params, physics_dt_s_);
   }
   const auto delay_steps = static_cast<std::size_t>(config_.tach_delay / physics_period_);
   history_.assign(delay_steps + 2, std::array<double, protocol::kMaxWheels>{});
@@ -88,20 +86,62 @@ void WheelBoardEmulator::step_physics() {
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
     Wheel& wheel = wheels_[i];
     wheel.applied_V = voltage_of(wheel);
-    sim::WheelMotorParams params = wheel.params;
-    params.torque_constant_Nm_A *= wheel.scale;  // wheelN:scale: G times the motor torque
-    wheel.speed_rad_s = sim::wheel_bench_step(params, wheel.failure, wheel.speed_rad_s,
-                                              wheel.applied_V, physics_dt_s_);
+    if (wheel.scale != wheel.bench_scale) {  // a scale fault's edge
+      sim::WheelMotorParams params = wheel.params;
+      params.torque_constant_Nm_A *= wheel.scale;  // wheelN:scale: G times the motor torque
+      wheel.bench = sim::WheelBenchStep(params, physics_dt_s_);
+      wheel.bench_scale = wheel.scale;
+    }
+    wheel.speed_rad_s = wheel.bench(wheel.failure, wheel.speed_rad_s, wheel.applied_V);
     sample[i] = wheel.speed_rad_s;
   }
   physics_time_ = t0 + physics_period_;
   ++physics_steps_;
 }
 
+std::optional<timing::TimePoint> WheelBoardEmulator::next_input_change() const noexcept {
+  std::optional<timing::TimePoint> next = next_deadline();  // the watchdog (and the reports)
+  const auto origin = fault_origin();
+  if (!has_wheel_faults_ || !origin) return next;
+  const auto consider = [&](double t_s) {
+    const timing::TimePoint t = *origin + timing::from_s(t_s);
+    if (t > physics_time_ && (!next || t < *next)) next = t;
+  };
+  for (const FaultSpec& f : config_.faults) {
+    if (f.target != FaultTarget::Wheel) continue;
+    consider(f.start_s);
+    if (f.end_s) consider(*f.end_s);
+  }
+  return next;
+}
+
+void WheelBoardEmulator::repeat_step(timing::TimePoint now) {
+  // The steps that follow one which resolved the watchdog and the fault edges at its start see
+  // the same voltages, failures and scales until the next of those events: as the bench wheel
+  // is solved exactly, they are one step of their total length (the same speeds to rounding).
+  // One step short of the event, for the rounding of the fault times; the last
+  // history_.size() - 1 steps before `now` are left to step_physics(), for the tachometer.
+  std::int64_t steps = (now - physics_time_) / physics_period_ -
+                       static_cast<std::int64_t>(history_.size() - 1);
+  if (const auto change = next_input_change()) {
+    steps = std::min(steps, (*change - physics_time_) / physics_period_ - 1);
+  }
+  if (steps < 2) return;
+  const double t_s = physics_dt_s_ * static_cast<double>(steps);
+  auto& sample = history_[(physics_steps_ + static_cast<std::uint64_t>(steps)) % history_.size()];
+  for (std::size_t i = 0; i < wheels_.size(); ++i) {
+    Wheel& wheel = wheels_[i];
+    wheel.speed_rad_s = wheel.bench.after(wheel.failure, wheel.speed_rad_s, wheel.applied_V, t_s);
+    sample[i] = wheel.speed_rad_s;
+  }
+  physics_time_ += steps * physics_period_;
+  physics_steps_ += static_cast<std::uint64_t>(steps);
+}
+
 bool WheelBoardEmulator::quiescent() const noexcept {
   // Nothing can move before the next frame: 0 V is held by the board (disarmed or watchdog) and
   // every wheel is at rest, so any fault edge in between (bias, scale, fail, short, stuck at
-  // 0 V) leaves every wheel at exactly 0 (the stiction rule of sim::wheel_bench_step).
+  // 0 V) leaves every wheel at exactly 0 (the stiction rule of sim::WheelBenchStep).
   if (following_commands()) return false;
   return std::all_of(wheels_.begin(), wheels_.end(), [](const Wheel& w) {
     return w.speed_rad_s == 0.0 && (!w.stuck_V || *w.stuck_V == 0.0);
@@ -119,7 +159,10 @@ void WheelBoardEmulator::advance_to(timing::TimePoint now) {
     physics_steps_ += static_cast<std::uint64_t>(steps);
     for (auto& wheel : wheels_) wheel.applied_V = voltage_of(wheel);
   }
-  while (physics_time_ + physics_period_ <= now) step_physics();
+  while (physics_time_ + physics_period_ <= now) {
+    step_physics();
+    repeat_step(now);
+  }
   check_watchdog(now);
   update_faults(now);
 }

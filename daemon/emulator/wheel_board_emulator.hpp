@@ -4,12 +4,14 @@
 // frames the board would transmit. No I/O, no clock of its own (every call takes `now`), no
 // logging; randomness from an injected, seeded engine. The process loop is emulate_command.cpp.
 //
-// Physics: every wheel is a sim::WheelBench-style bench wheel (sim::wheel_bench_step, static
-// bench, RK4 + stiction) stepped at a fixed period 1/physics_rate_Hz on the board's own time
-// axis. Steps are taken lazily: before any input is handled or output produced, the physics is
-// caught up to `now` in whole fixed steps. The result is the same as a loop waking at
+// Physics: every wheel is a sim::WheelBenchStep bench wheel (static bench, Eq. 4.26 solved
+// exactly over each step with the voltage held, stiction and the speed limiter as events),
+// stepped at a fixed period 1/physics_rate_Hz on the board's own time axis. Steps are taken
+// lazily: before any input is handled or output produced, the physics is caught up to `now` in
+// whole fixed steps. The result is the same as a loop waking at
 // physics_rate_Hz, without the wake-ups. Watchdog expiry and fault edges are resolved at the
-// physics step where they fall, however late tick() is called.
+// physics step where they fall, however late tick() is called; the steps between them (and
+// before the last tachometer samples) are taken as one exact step of their total length.
 //
 // Board rules (docs/emulator.md "Board rules"; the common ones live in daemon/emulator/board_core.hpp):
 //   * frames for another board id are ignored; broadcast (255) frames are taken, and so is a
@@ -90,7 +92,10 @@ class WheelBoardEmulator final : public BoardCore {
 
  private:
   struct Wheel {
+    Wheel(const sim::WheelMotorParams& motor, double dt_s) : params(motor), bench(motor, dt_s) {}
     sim::WheelMotorParams params;
+    sim::WheelBenchStep bench;  // params with Kt times bench_scale, over one physics period
+    double bench_scale = 1.0;
     double speed_rad_s = 0.0;
     double command_V = 0.0;         // the host's last applied command
     double applied_V = 0.0;         // what the motor model got in the last step
@@ -111,6 +116,10 @@ class WheelBoardEmulator final : public BoardCore {
 
   [[nodiscard]] bool quiescent() const noexcept;
   void step_physics();
+  void repeat_step(timing::TimePoint now);
+  // The earliest time after the last physics step at which the physics' inputs can change
+  // without a frame: the watchdog (next_deadline()) and the wheel faults' edges.
+  [[nodiscard]] std::optional<timing::TimePoint> next_input_change() const noexcept;
   void update_faults(timing::TimePoint t);
   [[nodiscard]] double voltage_of(const Wheel& wheel) const noexcept;
   [[nodiscard]] std::uint8_t wheel_status(const Wheel& wheel) const noexcept;

@@ -5,7 +5,6 @@
 #include <cassert>
 #include <cmath>
 
-#include "sim/common/rk4_integrator.hpp"
 
 namespace hilstation::sim {
 namespace {
@@ -130,27 +129,99 @@ bool wheel_stops_within_step(const WheelMotorParams& p, double voltage_cmd_V, Wh
   return accel * before_rad_s < 0.0 && std::abs(before_rad_s) <= std::abs(accel) * dt_s;
 }
 
+WheelBenchStep::WheelBenchStep(const WheelMotorParams& p, double dt_s) noexcept
+    : p_(p),
+      dt_s_(dt_s),
+      k_Nm_s_rad_(p.torque_constant_Nm_A * p.back_emf_constant_V_s_rad / p.armature_resistance_ohm),
+      gain_driven_dt_(gain(k_Nm_s_rad_ + p.viscous_friction_Nm_s_rad, dt_s)),
+      gain_open_dt_(gain(p.viscous_friction_Nm_s_rad, dt_s)) {
+  assert(p.rotor_inertia_kg_m2 > 0.0 && dt_s >= 0.0);
+}
+
+double WheelBenchStep::gain(double gamma, double t_s) const noexcept {
+  const double x = gamma * t_s / p_.rotor_inertia_kg_m2;
+  return x > 0.0 ? -std::expm1(-x) / gamma : t_s / p_.rotor_inertia_kg_m2;
+}
+
+WheelBenchStep::Drive WheelBenchStep::drive_of(WheelFailure failure,
+                                               double voltage_cmd_V) const noexcept {
+  switch (failure) {
+    case WheelFailure::Coasting:
+      return {};  // open windings: i_a = 0, tau_m = 0
+    case WheelFailure::Shorted:
+      return {.k_Nm_s_rad = k_Nm_s_rad_};  // Eq. 4.24 with e_a = 0: tau_m = -Kt Kb Omega / Ra
+    case WheelFailure::Healthy:
+      break;
+  }
+  const double e_a = std::clamp(voltage_cmd_V, -p_.voltage_limit_V, p_.voltage_limit_V);
+  if (!(std::abs(e_a) >= p_.dead_zone_V) || std::isnan(e_a)) {
+    return {};  // inside the dead zone (or NaN command): driver off, windings open
+  }
+  return {.u_Nm = p_.torque_constant_Nm_A * e_a / p_.armature_resistance_ohm,  // Eqs. 4.21, 4.24
+          .k_Nm_s_rad = k_Nm_s_rad_,                                          // Eq. 4.22: e_b = Kb Omega
+          .limited = true};
+}
+
+double WheelBenchStep::after(WheelFailure failure, double wheel_speed_rad_s,
+                             double voltage_cmd_V, double t_s) const noexcept {
+  // Thesis §4.1.6: Eq. 4.26 on a static bench, solved exactly between the events of the header.
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  constexpr int kMaxEvents = 8;  // a step crosses at most 0, the limit and tau_m = 0 above it
+  const Drive d = drive_of(failure, voltage_cmd_V);
+  const double Nc = p_.coulomb_friction_Nm;
+  const double f = p_.viscous_friction_Nm_s_rad;
+  const double L = p_.speed_limit_rad_s;
+  double Omega = wheel_speed_rad_s;
+  for (int event = 0; event < kMaxEvents; ++event) {
+    if (Omega == 0.0 && std::abs(d.u_Nm) <= Nc) return 0.0;  // stiction: it cannot break away
+    const double s = Omega != 0.0 ? sgn(Omega) : sgn(d.u_Nm);
+    const double speed = s * Omega;                       // |Omega|
+    const double tau_m = d.u_Nm - d.k_Nm_s_rad * Omega;  // Eqs. 4.21, 4.24
+    bool motor = true;
+    double boundary = kNone;
+    if (d.limited && speed >= L && tau_m * s > 0.0) {  // the limiter: no torque that spins it faster
+      if (speed > L) {
+        motor = false;  // cut: friction brings it back to the limit
+        boundary = s * L;
+      } else if ((tau_m - Nc * s - f * Omega) * s > 0.0) {
+        return Omega;  // at the limit and driven outward: held there
+      }
+    }
+    const double k = motor ? d.k_Nm_s_rad : 0.0;
+    const double beta = (motor ? d.u_Nm : 0.0) - Nc * s;  // Eq. 4.25: - Nc sgn(Omega)
+    const double gamma = k + f;                           // Eq. 4.25: - f Omega
+    const double rate = beta - gamma * Omega;             // Jw dOmega/dt, Eq. 4.26
+    if (rate == 0.0) return Omega;
+    if (std::isnan(boundary)) {
+      if (rate * s < 0.0) {
+        // Towards 0: reached if the equilibrium beta / gamma lies beyond it (or there is none).
+        if (gamma == 0.0 || beta * s < 0.0) boundary = 0.0;
+        // Braking above the limit: tau_m turns outward at u / k, before the limit.
+        if (motor && d.limited && speed > L && d.u_Nm * s > L * d.k_Nm_s_rad) {
+          boundary = d.u_Nm / d.k_Nm_s_rad;
+        }
+      } else if (d.limited && speed < L && (gamma == 0.0 || beta * s > gamma * L)) {
+        boundary = s * L;  // outwards, and the equilibrium lies beyond the limit
+      }
+    }
+    const auto solution = [&](double t) {
+      const double g = t == dt_s_ ? (k > 0.0 ? gain_driven_dt_ : gain_open_dt_) : gain(gamma, t);
+      return Omega + rate * g;
+    };
+    if (std::isnan(boundary)) return solution(t_s);
+    const double t_b = gamma > 0.0 ? p_.rotor_inertia_kg_m2 / gamma *
+                                         std::log(rate / (beta - gamma * boundary))
+                                   : p_.rotor_inertia_kg_m2 * (boundary - Omega) / beta;
+    if (!(t_b < t_s)) return solution(t_s);
+    Omega = boundary;
+    t_s -= t_b;
+  }
+  return Omega;
+}
+
 double wheel_bench_step(const WheelMotorParams& p, WheelFailure failure, double wheel_speed_rad_s,
                         double voltage_cmd_V, double dt_s) noexcept {
-  // wheel_motor's net torque (Eq. 4.26) without the outputs the step does not use.
-  const auto f = [&](double /*t_s*/, double Omega) {
-    const double tau_m = drive(p, voltage_cmd_V, Omega, failure).motor_torque_Nm;
-    return wheel_accel_rad_s2(p, tau_m - friction_torque_Nm(p, Omega, tau_m), 0.0);
-  };
-  const double old_speed = wheel_speed_rad_s;
-  // k1 is the wheel's acceleration at the start of the step, the one wheel_stops_within_step
-  // would compute again (net torque / Jw - 0 is net torque / Jw exactly).
-  const double accel = f(0.0, old_speed);
-  const double new_speed = Rk4Integrator::step_from(f, 0.0, old_speed, accel, dt_s);
-  // wheel_stops_within_step's conditions, the cheap ones first: a spinning wheel that keeps its
-  // sign and is not decelerating to rest within the step needs no stiction test.
-  const bool crosses_zero = old_speed == 0.0 || (old_speed > 0.0 && new_speed <= 0.0) ||
-                            (old_speed < 0.0 && new_speed >= 0.0);
-  const bool stops = accel * old_speed < 0.0 && std::abs(old_speed) <= std::abs(accel) * dt_s;
-  if ((crosses_zero || stops) && wheel_sticks_at_rest(p, voltage_cmd_V, failure)) {
-    return 0.0;
-  }
-  return new_speed;
+  return WheelBenchStep(p, dt_s)(failure, wheel_speed_rad_s, voltage_cmd_V);
 }
 
 WheelMotorOutput WheelBench::step(double voltage_cmd_V, double dt_s) noexcept {

@@ -100,9 +100,54 @@ bool wheel_sticks_at_rest(const WheelMotorParams& p, double voltage_cmd_V,
 bool wheel_stops_within_step(const WheelMotorParams& p, double voltage_cmd_V, WheelFailure failure,
                              double before_rad_s, double after_rad_s, double dt_s) noexcept;
 
-// One wheel alone on a static bench (body not rotating): RK4 step of length dt_s with the
-// voltage held, then the stiction rule (a wheel crossing or sitting at 0 that cannot break away
-// is put at exactly 0). Returns the new wheel speed.
+// One wheel alone on a static bench (body not rotating), advanced by dt_s with the voltage held
+// (zero-order hold), exactly. Between events Eq. 4.26 is linear in Omega,
+//   Jw dOmega/dt = (Kt e_a / Ra - Nc s) - (Kt Kb / Ra + f) Omega   (Eqs. 4.21, 4.22, 4.24-4.26,
+// s = sgn(Omega); e_a = 0 and no back-emf term in the dead zone or coasting; e_a = 0 with the
+// back-emf term when shorted), whose solution over t is Omega + (beta - gamma Omega) t phi / Jw,
+// phi = (1 - e^-x) / x, x = gamma t / Jw. The events inside a step are solved for, not sampled:
+// Omega reaching 0 (the wheel sticks there if it cannot break away, |tau_m(0)| <= Nc, or
+// continues the other way), reaching the speed limit with the motor pushing outward (the
+// limiter holds it there: the motor torque is cut just above the limit and restored just below,
+// the sliding solution), and, above the limit, the motor torque changing sign. So the result
+// does not depend on how a span of time is cut into steps (against the 1 ms RK4 steps it
+// replaced: docs/performance.md, "simulate speed"). Construct once per (params, dt_s): the
+// decay over a whole step is computed once; a step cut by an event computes its own.
+class WheelBenchStep {
+ public:
+  WheelBenchStep(const WheelMotorParams& p, double dt_s) noexcept;
+
+  // The wheel speed dt_s after wheel_speed_rad_s with voltage_cmd_V held.
+  [[nodiscard]] double operator()(WheelFailure failure, double wheel_speed_rad_s,
+                                  double voltage_cmd_V) const noexcept {
+    return after(failure, wheel_speed_rad_s, voltage_cmd_V, dt_s_);
+  }
+  // The same after t_s instead (any t_s >= 0; t_s = k dt_s is k steps in one).
+  [[nodiscard]] double after(WheelFailure failure, double wheel_speed_rad_s, double voltage_cmd_V,
+                             double t_s) const noexcept;
+
+  [[nodiscard]] const WheelMotorParams& params() const noexcept { return p_; }
+  [[nodiscard]] double dt_s() const noexcept { return dt_s_; }
+
+ private:
+  // Jw dOmega/dt = beta - gamma Omega on one side of 0, as above, for the drive of a step.
+  struct Drive {
+    double u_Nm = 0.0;          // motor torque at Omega = 0: Kt e_a / Ra (0 when not driven)
+    double k_Nm_s_rad = 0.0;    // back-emf slope of the motor torque: Kt Kb / Ra (0 when open)
+    bool limited = false;       // the speed limiter acts (healthy windings, energised)
+  };
+  [[nodiscard]] Drive drive_of(WheelFailure failure, double voltage_cmd_V) const noexcept;
+  // t phi(gamma t / Jw) / Jw: the gain from beta - gamma Omega to the change over t.
+  [[nodiscard]] double gain(double gamma, double t_s) const noexcept;
+
+  WheelMotorParams p_;
+  double dt_s_;
+  double k_Nm_s_rad_;       // Kt Kb / Ra
+  double gain_driven_dt_;   // gain(Kt Kb / Ra + f, dt_s)
+  double gain_open_dt_;     // gain(f, dt_s)
+};
+
+// WheelBenchStep(p, dt_s)(failure, wheel_speed_rad_s, voltage_cmd_V), for a one-off step.
 double wheel_bench_step(const WheelMotorParams& p, WheelFailure failure, double wheel_speed_rad_s,
                         double voltage_cmd_V, double dt_s) noexcept;
 

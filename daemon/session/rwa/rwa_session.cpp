@@ -109,7 +109,8 @@ RwaSession::RwaSession(const RwaRunRequest& request)
       // Lab: each wheel's voltage offset is estimated from its tachometer and taken off its
       // commands (controllers/rwa/wheel_offset_observer.hpp); thesis: off, the law alone copes.
       offset_observer_Hz_(cfg_.offset_observer_Hz.value_or(default_offset_observer_Hz(cfg_))),
-      substeps_(std::max(1, static_cast<int>(std::ceil(1.0 / cfg_.rate_Hz / 0.002)))) {
+      substeps_(std::max(1, static_cast<int>(std::ceil(
+                                1.0 / cfg_.rate_Hz / request.spacecraft_step_s.value_or(kSpacecraftStep_s))))) {
   const double period_s = 1.0 / cfg_.rate_Hz;
   for (int i = 0; i < n_; ++i) {
     offset_observers_.push_back(value_or_throw(

@@ -51,7 +51,17 @@ struct RwaRunRequest {
   std::vector<std::string> board_faults;    // handed to the (emulated) board
   std::string scenario;                     // thesis preset name, for the summary
   bool progress = true;                     // a progress line on stderr
+  // The spacecraft model's RK4 step (at most; a whole number of steps fills each period). Unset:
+  // kSpacecraftStep_s. For step-size studies (bench/rwa_step_study).
+  std::optional<double> spacecraft_step_s;
 };
+
+// The spacecraft's RK4 step in `run` and `simulate` alike: one step a control period up to
+// 50 Hz. From the step-size study in docs/performance.md ("simulate speed"): over 60 s the
+// model alone at 20 ms is within 2e-7 deg of 0.5 ms steps (Eqs. 4.4, 4.7, S-1 with the inputs
+// held over the period), and in the loop the step changes no more than moving the initial
+// attitude by 1e-12 does.
+inline constexpr double kSpacecraftStep_s = 0.02;
 
 // Runs one session into config.out_dir and returns the process exit code:
 // 0 completed, 2 safe stop on a fault (link lost, non-finite value, overspeed, ...),

@@ -231,6 +231,40 @@ TEST(WheelBoardEmulator, WatchdogActsEvenWhenTickedLate) {
   EXPECT_LT(d.board.wheel(0).speed_rad_s, 0.5 * spinning);
 }
 
+// The steps between watchdog and fault edges are taken as one exact step: a board ticked only
+// when a command arrives (every 20 ms), and once a second after the last, gives the speeds of
+// one ticked every physics step, through a bias and a scale edge, a failure and the watchdog
+// trip, to rounding.
+TEST(WheelBoardEmulator, StepsBetweenEventsTakenAsOneGiveTheSpeedsOfOneStepAtATime) {
+  auto config = exact_config();
+  config.faults = {parse_fault_spec("wheel1:bias=0.4@0.3-1.7"), parse_fault_spec("wheel2:scale=0.5@1.1"),
+                   parse_fault_spec("wheel3:fail@2.35")};
+  BoardDriver every_step(config), late(config);
+  const auto compare = [&](const char* when) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double expected = every_step.board.wheel(i).speed_rad_s;
+      EXPECT_NEAR(late.board.wheel(i).speed_rad_s, expected, 1e-9 * std::max(1.0, std::abs(expected)))
+          << "wheel " << i + 1 << " " << when;
+    }
+  };
+  every_step.hello_and_arm();
+  late.hello_and_arm();
+  for (int k = 0; k < 150; ++k) {  // 3 s of commands at 50 Hz
+    const auto command = volts({3.0f, -2.0f, 4.0f - 0.01f * static_cast<float>(k)});
+    every_step.board.on_frame(host_frame(every_step.seq++, command), every_step.now, every_step.out);
+    late.board.on_frame(host_frame(late.seq++, command), late.now, late.out);
+    every_step.idle_for(20ms);
+    late.now += 20ms;
+  }
+  late.board.tick(late.now, late.out);
+  compare("after the commands");
+  every_step.idle_for(1s);  // the watchdog trips 250 ms after the last command
+  late.board.tick(late.now += 1s, late.out);
+  compare("after the watchdog");
+  EXPECT_EQ(late.board.stats().watchdog_trips, 1u);
+  EXPECT_EQ(late.board.physics_time(), every_step.board.physics_time());
+}
+
 TEST(WheelBoardEmulator, ArmStartsTheWatchdog) {
   BoardDriver d(exact_config());
   d.hello_and_arm();

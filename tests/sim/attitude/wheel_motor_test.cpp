@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 namespace hilstation::sim {
 namespace {
@@ -181,33 +182,71 @@ TEST(WheelBench, FullVoltageHoldsWheelAtTheSpeedLimit) {
   EXPECT_GE(bench.wheel_speed_rad_s(), limit * 0.99);
 }
 
-// wheel_bench_step reuses RK4's k1 for the stiction test and tests the sign conditions first: it
-// must give exactly what the plain composition of the header's functions gives.
-TEST(WheelBench, StepIsBitForBitRk4OfEq4_26ThenTheStictionRule) {
-  const auto reference = [](const WheelMotorParams& p, WheelFailure failure, double speed,
-                            double volts, double dt) {
-    const auto f = [&](double, double Omega) {
-      return wheel_accel_rad_s2(p, wheel_motor(p, volts, Omega, failure).net_torque_Nm, 0.0);
-    };
-    const double next = Rk4Integrator::step(f, 0.0, speed, dt);
-    return wheel_stops_within_step(p, volts, failure, speed, next, dt) ? 0.0 : next;
+// The composition of the header's functions integrated by RK4 in steps of h, with the
+// stiction rule after each: the model the exact step replaced, as h -> 0 its reference.
+double fine_rk4_reference(const WheelMotorParams& p, WheelFailure failure, double speed,
+                          double volts, double dt, int steps) {
+  const auto f = [&](double, double Omega) {
+    return wheel_accel_rad_s2(p, wheel_motor(p, volts, Omega, failure).net_torque_Nm, 0.0);
   };
-  int stops = 0;
+  const double h = dt / steps;
+  for (int k = 0; k < steps; ++k) {
+    const double next = Rk4Integrator::step(f, 0.0, speed, h);
+    speed = wheel_stops_within_step(p, volts, failure, speed, next, h) ? 0.0 : next;
+  }
+  return speed;
+}
+
+// Eq. 4.26 solved exactly: through the zero crossings (stick or break away), onto the speed
+// limit and from above it, in every failure mode, it is what RK4 converges to with a fine step.
+TEST(WheelBenchStep, IsTheLimitOfFineRk4OfEq4_26ThroughEveryEvent) {
+  int stops = 0, crossings = 0;
   for (const ModelProfile profile : {ModelProfile::Lab, ModelProfile::Thesis}) {
     const WheelMotorParams p = wheel_motor_params(2, profile);
     for (const WheelFailure failure :
          {WheelFailure::Healthy, WheelFailure::Coasting, WheelFailure::Shorted}) {
-      for (const double speed : {-600.0, -150.0, -0.02, 0.0, 1e-4, 0.3, 80.0, 523.6, 600.0}) {
-        for (const double volts : {-12.0, -1.2, -0.5, 0.0, 1.1, 1.16, 3.0, 9.0, 20.0}) {
-          const double got = wheel_bench_step(p, failure, speed, volts, 1e-3);
-          ASSERT_EQ(got, reference(p, failure, speed, volts, 1e-3))
+      for (const double speed : {-600.0, -150.0, -0.02, 0.0, 1e-4, 0.3, 80.0, 523.0, 523.6, 600.0}) {
+        for (const double volts : {-12.0, -1.2, -0.5, 0.0, 1.1, 1.16, 3.0, 4.6, 9.0, 20.0}) {
+          const double dt = 0.02;
+          const double got = WheelBenchStep(p, dt)(failure, speed, volts);
+          const double reference = fine_rk4_reference(p, failure, speed, volts, dt, 20000);
+          // RK4 hovers within one fine step's change (at most ~7e3 rad/s^2 x 1 us) of an
+          // event; the exact step does not.
+          ASSERT_NEAR(got, reference, 1e-2)
               << static_cast<int>(failure) << " " << speed << " rad/s " << volts << " V";
-          stops += got == 0.0 ? 1 : 0;
+          stops += got == 0.0 && speed != 0.0 ? 1 : 0;
+          crossings += got * speed < 0.0 ? 1 : 0;
         }
       }
     }
   }
-  EXPECT_GT(stops, 10);  // the stiction rule was exercised
+  EXPECT_GT(stops, 10);     // the stiction rule was exercised
+  EXPECT_GT(crossings, 5);  // and the break-away through 0
+}
+
+// Exact, so the result does not depend on how the time is cut into steps: one 20 ms step, 20
+// of 1 ms and 1000 of 20 us agree to rounding, across a zero crossing and onto the limit.
+TEST(WheelBenchStep, DoesNotDependOnHowTheTimeIsCutIntoSteps) {
+  const WheelMotorParams p = wheel_motor_params(1, ModelProfile::Lab);
+  for (const auto& [speed, volts] : {std::pair{300.0, -2.0}, {-40.0, 5.0}, {500.0, 5.0}, {30.0, 0.0}}) {
+    const double whole = WheelBenchStep(p, 0.02)(WheelFailure::Healthy, speed, volts);
+    for (const int pieces : {20, 1000}) {
+      const WheelBenchStep step(p, 0.02 / pieces);
+      double cut = speed;
+      for (int k = 0; k < pieces; ++k) cut = step(WheelFailure::Healthy, cut, volts);
+      EXPECT_NEAR(cut, whole, 1e-9 * std::max(1.0, std::abs(whole))) << speed << " rad/s " << volts << " V";
+    }
+  }
+}
+
+TEST(WheelBenchStep, HoldsTheWheelExactlyAtTheSpeedLimitWhileDrivenOutward) {
+  const WheelMotorParams p;
+  const WheelBenchStep step(p, 1e-3);
+  double speed = 0.0;
+  for (int k = 0; k < 3000; ++k) speed = step(WheelFailure::Healthy, speed, 5.0);
+  EXPECT_EQ(speed, p.speed_limit_rad_s);
+  // Released, it leaves the limit at once: 4 V holds 474 rad/s.
+  EXPECT_LT(step(WheelFailure::Healthy, speed, 4.0), p.speed_limit_rad_s);
 }
 
 TEST(WheelBench, CoastingWheelStopsAndStaysExactlyAtRest) {
