@@ -33,6 +33,7 @@ class BoardRadio {
         h2b_(config, h2b_rng_),
         b2h_(config, b2h_rng_) {
     out_.reserve(16);
+    run_.reserve(protocol::kMaxWireBytes);
   }
   // The directions hold references to their engines.
   BoardRadio(const BoardRadio&) = delete;
@@ -50,9 +51,17 @@ class BoardRadio {
     b2h_.set_fault_origin(origin);
     due_.clear();
     h2b_.pop_due(now, due_);
-    for (const TimedByte& b : due_) {
-      board.receive(std::span<const std::byte>(&b.value, 1), b.at, out_);
-      transmit(b.at);
+    // Handed over in runs that end at a frame delimiter (or at the last byte due), each at the
+    // arrival of its last byte: a board acts on a frame when its delimiter arrives, so this is
+    // what byte-by-byte delivery does, in a call per frame.
+    std::size_t begin = 0;
+    for (std::size_t k = 0; k < due_.size(); ++k) {
+      if (due_[k].value != std::byte{0} && k + 1 < due_.size()) continue;
+      run_.clear();
+      for (std::size_t j = begin; j <= k; ++j) run_.push_back(due_[j].value);
+      board.receive(std::span<const std::byte>(run_), due_[k].at, out_);
+      transmit(due_[k].at);
+      begin = k + 1;
     }
     board.tick(now, out_);
     transmit(now);
@@ -90,6 +99,7 @@ class BoardRadio {
   LinkImpairment b2h_;
   std::vector<protocol::Frame> out_;
   std::vector<TimedByte> due_;
+  std::vector<std::byte> run_;  // the bytes of one run of due_
 };
 
 }  // namespace hilstation::daemon

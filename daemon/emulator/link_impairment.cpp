@@ -18,6 +18,8 @@ LinkImpairmentConfig radio_link_config(const RadioOptions& radio, double baud_Bd
 
 LinkImpairment::LinkImpairment(LinkImpairmentConfig config, std::mt19937_64& rng)
     : config_(std::move(config)), rng_(rng) {
+  // Only the link faults act here; looked up for every byte.
+  std::erase_if(config_.faults, [](const FaultSpec& f) { return f.target != FaultTarget::Link; });
   byte_time_ = config_.baud_rate_Bd > 0.0
                    ? std::chrono::nanoseconds{static_cast<std::int64_t>(
                          std::llround(1e9 * config_.bits_per_byte / config_.baud_rate_Bd))}
@@ -28,7 +30,7 @@ LinkImpairment::Effective LinkImpairment::effective_at(timing::TimePoint t) cons
   Effective e{.loss = config_.loss_probability,
               .corrupt = config_.corrupt_probability,
               .latency = config_.latency};
-  if (!fault_origin_) return e;
+  if (!fault_origin_ || config_.faults.empty()) return e;
   const double t_s = timing::to_s(t - *fault_origin_);
   for (const FaultSpec& f : config_.faults) {
     if (f.target != FaultTarget::Link || !f.active_at(t_s)) continue;
@@ -60,12 +62,15 @@ bool LinkImpairment::draw(double probability) {
 }
 
 void LinkImpairment::push(std::span<const std::byte> bytes, timing::TimePoint now) {
+  // Without a link fault to time, every byte sees the same impairment: looked up once.
+  const bool timeless = !fault_origin_ || config_.faults.empty();
+  const Effective base = effective_at(now);
   for (const std::byte b : bytes) {
     ++stats_.bytes_in;
     const timing::TimePoint start = line_free_ ? std::max(now, *line_free_) : now;
     const timing::TimePoint done = start + byte_time_;
     line_free_ = done;
-    const Effective e = effective_at(start);
+    const Effective e = timeless ? base : effective_at(start);
     const bool delimiter = b == std::byte{0};
     if (!in_frame_ && !delimiter) {  // first byte of a frame: its fate and its jitter
       in_frame_ = true;

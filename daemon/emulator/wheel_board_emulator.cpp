@@ -78,11 +78,23 @@ double WheelBoardEmulator::voltage_of(const Wheel& wheel) const noexcept {
   return wheel.command_V + wheel.bias_V;     // wheelN:bias adds to the command
 }
 
-void WheelBoardEmulator::step_physics() {
+void WheelBoardEmulator::step_physics(timing::TimePoint now) {
   const timing::TimePoint t0 = physics_time_;
   check_watchdog(t0);
   update_faults(t0);
-  auto& sample = history_[(physics_steps_ + 1) % history_.size()];
+  // The steps from here see the same voltages, failures and scales until the next watchdog or
+  // fault event: as the bench wheel is solved exactly, they are one step of their total length
+  // (the speeds of one step at a time, to rounding). It ends one step short of the event (for
+  // the rounding of the fault times) and leaves the samples a delayed tachometer can read, the
+  // last history_.size() - 1 steps before `now`, to single steps.
+  const auto delayed = config_.tach_delay.count() == 0 ? 0 : static_cast<std::int64_t>(history_.size() - 1);
+  std::int64_t steps = (now - t0) / physics_period_ - delayed;
+  if (const auto change = next_input_change()) {
+    steps = std::min(steps, (*change - t0) / physics_period_ - 1);
+  }
+  steps = std::max<std::int64_t>(steps, 1);
+  const double t_s = physics_dt_s_ * static_cast<double>(steps);
+  auto& sample = history_[(physics_steps_ + static_cast<std::uint64_t>(steps)) % history_.size()];
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
     Wheel& wheel = wheels_[i];
     wheel.applied_V = voltage_of(wheel);
@@ -92,11 +104,12 @@ void WheelBoardEmulator::step_physics() {
       wheel.bench = sim::WheelBenchStep(params, physics_dt_s_);
       wheel.bench_scale = wheel.scale;
     }
-    wheel.speed_rad_s = wheel.bench(wheel.failure, wheel.speed_rad_s, wheel.applied_V);
+    wheel.speed_rad_s = steps == 1 ? wheel.bench(wheel.failure, wheel.speed_rad_s, wheel.applied_V)
+                                   : wheel.bench.after(wheel.failure, wheel.speed_rad_s, wheel.applied_V, t_s);
     sample[i] = wheel.speed_rad_s;
   }
-  physics_time_ = t0 + physics_period_;
-  ++physics_steps_;
+  physics_time_ = t0 + steps * physics_period_;
+  physics_steps_ += static_cast<std::uint64_t>(steps);
 }
 
 std::optional<timing::TimePoint> WheelBoardEmulator::next_input_change() const noexcept {
@@ -113,29 +126,6 @@ std::optional<timing::TimePoint> WheelBoardEmulator::next_input_change() const n
     if (f.end_s) consider(*f.end_s);
   }
   return next;
-}
-
-void WheelBoardEmulator::repeat_step(timing::TimePoint now) {
-  // The steps that follow one which resolved the watchdog and the fault edges at its start see
-  // the same voltages, failures and scales until the next of those events: as the bench wheel
-  // is solved exactly, they are one step of their total length (the same speeds to rounding).
-  // One step short of the event, for the rounding of the fault times; the last
-  // history_.size() - 1 steps before `now` are left to step_physics(), for the tachometer.
-  std::int64_t steps = (now - physics_time_) / physics_period_ -
-                       static_cast<std::int64_t>(history_.size() - 1);
-  if (const auto change = next_input_change()) {
-    steps = std::min(steps, (*change - physics_time_) / physics_period_ - 1);
-  }
-  if (steps < 2) return;
-  const double t_s = physics_dt_s_ * static_cast<double>(steps);
-  auto& sample = history_[(physics_steps_ + static_cast<std::uint64_t>(steps)) % history_.size()];
-  for (std::size_t i = 0; i < wheels_.size(); ++i) {
-    Wheel& wheel = wheels_[i];
-    wheel.speed_rad_s = wheel.bench.after(wheel.failure, wheel.speed_rad_s, wheel.applied_V, t_s);
-    sample[i] = wheel.speed_rad_s;
-  }
-  physics_time_ += steps * physics_period_;
-  physics_steps_ += static_cast<std::uint64_t>(steps);
 }
 
 bool WheelBoardEmulator::quiescent() const noexcept {
@@ -159,10 +149,7 @@ void WheelBoardEmulator::advance_to(timing::TimePoint now) {
     physics_steps_ += static_cast<std::uint64_t>(steps);
     for (auto& wheel : wheels_) wheel.applied_V = voltage_of(wheel);
   }
-  while (physics_time_ + physics_period_ <= now) {
-    step_physics();
-    repeat_step(now);
-  }
+  while (physics_time_ + physics_period_ <= now) step_physics(now);
   check_watchdog(now);
   update_faults(now);
 }

@@ -10,8 +10,8 @@
 // lazily: before any input is handled or output produced, the physics is caught up to `now` in
 // whole fixed steps. The result is the same as a loop waking at
 // physics_rate_Hz, without the wake-ups. Watchdog expiry and fault edges are resolved at the
-// physics step where they fall, however late tick() is called; the steps between them (and
-// before the last tachometer samples) are taken as one exact step of their total length.
+// physics step where they fall, however late tick() is called; the steps between them (but
+// the tachometer's delayed samples) are taken as one exact step of their total length.
 //
 // Board rules (docs/emulator.md "Board rules"; the common ones live in daemon/emulator/board_core.hpp):
 //   * frames for another board id are ignored; broadcast (255) frames are taken, and so is a
@@ -115,8 +115,8 @@ class WheelBoardEmulator final : public BoardCore {
   [[nodiscard]] BoardStats& stats_storage() noexcept override { return stats_; }
 
   [[nodiscard]] bool quiescent() const noexcept;
-  void step_physics();
-  void repeat_step(timing::TimePoint now);
+  // Steps from the last physics step towards `now`: one step, or as many as repeat its inputs.
+  void step_physics(timing::TimePoint now);
   // The earliest time after the last physics step at which the physics' inputs can change
   // without a frame: the watchdog (next_deadline()) and the wheel faults' edges.
   [[nodiscard]] std::optional<timing::TimePoint> next_input_change() const noexcept;
