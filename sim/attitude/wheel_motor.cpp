@@ -5,7 +5,6 @@
 #include <cassert>
 #include <cmath>
 
-
 namespace hilstation::sim {
 namespace {
 
@@ -27,8 +26,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 double sgn(double x) noexcept { return x > 0.0 ? 1.0 : (x < 0.0 ? -1.0 : 0.0); }  // FLAG-5
 
 // Steps 1-3 of the header: saturation, dead zone, limiter; fills voltage, current, tau_m.
-// Inline: the bench wheel's RK4 evaluates it five times a physics step, 20 000 times a second
-// of a simulated four-wheel session.
+// Inline: the voltage-driven spacecraft's RK4 evaluates it for every wheel at every stage.
 inline WheelMotorOutput drive(const WheelMotorParams& p, double voltage_cmd_V, double Omega,
                        WheelFailure failure) noexcept {
   WheelMotorOutput out;
@@ -145,21 +143,13 @@ double WheelBenchStep::gain(double gamma, double t_s) const noexcept {
 
 WheelBenchStep::Drive WheelBenchStep::drive_of(WheelFailure failure,
                                                double voltage_cmd_V) const noexcept {
-  switch (failure) {
-    case WheelFailure::Coasting:
-      return {};  // open windings: i_a = 0, tau_m = 0
-    case WheelFailure::Shorted:
-      return {.k_Nm_s_rad = k_Nm_s_rad_};  // Eq. 4.24 with e_a = 0: tau_m = -Kt Kb Omega / Ra
-    case WheelFailure::Healthy:
-      break;
-  }
-  const double e_a = std::clamp(voltage_cmd_V, -p_.voltage_limit_V, p_.voltage_limit_V);
-  if (!(std::abs(e_a) >= p_.dead_zone_V) || std::isnan(e_a)) {
-    return {};  // inside the dead zone (or NaN command): driver off, windings open
-  }
-  return {.u_Nm = p_.torque_constant_Nm_A * e_a / p_.armature_resistance_ohm,  // Eqs. 4.21, 4.24
-          .k_Nm_s_rad = k_Nm_s_rad_,                                          // Eq. 4.22: e_b = Kb Omega
-          .limited = true};
+  // tau_m = u - k Omega (Eqs. 4.21, 4.22, 4.24): u from the drive at rest (saturation, dead zone),
+  // k = Kt Kb / Ra while the windings carry current (driven, or shorted: e_a = 0).
+  const WheelMotorOutput at_rest = drive(p_, voltage_cmd_V, 0.0, failure);
+  const bool back_emf = at_rest.windings_energised || failure == WheelFailure::Shorted;
+  return {.u_Nm = at_rest.motor_torque_Nm,
+          .k_Nm_s_rad = back_emf ? k_Nm_s_rad_ : 0.0,
+          .limited = at_rest.windings_energised};
 }
 
 double WheelBenchStep::after(WheelFailure failure, double wheel_speed_rad_s,
