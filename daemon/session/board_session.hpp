@@ -130,10 +130,13 @@ class BoardSession : public SessionBody {
   // frames every `link_every` cycles: a histogram pass), the row to the recorder and to the
   // progress line.
   void publish(Record& rec, const CycleTick& tick, std::uint64_t link_every) noexcept {
-    if (const auto snap = loop_live_ ? loop_live_->try_get() : std::nullopt) {
+    // The scheduler publishes its statistics every publish_every_cycles: read when they change.
+    if (const auto snap = loop_live_ ? loop_live_->try_get_newer(loop_generation_) : std::nullopt) {
+      loop_generation_ = snap->generation;
       overruns_seen_ = snap->value.overruns;
-      rec.exec_time_us = snap->value.execution.max_us;
+      exec_time_seen_us_ = snap->value.execution.max_us;
     }
+    rec.exec_time_us = exec_time_seen_us_;
     rec.wake_latency_us =
         timing::to_us(tick.now - (start_ + static_cast<std::int64_t>(tick.index) * period_));
     rec.overruns = overruns_seen_;
@@ -190,7 +193,9 @@ class BoardSession : public SessionBody {
   } words_;
   const drivers::LatestValue<TimingSnapshot>* loop_live_ = nullptr;
   drivers::LatestValue<Record> live_;
+  std::uint64_t loop_generation_ = 0;  // of the newest loop snapshot read
   std::uint64_t overruns_seen_ = 0;
+  double exec_time_seen_us_ = 0.0;
   std::uint64_t link_rx_frames_ = 0;
 };
 

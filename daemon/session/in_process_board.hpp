@@ -59,6 +59,7 @@ class InProcessBoard {
     const auto encoded =
         protocol::encode({.board_id = board_id_, .seq = seq, .message = std::move(message)});
     if (encoded) radio_.from_host(encoded->view(), now);
+    sent_since_advance_ = true;
     sent_at_[seq % sent_at_.size()] = {seq, now};
     return seq;
   }
@@ -103,6 +104,10 @@ class InProcessBoard {
   // Every other call does this first; the SAFE bench's camera calls it before each frame, so
   // that the platform it renders has seen every command due by then.
   void advance(timing::TimePoint now) {
+    // Again at the same time with nothing sent since: nothing can be due that was not already.
+    if (now == last_now_ && exchanged_ && !sent_since_advance_) return;
+    exchanged_ = true;
+    sent_since_advance_ = false;
     for (const TimedByte& b : radio_.exchange(board_, now)) {
       if (decoder_.push(b.value, frame_) != protocol::DecodeStatus::Frame) continue;
       if (const auto* s = std::get_if<protocol::BoardStatus>(&frame_.message)) {
@@ -153,6 +158,8 @@ class InProcessBoard {
   std::uint64_t generation_ = 0;
   std::uint16_t seq_ = 0;
   timing::TimePoint last_now_{};
+  bool exchanged_ = false;           // advance() has run the exchange once
+  bool sent_since_advance_ = false;  // send() put bytes on the radio since the last exchange
 };
 
 }  // namespace hilstation::daemon
