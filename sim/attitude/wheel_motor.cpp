@@ -209,14 +209,9 @@ double WheelBenchStep::after(WheelFailure failure, double wheel_speed_rad_s,
   return Omega;
 }
 
-double wheel_bench_step(const WheelMotorParams& p, WheelFailure failure, double wheel_speed_rad_s,
-                        double voltage_cmd_V, double dt_s) noexcept {
-  return WheelBenchStep(p, dt_s)(failure, wheel_speed_rad_s, voltage_cmd_V);
-}
-
 WheelMotorOutput WheelBench::step(double voltage_cmd_V, double dt_s) noexcept {
   const WheelMotorOutput out = wheel_motor(params_, voltage_cmd_V, wheel_speed_rad_s_, failure_);
-  wheel_speed_rad_s_ = wheel_bench_step(params_, failure_, wheel_speed_rad_s_, voltage_cmd_V, dt_s);
+  wheel_speed_rad_s_ = WheelBenchStep(params_, dt_s)(failure_, wheel_speed_rad_s_, voltage_cmd_V);
   return out;
 }
 

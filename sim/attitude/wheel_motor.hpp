@@ -126,9 +126,6 @@ class WheelBenchStep {
   [[nodiscard]] double after(WheelFailure failure, double wheel_speed_rad_s, double voltage_cmd_V,
                              double t_s) const noexcept;
 
-  [[nodiscard]] const WheelMotorParams& params() const noexcept { return p_; }
-  [[nodiscard]] double dt_s() const noexcept { return dt_s_; }
-
  private:
   // Jw dOmega/dt = beta - gamma Omega on one side of 0, as above, for the drive of a step.
   struct Drive {
@@ -147,11 +144,7 @@ class WheelBenchStep {
   double gain_open_dt_;     // gain(f, dt_s)
 };
 
-// WheelBenchStep(p, dt_s)(failure, wheel_speed_rad_s, voltage_cmd_V), for a one-off step.
-double wheel_bench_step(const WheelMotorParams& p, WheelFailure failure, double wheel_speed_rad_s,
-                        double voltage_cmd_V, double dt_s) noexcept;
-
-// Stateful convenience wrapper around wheel_bench_step for the wheel-board emulator.
+// Stateful convenience wrapper around WheelBenchStep: one wheel stepped by varying dt_s.
 class WheelBench {
  public:
   explicit WheelBench(const WheelMotorParams& params, double wheel_speed_rad_s = 0.0) noexcept
