@@ -23,9 +23,7 @@ WheelBoardEmulator::WheelBoardEmulator(WheelBoardConfig config, std::mt19937_64&
   assert(config_.tach_delay.count() >= 0);
   wheels_.reserve(config_.wheels.size());
   for (const auto& params : config_.wheels) {
-    Wheel wheel;
-    wheel.params = params;
-    wheels_.push_back(wheel);
+    wheels_.emplace_back(params, physics_dt_s_);
   }
   const auto delay_steps = static_cast<std::size_t>(config_.tach_delay / physics_period_);
   history_.assign(delay_steps + 2, std::array<double, protocol::kMaxWheels>{});
@@ -80,28 +78,60 @@ double WheelBoardEmulator::voltage_of(const Wheel& wheel) const noexcept {
   return wheel.command_V + wheel.bias_V;     // wheelN:bias adds to the command
 }
 
-void WheelBoardEmulator::step_physics() {
+void WheelBoardEmulator::step_physics(timing::TimePoint now) {
   const timing::TimePoint t0 = physics_time_;
   check_watchdog(t0);
   update_faults(t0);
-  auto& sample = history_[(physics_steps_ + 1) % history_.size()];
+  // The steps from here see the same voltages, failures and scales until the next watchdog or
+  // fault event: as the bench wheel is solved exactly, they are one step of their total length
+  // (the speeds of one step at a time, to rounding). It ends one step short of the event (for
+  // the rounding of the fault times) and leaves the samples a delayed tachometer can read, the
+  // last history_.size() - 1 steps before `now`, to single steps.
+  const auto delayed = config_.tach_delay.count() == 0 ? 0 : static_cast<std::int64_t>(history_.size() - 1);
+  std::int64_t steps = (now - t0) / physics_period_ - delayed;
+  if (const auto change = next_input_change()) {
+    steps = std::min(steps, (*change - t0) / physics_period_ - 1);
+  }
+  steps = std::max<std::int64_t>(steps, 1);
+  const double t_s = physics_dt_s_ * static_cast<double>(steps);
+  auto& sample = history_[(physics_steps_ + static_cast<std::uint64_t>(steps)) % history_.size()];
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
     Wheel& wheel = wheels_[i];
     wheel.applied_V = voltage_of(wheel);
-    sim::WheelMotorParams params = wheel.params;
-    params.torque_constant_Nm_A *= wheel.scale;  // wheelN:scale: G times the motor torque
-    wheel.speed_rad_s = sim::wheel_bench_step(params, wheel.failure, wheel.speed_rad_s,
-                                              wheel.applied_V, physics_dt_s_);
+    if (wheel.scale != wheel.bench_scale) {  // a scale fault's edge
+      sim::WheelMotorParams params = wheel.params;
+      params.torque_constant_Nm_A *= wheel.scale;  // wheelN:scale: G times the motor torque
+      wheel.bench = sim::WheelBenchStep(params, physics_dt_s_);
+      wheel.bench_scale = wheel.scale;
+    }
+    wheel.speed_rad_s = steps == 1 ? wheel.bench(wheel.failure, wheel.speed_rad_s, wheel.applied_V)
+                                   : wheel.bench.after(wheel.failure, wheel.speed_rad_s, wheel.applied_V, t_s);
     sample[i] = wheel.speed_rad_s;
   }
-  physics_time_ = t0 + physics_period_;
-  ++physics_steps_;
+  physics_time_ = t0 + steps * physics_period_;
+  physics_steps_ += static_cast<std::uint64_t>(steps);
+}
+
+std::optional<timing::TimePoint> WheelBoardEmulator::next_input_change() const noexcept {
+  std::optional<timing::TimePoint> next = next_deadline();  // the watchdog (and the reports)
+  const auto origin = fault_origin();
+  if (!has_wheel_faults_ || !origin) return next;
+  const auto consider = [&](double t_s) {
+    const timing::TimePoint t = *origin + timing::from_s(t_s);
+    if (t > physics_time_ && (!next || t < *next)) next = t;
+  };
+  for (const FaultSpec& f : config_.faults) {
+    if (f.target != FaultTarget::Wheel) continue;
+    consider(f.start_s);
+    if (f.end_s) consider(*f.end_s);
+  }
+  return next;
 }
 
 bool WheelBoardEmulator::quiescent() const noexcept {
   // Nothing can move before the next frame: 0 V is held by the board (disarmed or watchdog) and
   // every wheel is at rest, so any fault edge in between (bias, scale, fail, short, stuck at
-  // 0 V) leaves every wheel at exactly 0 (the stiction rule of sim::wheel_bench_step).
+  // 0 V) leaves every wheel at exactly 0 (the stiction rule of sim::WheelBenchStep).
   if (following_commands()) return false;
   return std::all_of(wheels_.begin(), wheels_.end(), [](const Wheel& w) {
     return w.speed_rad_s == 0.0 && (!w.stuck_V || *w.stuck_V == 0.0);
@@ -119,7 +149,7 @@ void WheelBoardEmulator::advance_to(timing::TimePoint now) {
     physics_steps_ += static_cast<std::uint64_t>(steps);
     for (auto& wheel : wheels_) wheel.applied_V = voltage_of(wheel);
   }
-  while (physics_time_ + physics_period_ <= now) step_physics();
+  while (physics_time_ + physics_period_ <= now) step_physics(now);
   check_watchdog(now);
   update_faults(now);
 }
