@@ -177,7 +177,9 @@ class ConsoleServer::Impl::WsClient : public std::enable_shared_from_this<WsClie
 
   void on_sample(double t_s, const std::vector<double>& values) {
     if (subscriptions_ == 0 || t_s < next_due_s_) return;
-    next_due_s_ = std::max(next_due_s_ + server_.sample_period_s_, t_s);
+    // Never two sends closer than the period; a late row takes the next slot, not two.
+    next_due_s_ = std::isfinite(next_due_s_) ? std::max(next_due_s_ + server_.sample_period_s_, t_s)
+                                             : t_s + server_.sample_period_s_;
     ordered_json batch = ordered_json::array();
     for (std::size_t k = 0; k < values.size(); ++k) {
       if (!subscribed_[k]) continue;
@@ -234,6 +236,8 @@ class ConsoleServer::Impl::WsClient : public std::enable_shared_from_this<WsClie
         indices.push_back(*k);
       }
       const bool on = std::string_view(verb) == "subscribe";
+      // A client that had nothing subscribed starts its rate afresh (no burst from an old slot).
+      if (subscriptions_ == 0) next_due_s_ = -std::numeric_limits<double>::infinity();
       for (const std::size_t k : indices) {
         if (subscribed_[k] != on) subscriptions_ += on ? 1 : -1;
         subscribed_[k] = on;

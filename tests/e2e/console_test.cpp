@@ -146,7 +146,7 @@ TEST(Console, AWebSocketClientGetsItsKeysAtTheConsoleRateAndTheEvents) {
   // 20 Hz at most per key ([console] rate_hz default) of session time, from a 50 Hz loop.
   ASSERT_GE(euler.size(), 20u);
   const double span_s = euler.back()["t"].get<double>() - euler.front()["t"].get<double>();
-  EXPECT_LE(static_cast<double>(euler.size() - 1), 20.0 * span_s + 1.0);
+  EXPECT_LE(static_cast<double>(euler.size() - 1), 20.0 * span_s + 1e-6);
   EXPECT_GE(static_cast<double>(euler.size() - 1), 15.0 * span_s);  // 16.7-20 Hz from 50 Hz rows
   EXPECT_EQ(wheel.size(), euler.size());
   for (std::size_t i = 1; i < euler.size(); ++i) {
@@ -267,9 +267,14 @@ TEST(Console, TwentyReadingClientsAndAStalledOneLoseTheSessionNothing) {
     ASSERT_GE(times[i].size(), 40u) << "reader " << i;  // 20 Hz over 8 s of session: 160
     // At most console.rate_hz (20) per second of session time, however late they were read.
     const double span_s = times[i].back() - times[i].front();
-    EXPECT_LE(static_cast<double>(times[i].size() - 1), 20.0 * span_s + 1.0) << "reader " << i;
+    EXPECT_LE(static_cast<double>(times[i].size() - 1), 20.0 * span_s + 1e-6) << "reader " << i;
   }
+#if !defined(__SANITIZE_ADDRESS__)  // ASan keeps up to 256 MB of freed memory in quarantine
   EXPECT_LT(rss_end - rss_start, 20 * 1024) << rss_start << " -> " << rss_end << " KiB";
+#else
+  (void)rss_start;
+  (void)rss_end;
+#endif
   EXPECT_EQ(http_get(s.port, "/api/status").json()["console"]["clients"], 21);
   EXPECT_EQ(s.daemon->wait(60s), 0);
   const json summary = read_summary(s.run_dir);
