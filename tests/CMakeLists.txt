@@ -40,7 +40,15 @@ hilstation_tests(firmware unit hilstation_firmware_ports_host hilstation_protoco
 # The bench that runs a C board on the host port with protocol/ as the host side.
 target_sources(firmware_tests PRIVATE firmware/firmware_test_support.cpp)
 hilstation_tests(daemon unit hilstation_daemon_cli)
-hilstation_tests(e2e e2e hilstation_daemon_cli EXCLUDE "CampaignOnSlurm.*:Campaign.*:CampaignReport.*")
+# The tests that judge real-time control bands (settling, tail, chatter, the offset estimate) and
+# the console's heavy load tests hold one lock: two band sessions side by side on the 2-core CI
+# machine missed their bands (chatter 0.043 against 0.04 and an offset peak of 0.151 V against
+# 0.1 +- 0.03 V for 4.68 while 4.69 ran beside it); the other tests still run beside them.
+set(realtime_band_tests "Configurations/FaultFreeSession.*:Scenarios/ThesisFaultSession.*:ImpairedLink.RidesThroughLossCorruptionAndAShortOutage:SafeSession.FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedSettlesFirst:Console.TwentyReadingClientsAndAStalledOneLoseTheSessionNothing:Console.AClientThatNeverReadsLosesItsOldestMessagesAndTheSessionRunsOn")
+hilstation_tests(e2e e2e hilstation_daemon_cli
+                 EXCLUDE "CampaignOnSlurm.*:Campaign.*:CampaignReport.*:${realtime_band_tests}")
+gtest_discover_tests(e2e_tests TEST_FILTER "${realtime_band_tests}" DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS e2e RESOURCE_LOCK realtime_bands)
 
 # A campaign keeps every core busy (its pool, or the Slurm tasks): alone, so that it never shares
 # the machine with the real-time HIL sessions, whose control bands it would disturb (an offset
