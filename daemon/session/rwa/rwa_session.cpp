@@ -126,7 +126,10 @@ RwaSession::RwaSession(const RwaRunRequest& request)
       // commands (controllers/rwa/wheel_offset_observer.hpp); thesis: off, the law alone copes.
       offset_observer_Hz_(cfg_.offset_observer_Hz.value_or(default_offset_observer_Hz(cfg_))),
       substeps_(std::max(1, static_cast<int>(std::ceil(
-                                1.0 / cfg_.rate_Hz / request.spacecraft_step_s.value_or(kSpacecraftStep_s))))),
+                                1.0 / cfg_.rate_Hz /
+                                request.spacecraft_step_s.value_or(request.mode == SessionMode::Simulate
+                                                                       ? kSpacecraftStep_s
+                                                                       : kHilSpacecraftStep_s))))),
       // 10 % of the torque rating about the stiffest axis by default: the feedback keeps the rest.
       slew_limits_{.rate_rad_s = cfg_.guidance.slew_rate_rad_s,
                    .accel_rad_s2 = cfg_.guidance.slew_accel_rad_s2.value_or(

@@ -53,16 +53,21 @@ struct RwaRunRequest {
   std::string scenario;                     // thesis preset name, for the summary
   bool progress = true;                     // a progress line on stderr
   // The spacecraft model's RK4 step (at most; a whole number of steps fills each period). Unset:
-  // kSpacecraftStep_s. For step-size studies (bench/rwa_step_study).
+  // kSpacecraftStep_s in simulate, kHilSpacecraftStep_s in HIL. For step-size studies
+  // (bench/rwa_step_bench).
   std::optional<double> spacecraft_step_s;
 };
 
-// The spacecraft's RK4 step in `run` and `simulate` alike: one step a control period up to
-// 50 Hz. From the step-size study in docs/performance.md ("simulate speed"): over 60 s the
-// model alone at 20 ms is within 2e-7 deg of 0.5 ms steps (Eqs. 4.4, 4.7, S-1 with the inputs
-// held over the period), and in the loop the step changes no more than moving the initial
-// attitude by 1e-12 does.
+// The spacecraft's RK4 step in `simulate`: one step a control period up to 50 Hz. From the
+// step-size study in docs/performance.md ("simulate speed"): over 60 s the model alone at 20 ms
+// is within 2e-7 deg of 0.5 ms steps (Eqs. 4.4, 4.7, S-1 with the inputs held over the period),
+// and in the loop the step changes no more than moving the initial attitude by 1e-12 does.
 inline constexpr double kSpacecraftStep_s = 0.02;
+// In `run` (HIL) the step stays at 2 ms: with one 20 ms step, the emulated 4.68 session missed
+// its bands in 3 runs of 3 (chatter 0.043-0.046 against 0.04, offset estimate peak 0.15 V against
+// 0.1 +- 0.03 V; docs/performance.md "RWA HIL sessions against the emulator") and held them at
+// 2 ms; the HIL loop has microseconds to spare for the ten steps.
+inline constexpr double kHilSpacecraftStep_s = 0.002;
 
 // Runs one session into config.out_dir and returns the process exit code:
 // 0 completed, 2 safe stop on a fault (link lost, non-finite value, overspeed, ...),
