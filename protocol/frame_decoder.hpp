@@ -55,6 +55,9 @@ class FrameDecoder {
     }
   }
 
+  // A valid frame that reached this end already decoded (an in-process radio that carries frames
+  // whole, daemon/emulator/board_radio.hpp): counted as push() counts one.
+  void count_whole_frame() noexcept { ++stats_.frames; }
   [[nodiscard]] const DecoderStats& stats() const noexcept { return stats_; }
   // Bytes of a frame still waiting for its delimiter (at end of input: an incomplete frame).
   [[nodiscard]] std::uint64_t pending_bytes() const noexcept { return size_ + overflow_bytes_; }

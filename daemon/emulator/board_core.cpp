@@ -113,6 +113,13 @@ void BoardCore::receive(std::span<const std::byte> bytes, timing::TimePoint now,
   stats_storage().decoder = decoder_.stats();
 }
 
+void BoardCore::receive_whole(const protocol::Frame& frame, timing::TimePoint now,
+                              std::vector<protocol::Frame>& out) {
+  decoder_.count_whole_frame();
+  stats_storage().decoder = decoder_.stats();
+  on_frame(frame, now, out);
+}
+
 bool BoardCore::accepts(const protocol::Frame& frame) const noexcept {
   const bool hello_to_any = std::holds_alternative<protocol::Hello>(frame.message) &&
                             frame.board_id == protocol::kHostBoardId;  // "who is there?"

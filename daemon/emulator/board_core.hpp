@@ -82,6 +82,9 @@ class BoardCore {
   // Decodes wire bytes that arrived at `now`; each valid frame goes to on_frame(). Frames to
   // transmit are appended to `out`.
   void receive(std::span<const std::byte> bytes, timing::TimePoint now, std::vector<protocol::Frame>& out);
+  // A frame that arrived whole at `now` (BoardRadio::Carriage::Frames): counted by the decoder
+  // as receive() counts it, then handled as receive() handles it.
+  void receive_whole(const protocol::Frame& frame, timing::TimePoint now, std::vector<protocol::Frame>& out);
 
   // One decoded frame that arrived at `now`.
   void on_frame(const protocol::Frame& frame, timing::TimePoint now, std::vector<protocol::Frame>& out);

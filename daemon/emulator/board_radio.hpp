@@ -6,8 +6,16 @@
 // `now`, then the bytes due on the host's side handed back. Each direction is a LinkImpairment
 // with its own stream of the seed (streams 2 and 3).
 //
-// Board: anything with receive(bytes, at, out), tick(now, out) and fault_origin().
+// Board: anything with receive(bytes, at, out), tick(now, out) and fault_origin(); for
+// exchange_whole() also receive_whole(frame, at, out).
+//
+// On a link that keeps frames whole (keeps_frames_whole(config): no corruption, no link fault)
+// an in-process radio can skip the bytes (Carriage::Frames): from_host_whole() and exchange_whole() carry
+// each frame as it was sent, arriving when its trailing delimiter would, with the same draws of
+// the seed, so a session runs the same as over the bytes (tests/daemon/emulator/
+// board_radio_test.cpp) without encoding every frame into a byte queue and decoding it back.
 
+#include <cassert>
 #include <cstdint>
 #include <optional>
 #include <random>
@@ -15,6 +23,7 @@
 #include <vector>
 
 #include "daemon/emulator/link_impairment.hpp"
+#include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/messages.hpp"
 #include "timing/clock.hpp"
@@ -25,15 +34,31 @@ namespace hilstation::daemon {
 // that a run is reproducible from the seed whatever the interleaving of events.
 [[nodiscard]] std::mt19937_64 emulator_engine(std::uint64_t seed, std::uint64_t stream);
 
+// A frame and when it arrives.
+struct TimedFrame {
+  timing::TimePoint at;
+  protocol::Frame frame;
+};
+
 class BoardRadio {
  public:
-  BoardRadio(const LinkImpairmentConfig& config, std::uint64_t seed)
+  // What goes on the radio: the bytes of the frames, or (keeps_frames_whole(config) only) the
+  // frames whole.
+  enum class Carriage : std::uint8_t { Bytes, Frames };
+
+  BoardRadio(const LinkImpairmentConfig& config, std::uint64_t seed,
+             Carriage carriage = Carriage::Bytes)
       : h2b_rng_(emulator_engine(seed, 2)),
         b2h_rng_(emulator_engine(seed, 3)),
         h2b_(config, h2b_rng_),
-        b2h_(config, b2h_rng_) {
+        b2h_(config, b2h_rng_),
+        whole_(carriage == Carriage::Frames) {
+    assert(!whole_ || keeps_frames_whole(config));
     out_.reserve(16);
     run_.reserve(protocol::kMaxWireBytes);
+    h2b_frames_.reserve(16);
+    b2h_frames_.reserve(16);
+    due_frames_.reserve(16);
   }
   // The directions hold references to their engines.
   BoardRadio(const BoardRadio&) = delete;
@@ -70,6 +95,31 @@ class BoardRadio {
     return due_;
   }
 
+  [[nodiscard]] Carriage carriage() const noexcept { return whole_ ? Carriage::Frames : Carriage::Bytes; }
+
+  // A frame the host sent at `now`, whole, onto the host -> board direction (Carriage::Frames
+  // only); false when the protocol refuses to encode it, as from_host() then gets no bytes.
+  bool from_host_whole(const protocol::Frame& frame, timing::TimePoint now) {
+    return push_whole(h2b_, h2b_frames_, frame, now);
+  }
+
+  // exchange() on whole frames: the frames due on the board's side handed to it at their
+  // arrival, the board caught up to `now`, then the frames due on the host's side.
+  template <class Board>
+  const std::vector<TimedFrame>& exchange_whole(Board& board, timing::TimePoint now) {
+    due_frames_.clear();
+    pop_whole(h2b_, h2b_frames_, now, due_frames_);
+    for (const TimedFrame& f : due_frames_) {
+      board.receive_whole(f.frame, f.at, out_);
+      transmit(f.at);
+    }
+    board.tick(now, out_);
+    transmit(now);
+    due_frames_.clear();
+    pop_whole(b2h_, b2h_frames_, now, due_frames_);
+    return due_frames_;
+  }
+
   // The earliest byte due in either direction.
   [[nodiscard]] std::optional<timing::TimePoint> next_delivery() const noexcept {
     const auto a = h2b_.next_delivery();
@@ -85,12 +135,53 @@ class BoardRadio {
   [[nodiscard]] const LinkImpairmentStats& board_to_host() const noexcept { return b2h_.stats(); }
 
  private:
-  // The board's frames, encoded, onto the board -> host direction at `at`.
+  // The board's frames onto the board -> host direction at `at`: encoded, or whole.
   void transmit(timing::TimePoint at) {
     for (const protocol::Frame& frame : out_) {
-      if (const auto encoded = protocol::encode(frame)) b2h_.push(encoded->view(), at);
+      if (whole_) {
+        (void)push_whole(b2h_, b2h_frames_, frame, at);
+      } else if (const auto encoded = protocol::encode(frame)) {
+        b2h_.push(encoded->view(), at);
+      }
     }
     out_.clear();
+  }
+
+  struct WholeFrame {
+    TimedFrame timed;
+    std::size_t wire_bytes = 0;
+  };
+
+  bool push_whole(LinkImpairment& link, std::vector<WholeFrame>& queue, const protocol::Frame& frame,
+                  timing::TimePoint now) {
+    const auto encoded = protocol::encode(frame);  // its length, and the same refusals
+    if (!encoded) return false;
+    // The frame as the far end's decoder would rebuild it from the bytes (checked where asserts
+    // are on: the suite's sanitizer build).
+    assert(decodes_to(*encoded, frame));
+    if (const auto at = link.push_whole(encoded->size, now)) {
+      queue.push_back({.timed = {.at = *at, .frame = frame}, .wire_bytes = encoded->size});
+    }
+    return true;
+  }
+
+  static void pop_whole(LinkImpairment& link, std::vector<WholeFrame>& queue, timing::TimePoint now,
+                        std::vector<TimedFrame>& out) {
+    std::size_t n = 0;
+    while (n < queue.size() && queue[n].timed.at <= now) {
+      link.delivered_whole(queue[n].wire_bytes);
+      out.push_back(queue[n++].timed);
+    }
+    queue.erase(queue.begin(), queue.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+
+  static bool decodes_to(const protocol::EncodedFrame& encoded, const protocol::Frame& frame) {
+    protocol::FrameDecoder decoder;
+    protocol::Frame decoded;
+    for (const std::byte b : encoded.view()) {
+      if (decoder.push(b, decoded) == protocol::DecodeStatus::Frame) return decoded == frame;
+    }
+    return false;
   }
 
   std::mt19937_64 h2b_rng_;
@@ -100,6 +191,10 @@ class BoardRadio {
   std::vector<protocol::Frame> out_;
   std::vector<TimedByte> due_;
   std::vector<std::byte> run_;  // the bytes of one run of due_
+  bool whole_;
+  std::vector<WholeFrame> h2b_frames_;
+  std::vector<WholeFrame> b2h_frames_;
+  std::vector<TimedFrame> due_frames_;
 };
 
 }  // namespace hilstation::daemon

@@ -1,6 +1,7 @@
 #include "daemon/emulator/link_impairment.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <utility>
 
@@ -14,6 +15,12 @@ LinkImpairmentConfig radio_link_config(const RadioOptions& radio, double baud_Bd
                               .loss_probability = radio.loss,
                               .corrupt_probability = radio.corrupt,
                               .faults = std::move(faults)};
+}
+
+bool keeps_frames_whole(const LinkImpairmentConfig& config) noexcept {
+  return config.corrupt_probability <= 0.0 &&
+         std::none_of(config.faults.begin(), config.faults.end(),
+                      [](const FaultSpec& f) { return f.target == FaultTarget::Link; });
 }
 
 LinkImpairment::LinkImpairment(LinkImpairmentConfig config, std::mt19937_64& rng)
@@ -113,6 +120,56 @@ void LinkImpairment::push(std::span<const std::byte> bytes, timing::TimePoint no
   }
 }
 
+std::optional<timing::TimePoint> LinkImpairment::push_whole(std::size_t wire_bytes,
+                                                            timing::TimePoint now) {
+  assert(keeps_frames_whole() && !in_frame_ && wire_bytes >= 3);
+  // push()'s steps for [0x00, stuffed bytes, 0x00]: the leading delimiter arrives after its own
+  // byte time and the latency; the frame's fate and jitter are drawn at its first stuffed byte;
+  // every later byte arrives one byte time after the one before it, so the trailing delimiter
+  // arrives after all wire_bytes byte times, the latency and the jitter, and no earlier than the
+  // last byte the radio delivered before.
+  const timing::TimePoint start = line_free_ ? std::max(now, *line_free_) : now;
+  line_free_ = start + static_cast<std::int64_t>(wire_bytes) * byte_time_;
+  stats_.bytes_in += wire_bytes;
+  ++stats_.frames_in;
+  const auto ordered = [this](timing::TimePoint at) {
+    if (last_delivery_ && at < *last_delivery_) at = *last_delivery_;
+    last_delivery_ = at;
+    return at;
+  };
+  const bool fits = queued_bytes() + wire_bytes <= config_.capacity_bytes;
+  const timing::TimePoint leading = start + byte_time_ + config_.latency;
+  const bool lost = draw(config_.loss_probability);
+  std::chrono::nanoseconds jitter{0};
+  if (config_.jitter.count() > 0) {  // drawn for a lost frame too, as push() draws it
+    jitter = std::chrono::nanoseconds{
+        std::uniform_int_distribution<std::int64_t>(0, config_.jitter.count())(rng_)};
+  }
+  if (lost) {
+    ++stats_.frames_lost;
+    stats_.bytes_lost += wire_bytes - 1;
+    if (!fits) {
+      ++stats_.bytes_overflow;  // the leading delimiter
+      return std::nullopt;
+    }
+    (void)ordered(leading);
+    stats_.bytes_out += 1;  // the leading delimiter, on its own
+    return std::nullopt;
+  }
+  if (!fits) {
+    stats_.bytes_overflow += wire_bytes;
+    return std::nullopt;
+  }
+  (void)ordered(leading);
+  whole_bytes_queued_ += wire_bytes;
+  return ordered(*line_free_ + config_.latency + jitter);
+}
+
+void LinkImpairment::delivered_whole(std::size_t wire_bytes) noexcept {
+  whole_bytes_queued_ -= wire_bytes;
+  stats_.bytes_out += wire_bytes;
+}
+
 std::optional<timing::TimePoint> LinkImpairment::next_delivery() const noexcept {
   if (head_ == queue_.size()) return std::nullopt;
   return queue_[head_].at;
@@ -138,6 +195,7 @@ std::size_t LinkImpairment::pop_due(timing::TimePoint now, std::vector<TimedByte
 void LinkImpairment::clear() noexcept {
   queue_.clear();
   head_ = 0;
+  whole_bytes_queued_ = 0;
   line_free_.reset();
   last_delivery_.reset();
   in_frame_ = false;

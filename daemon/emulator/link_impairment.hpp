@@ -51,6 +51,9 @@ struct LinkImpairmentConfig {
 [[nodiscard]] LinkImpairmentConfig radio_link_config(const RadioOptions& radio, double baud_Bd,
                                                      std::vector<FaultSpec> faults);
 
+// No corruption and no link fault (the faults of other targets are ignored here).
+[[nodiscard]] bool keeps_frames_whole(const LinkImpairmentConfig& config) noexcept;
+
 struct LinkImpairmentStats {
   std::uint64_t bytes_in = 0;
   std::uint64_t bytes_out = 0;
@@ -89,8 +92,24 @@ class LinkImpairment {
   // Drops everything queued and frees the line (the peer went away).
   void clear() noexcept;
 
+  // Whether this link (see keeps_frames_whole(config) below) leaves every byte of a frame as it was and treats all frames alike (no
+  // corruption, no link fault): then what it does to a frame depends on the frame's length only,
+  // and an in-process radio may carry frames whole (BoardRadio::exchange_whole).
+  [[nodiscard]] bool keeps_frames_whole() const noexcept { return daemon::keeps_frames_whole(config_); }
+  // One encoded frame of `wire_bytes` (its leading and trailing delimiters included, as
+  // protocol::encode writes it) pushed at `now` on a link that keeps_frames_whole(), exactly as
+  // push() times, draws for and counts its bytes, without keeping them: returns the arrival of
+  // its trailing delimiter, or nullopt when the frame is lost. The caller keeps the frame and
+  // calls delivered_whole() when it hands it on. A frame the queue cannot hold whole is dropped
+  // whole (push() would deliver its head, which the next frame then makes a bad frame).
+  [[nodiscard]] std::optional<timing::TimePoint> push_whole(std::size_t wire_bytes, timing::TimePoint now);
+  // A frame that push_whole() timed has arrived: its bytes leave the queue.
+  void delivered_whole(std::size_t wire_bytes) noexcept;
+
   [[nodiscard]] std::chrono::nanoseconds byte_time() const noexcept { return byte_time_; }
-  [[nodiscard]] std::size_t queued_bytes() const noexcept { return queue_.size() - head_; }
+  [[nodiscard]] std::size_t queued_bytes() const noexcept {
+    return queue_.size() - head_ + whole_bytes_queued_;
+  }
   [[nodiscard]] const LinkImpairmentStats& stats() const noexcept { return stats_; }
 
  private:
@@ -116,6 +135,7 @@ class LinkImpairment {
   // (a deque allocates a block every 32 bytes), emptied or compacted as pop_due() drains it.
   std::vector<TimedByte> queue_;
   std::size_t head_ = 0;
+  std::size_t whole_bytes_queued_ = 0;  // bytes of the frames push_whole() timed, not yet delivered
   LinkImpairmentStats stats_;
 };
 

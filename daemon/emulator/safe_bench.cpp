@@ -67,6 +67,12 @@ void SafeBench::receive(std::span<const std::byte> bytes, timing::TimePoint now,
   board_.receive(bytes, now, out);
 }
 
+void SafeBench::receive_whole(const protocol::Frame& frame, timing::TimePoint now,
+                              std::vector<protocol::Frame>& out) {
+  advance_to(now);
+  board_.receive_whole(frame, now, out);
+}
+
 void SafeBench::on_frame(const protocol::Frame& frame, timing::TimePoint now,
                          std::vector<protocol::Frame>& out) {
   advance_to(now);

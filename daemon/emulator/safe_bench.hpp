@@ -49,6 +49,7 @@ class SafeBench {
 
   // Forwarded to the board after advancing the platform to `now`.
   void receive(std::span<const std::byte> bytes, timing::TimePoint now, std::vector<protocol::Frame>& out);
+  void receive_whole(const protocol::Frame& frame, timing::TimePoint now, std::vector<protocol::Frame>& out);
   void on_frame(const protocol::Frame& frame, timing::TimePoint now, std::vector<protocol::Frame>& out);
   void tick(timing::TimePoint now, std::vector<protocol::Frame>& out);
   void host_lost(timing::TimePoint now);

@@ -9,8 +9,11 @@
 // ReportMessage come back as the board client's Report (drivers::report_of), stamped with their
 // arrival. Shared by the in-process wheel board (RWA) and valve bench (SAFE).
 //
-// Board: anything with receive(bytes, now, out), tick(now, out) and fault_origin(), e.g.
-// WheelBoardEmulator or SafeBench; it must outlive this object.
+// On a link without corruption and link faults the radio carries the frames whole instead
+// (BoardRadio::Carriage::Frames), which times, loses and delivers them as the bytes would.
+//
+// Board: anything with receive(bytes, now, out), receive_whole(frame, now, out), tick(now, out)
+// and fault_origin(), e.g. WheelBoardEmulator or SafeBench; it must outlive this object.
 
 #include <array>
 #include <cstdint>
@@ -40,9 +43,15 @@ class InProcessBoard {
   // lost Arm left the board disarmed for the whole session: 1.2 % of the cases of a campaign at
   // 0-3 % frame loss). Each radio direction draws from its own stream of `seed` (streams 2 and
   // 3, as the process does).
+  // On a link that keeps frames whole the radio carries frames, not bytes (BoardRadio::Carriage).
   InProcessBoard(Board& board, std::uint8_t board_id, const LinkImpairmentConfig& radio,
                  std::uint64_t seed, timing::TimePoint now)
-      : board_(board), board_id_(board_id), radio_(radio, seed), next_arm_(now + kArmRetry) {
+      : InProcessBoard(board, board_id, radio, seed, now,
+                       keeps_frames_whole(radio) ? BoardRadio::Carriage::Frames
+                                                 : BoardRadio::Carriage::Bytes) {}
+  InProcessBoard(Board& board, std::uint8_t board_id, const LinkImpairmentConfig& radio,
+                 std::uint64_t seed, timing::TimePoint now, BoardRadio::Carriage carriage)
+      : board_(board), board_id_(board_id), radio_(radio, seed, carriage), next_arm_(now + kArmRetry) {
     (void)send(protocol::Hello{.board_kind = protocol::BoardKind::Host}, now);
     (void)send(protocol::Arm{.armed = true}, now);
   }
@@ -56,9 +65,12 @@ class InProcessBoard {
       (void)send(protocol::Arm{.armed = true}, now);
     }
     const std::uint16_t seq = seq_++;
-    const auto encoded =
-        protocol::encode({.board_id = board_id_, .seq = seq, .message = std::move(message)});
-    if (encoded) radio_.from_host(encoded->view(), now);
+    const protocol::Frame frame{.board_id = board_id_, .seq = seq, .message = std::move(message)};
+    if (radio_.carriage() == BoardRadio::Carriage::Frames) {
+      (void)radio_.from_host_whole(frame, now);
+    } else if (const auto encoded = protocol::encode(frame)) {
+      radio_.from_host(encoded->view(), now);
+    }
     sent_since_advance_ = true;
     sent_at_[seq % sent_at_.size()] = {seq, now};
     return seq;
@@ -108,18 +120,14 @@ class InProcessBoard {
     if (now == last_now_ && exchanged_ && !sent_since_advance_) return;
     exchanged_ = true;
     sent_since_advance_ = false;
-    for (const TimedByte& b : radio_.exchange(board_, now)) {
-      if (decoder_.push(b.value, frame_) != protocol::DecodeStatus::Frame) continue;
-      if (const auto* s = std::get_if<protocol::BoardStatus>(&frame_.message)) {
-        if ((s->flags & protocol::board_flag::kArmed) != 0) arming_ = false;
-      } else if (const auto* m = std::get_if<ReportMessage>(&frame_.message)) {
-        report_ = drivers::report_of(*m, b.at.time_since_epoch().count());
-        ++generation_;
-        const Sent& sent = sent_at_[m->ack_seq % sent_at_.size()];
-        if (sent.seq == m->ack_seq && sent.at) {
-          rtt_.record(b.at - *sent.at);
-          sent_at_[m->ack_seq % sent_at_.size()].at.reset();  // once per command
-        }
+    if (radio_.carriage() == BoardRadio::Carriage::Frames) {
+      for (const TimedFrame& f : radio_.exchange_whole(board_, now)) {
+        decoder_.count_whole_frame();
+        on_frame(f.frame, f.at);
+      }
+    } else {
+      for (const TimedByte& b : radio_.exchange(board_, now)) {
+        if (decoder_.push(b.value, frame_) == protocol::DecodeStatus::Frame) on_frame(frame_, b.at);
       }
     }
     last_now_ = now;
@@ -140,6 +148,21 @@ class InProcessBoard {
 
  private:
   static constexpr std::chrono::milliseconds kArmRetry{100};  // as BoardClient::activate()
+
+  // A frame that reached the host at `at`.
+  void on_frame(const protocol::Frame& frame, timing::TimePoint at) {
+    if (const auto* s = std::get_if<protocol::BoardStatus>(&frame.message)) {
+      if ((s->flags & protocol::board_flag::kArmed) != 0) arming_ = false;
+    } else if (const auto* m = std::get_if<ReportMessage>(&frame.message)) {
+      report_ = drivers::report_of(*m, at.time_since_epoch().count());
+      ++generation_;
+      const Sent& sent = sent_at_[m->ack_seq % sent_at_.size()];
+      if (sent.seq == m->ack_seq && sent.at) {
+        rtt_.record(at - *sent.at);
+        sent_at_[m->ack_seq % sent_at_.size()].at.reset();  // once per command
+      }
+    }
+  }
 
   Board& board_;
   std::uint8_t board_id_;

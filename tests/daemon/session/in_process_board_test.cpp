@@ -36,6 +36,10 @@ struct ArmingBoard {
       }
     }
   }
+  void receive_whole(const protocol::Frame& whole, timing::TimePoint at, std::vector<protocol::Frame>& out) {
+    const auto encoded = protocol::encode(whole);
+    receive(encoded->view(), at, out);
+  }
   void tick(timing::TimePoint, std::vector<protocol::Frame>&) {}
   std::optional<timing::TimePoint> fault_origin() const { return origin; }
 };
