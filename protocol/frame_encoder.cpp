@@ -10,8 +10,10 @@ namespace hilstation::protocol {
 
 namespace {
 
+// Writer: ByteWriter, or ByteCounter to size a payload without writing it.
+template <class Writer>
 struct PayloadWriter {
-  ByteWriter& w;
+  Writer& w;
 
   void operator()(const Hello& m) const noexcept {
     w.u8(static_cast<std::uint8_t>(m.board_kind));
@@ -50,6 +52,15 @@ struct PayloadWriter {
   }
 };
 
+// Counts what a ByteWriter would write.
+struct ByteCounter {
+  std::size_t size = 0;
+  void u8(std::uint8_t) noexcept { size += 1; }
+  void u16(std::uint16_t) noexcept { size += 2; }
+  void u32(std::uint32_t) noexcept { size += 4; }
+  void f32(float) noexcept { size += 4; }
+};
+
 template <std::size_t N>
 bool all_finite(const std::array<float, N>& values, std::size_t count) noexcept {
   for (std::size_t i = 0; i < count; ++i) {
@@ -81,7 +92,7 @@ Result<std::size_t, EncodeError> encode_packet(const Frame& frame,
   w.u8(static_cast<std::uint8_t>(message_type(frame.message)));
   w.u8(frame.board_id);
   w.u16(frame.seq);
-  std::visit(PayloadWriter{w}, frame.message);
+  std::visit(PayloadWriter<ByteWriter>{w}, frame.message);
   w.u16(crc16_ccitt_false(w.written()));
   return w.size();
 }
@@ -98,6 +109,16 @@ Result<EncodedFrame, EncodeError> encode(const Frame& frame) noexcept {
   encoded.bytes[1 + stuffed] = std::byte{0};
   encoded.size = stuffed + 2;
   return encoded;
+}
+
+Result<std::size_t, EncodeError> encoded_size(const Frame& frame) noexcept {
+  if (const auto error = validate(frame.message)) return unexpected(*error);
+  ByteCounter payload;
+  std::visit(PayloadWriter<ByteCounter>{payload}, frame.message);
+  // Two delimiters around the stuffed packet; COBS makes a packet under 254 bytes exactly one
+  // byte longer.
+  static_assert(kMaxPacketBytes < 254);
+  return kHeaderBytes + payload.size + kCrcBytes + 1 + 2;
 }
 
 std::string_view encode_error_text(EncodeError error) noexcept {

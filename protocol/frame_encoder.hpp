@@ -26,6 +26,10 @@ enum class EncodeError : std::uint8_t {
 
 [[nodiscard]] Result<EncodedFrame, EncodeError> encode(const Frame& frame) noexcept;
 
+// encode(frame)->size without encoding it (the same refusals), for an in-process radio that
+// times frames by their length (daemon/emulator/board_radio.hpp).
+[[nodiscard]] Result<std::size_t, EncodeError> encoded_size(const Frame& frame) noexcept;
+
 // Writes the unstuffed packet (header, payload, CRC) into `out`; returns its size.
 // Exposed for the golden-vector tests and docs/protocol.md.
 [[nodiscard]] Result<std::size_t, EncodeError> encode_packet(

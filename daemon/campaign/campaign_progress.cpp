@@ -3,9 +3,6 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <mutex>
-
-#include "daemon/campaign/case_runner.hpp"
 
 namespace hilstation::daemon {
 
@@ -50,7 +47,6 @@ void CampaignProgress::finish(int done, int not_ok) {
 void CampaignProgress::print(int done, int not_ok, bool last, const std::string& note) {
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double rate = elapsed > 0.0 ? done / elapsed : 0.0;
-  const std::lock_guard lock(campaign_fork_mutex());
   const std::string eta =
       last ? "took " + duration_text(elapsed)
            : rate > 0.0 ? "ETA " + duration_text((total_ - done) / rate) : "ETA -";

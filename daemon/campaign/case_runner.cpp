@@ -4,6 +4,8 @@
 
 #include "daemon/campaign/case_runner.hpp"
 
+#include <cassert>
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -84,10 +86,9 @@ void become_case_child(const std::filesystem::path& dir, pid_t engine) {
   dup2(err, STDERR_FILENO);
 }
 
-// Forks a case's child and runs `body` in it (which never returns).
+// Forks a case's child and runs `body` in it (which never returns); the engine's turn is held.
 template <class Body>
 pid_t fork_case_child(const std::filesystem::path& dir, const Body& body) {
-  const std::lock_guard lock(campaign_fork_mutex());
   const pid_t engine = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
@@ -124,13 +125,16 @@ pid_t exec_simulate(const std::filesystem::path& simulator, const std::filesyste
   });
 }
 
-// Waits for the child: its wait status, or nullopt when the deadline or a stop came first (the
-// child is then killed and reaped). `timed_out` says which.
+// Waits for the child, with the engine's turn let go (nothing here allocates): its wait status,
+// or nullopt when the deadline or a stop came first (the child is then killed and reaped).
+// `timed_out` says which.
 std::optional<int> await_child(pid_t pid, std::chrono::steady_clock::time_point deadline,
-                               const std::atomic<bool>* stop, bool& timed_out) {
+                               const std::atomic<bool>* stop, bool& timed_out,
+                               std::unique_lock<std::mutex>& turn) {
   // glibc 2.36's <sys/pidfd.h> declares pidfd_open without C linkage for C++: the system call.
   const int pidfd = static_cast<int>(syscall(SYS_pidfd_open, pid, 0));
   if (pidfd < 0) throw std::runtime_error(std::string("pidfd_open: ") + std::strerror(errno));
+  turn.unlock();
   constexpr int kStopCheckMs = 100;
   timed_out = false;
   bool ended = false;
@@ -152,13 +156,14 @@ std::optional<int> await_child(pid_t pid, std::chrono::steady_clock::time_point 
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
+  turn.lock();
   if (!ended) return std::nullopt;
   return status;
 }
 
 }  // namespace
 
-std::mutex& campaign_fork_mutex() {
+std::mutex& campaign_engine_mutex() {
   static std::mutex mutex;
   return mutex;
 }
@@ -168,7 +173,9 @@ std::filesystem::path case_directory(const std::filesystem::path& out_dir, int i
 }
 
 std::optional<CaseOutcome> run_campaign_case(const CampaignConfig& campaign, int index,
-                                             const CaseRunOptions& options) {
+                                             const CaseRunOptions& options,
+                                             std::unique_lock<std::mutex>& turn) {
+  assert(turn.owns_lock() && turn.mutex() == &campaign_engine_mutex());
   const std::filesystem::path dir = case_directory(options.out_dir, index);
   std::filesystem::create_directories(dir);
   std::filesystem::remove(dir / "outcome.json");
@@ -184,7 +191,7 @@ std::optional<CaseOutcome> run_campaign_case(const CampaignConfig& campaign, int
   bool timed_out = false;
   const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                     std::chrono::duration<double>(campaign.case_timeout_s));
-  const std::optional<int> status = await_child(pid, deadline, options.stop, timed_out);
+  const std::optional<int> status = await_child(pid, deadline, options.stop, timed_out, turn);
   if (!status && !timed_out) return std::nullopt;  // stopped: no outcome, --resume reruns it
 
   CaseOutcome o;

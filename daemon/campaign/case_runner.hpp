@@ -45,16 +45,22 @@ struct CaseRunOptions {
   const std::atomic<bool>* stop = nullptr;
 };
 
-// Held by whatever writes to a stdio stream while cases run (the progress line): a fork taken
-// while another thread holds a stream's lock would leave the child's stream locked for ever.
-[[nodiscard]] std::mutex& campaign_fork_mutex();
+// The engine's turn: every thread of an engine that forks cases holds it, except while it waits
+// for its case's child (run_campaign_case lets it go for that wait only). So a fork never finds
+// another thread of the engine inside malloc, a stdio stream or the sanitizer's allocator: a
+// child forked then would wait for ever on that thread's lock at its first allocation (seen
+// under ASan at --jobs 2: GCC 12's runtime takes no allocator lock around fork, glibc's malloc
+// does).
+[[nodiscard]] std::mutex& campaign_engine_mutex();
 
 [[nodiscard]] std::filesystem::path case_directory(const std::filesystem::path& out_dir, int index);
 
 // Runs case `index`; nullopt when stopped through options.stop. Throws std::runtime_error when
-// the case directory cannot be written or the child cannot be started.
+// the case directory cannot be written or the child cannot be started. `turn` holds
+// campaign_engine_mutex(), and holds it again on return.
 std::optional<CaseOutcome> run_campaign_case(const CampaignConfig& campaign, int index,
-                                             const CaseRunOptions& options);
+                                             const CaseRunOptions& options,
+                                             std::unique_lock<std::mutex>& turn);
 
 // The outcome.json of a case directory, nullopt when the case has not run.
 [[nodiscard]] std::optional<CaseOutcome> read_case_outcome(const std::filesystem::path& case_dir);

@@ -65,9 +65,11 @@ int run_campaign(const CampaignOptions& o) {
   const std::filesystem::path simulator = o.simulator;
   if (!o.case_range.empty()) {  // one task of an engine: run the cases, record their outcomes
     const auto [first, last] = case_range(o.case_range, campaign.cases);
+    std::unique_lock turn(campaign_engine_mutex());
     for (int i = first; i <= last; ++i) {
       (void)run_campaign_case(
-          campaign, i, {.out_dir = dir, .simulate = simulate_session_file, .simulator = simulator});
+          campaign, i, {.out_dir = dir, .simulate = simulate_session_file, .simulator = simulator},
+          turn);
     }
     return 0;
   }

@@ -154,13 +154,13 @@ class BoardRadio {
 
   bool push_whole(LinkImpairment& link, std::vector<WholeFrame>& queue, const protocol::Frame& frame,
                   timing::TimePoint now) {
-    const auto encoded = protocol::encode(frame);  // its length, and the same refusals
-    if (!encoded) return false;
-    // The frame as the far end's decoder would rebuild it from the bytes (checked where asserts
+    const auto wire_bytes = protocol::encoded_size(frame);  // and the encoder's refusals
+    if (!wire_bytes) return false;
+    // The frame as the far end's decoder would rebuild it from its bytes (checked where asserts
     // are on: the suite's sanitizer build).
-    assert(decodes_to(*encoded, frame));
-    if (const auto at = link.push_whole(encoded->size, now)) {
-      queue.push_back({.timed = {.at = *at, .frame = frame}, .wire_bytes = encoded->size});
+    assert(decodes_to(*protocol::encode(frame), frame));
+    if (const auto at = link.push_whole(*wire_bytes, now)) {
+      queue.push_back({.timed = {.at = *at, .frame = frame}, .wire_bytes = *wire_bytes});
     }
     return true;
   }

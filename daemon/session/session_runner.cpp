@@ -49,10 +49,17 @@ SessionOutcome run_session(SessionBody& body, const SessionSetup& setup) {
     }
   }
 
-  // On a manual clock the phases take no time; the stopwatch says what they cost the CPU.
+  // On a manual clock the phases take no time; the stopwatch says what they cost the CPU, timing
+  // one cycle in kStopwatchEvery. The statistics are then published after as many timed cycles
+  // as a wall-clock run publishes after (five histogram summaries each time: 1.5 k of the 20 k
+  // instructions of a simulated cycle when they went every second).
+  constexpr std::uint64_t kStopwatchEvery = 16;
   timing::SteadyClock stopwatch;
   LoopTiming timing = setup.timing;
-  if (!setup.clock.is_wall_clock()) timing.stopwatch_every_cycles = 16;
+  if (!setup.clock.is_wall_clock()) {
+    timing.stopwatch_every_cycles = kStopwatchEvery;
+    timing.publish_every_cycles *= kStopwatchEvery;
+  }
   Scheduler scheduler(setup.clock, timing, signals ? &StopSignals::flag() : nullptr,
                       setup.clock.is_wall_clock() ? nullptr : &stopwatch);
   std::optional<ProgressLine> progress;

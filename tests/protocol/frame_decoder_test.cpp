@@ -224,6 +224,19 @@ TEST(FrameEncoder, RefusesNonFiniteCommandAndBadWheelCount) {
   EXPECT_EQ(encode(frame).error(), EncodeError::BadChannelCount);
 }
 
+TEST(FrameEncoder, EncodedSizeIsTheSizeOfTheEncodingAndRefusesWhatEncodeRefuses) {
+  for (const Frame& frame : one_of_each_message()) {
+    EXPECT_EQ(encoded_size(frame).value(), encode(frame)->size) << message_name(message_type(frame.message));
+  }
+  for (std::uint8_t n = 1; n <= kMaxWheels; ++n) {  // zeros in the packet do not change it
+    const Frame zeros{.message = WheelSpeed{.wheel_count = n}};
+    EXPECT_EQ(encoded_size(zeros).value(), encode(zeros)->size) << int{n};
+  }
+  const Frame nan{.message = WheelVoltage{.wheel_count = 1, .voltage_V = {std::numeric_limits<float>::infinity()}}};
+  EXPECT_EQ(encoded_size(nan).error(), EncodeError::NonFinite);
+  EXPECT_EQ(encoded_size(Frame{.message = WheelSpeed{.wheel_count = 0}}).error(), EncodeError::BadChannelCount);
+}
+
 TEST(FrameEncoder, LargestFrameFitsTheDeclaredWireBound) {
   const Frame frame{.board_id = 1, .seq = 0xFFFF,
                     .message = WheelSpeed{.ack_seq = 0xFFFF, .wheel_count = 4,
