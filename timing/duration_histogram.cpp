@@ -114,13 +114,20 @@ double DurationHistogram::mean_ns() const noexcept {
 }
 
 DurationHistogram::Copy DurationHistogram::copy() const noexcept {
+  // min and max first: record() counts a sample in its bin before it moves them, so a sample
+  // being recorded meanwhile is either in the range read or not counted at all.
   Copy c;
-  for (std::size_t b = 0; b < bins_.size(); ++b) {
-    c.bins[b] = load(bins_[b]);
-    c.count += c.bins[b];
+  const std::int64_t min_ns = load(min_ns_);
+  const std::int64_t max_ns = load(max_ns_);
+  c.min_ns = static_cast<double>(min_ns);
+  c.max_ns = static_cast<double>(max_ns);
+  c.first = bin_index(min_ns);
+  c.last = bin_index(max_ns);
+  for (int b = c.first; b <= c.last; ++b) {
+    const auto i = static_cast<std::size_t>(b);
+    c.bins[i] = load(bins_[i]);
+    c.count += c.bins[i];
   }
-  c.min_ns = static_cast<double>(load(min_ns_));
-  c.max_ns = static_cast<double>(load(max_ns_));
   return c;
 }
 
@@ -131,7 +138,7 @@ std::chrono::nanoseconds DurationHistogram::percentile(double p) const noexcept 
   }
   const std::uint64_t rank = nearest_rank(std::clamp(p, 0.0, 100.0), c.count);
   std::uint64_t cumulative = 0;
-  for (int b = 0; b < kBinCount; ++b) {
+  for (int b = c.first; b <= c.last; ++b) {
     cumulative += c.bins[static_cast<std::size_t>(b)];
     if (cumulative >= rank) {
       const double clamped = std::clamp(upper_edge_ns(b), c.min_ns, c.max_ns);
@@ -154,7 +161,7 @@ TimingSummary DurationHistogram::summary() const noexcept {
     }
     std::size_t next = 0;
     std::uint64_t cumulative = 0;
-    for (int b = 0; b < kBinCount && next < rank.size(); ++b) {
+    for (int b = c.first; b <= c.last && next < rank.size(); ++b) {
       cumulative += c.bins[static_cast<std::size_t>(b)];
       while (next < rank.size() && cumulative >= rank[next]) {
         out_ns[next] = std::ceil(std::clamp(upper_edge_ns(b), c.min_ns, c.max_ns));

@@ -84,9 +84,12 @@ class DurationHistogram {
   static void store(std::atomic<T>& a, T v) noexcept {
     a.store(v, std::memory_order_relaxed);
   }
-  // The bins (and min, max) of one consistent-enough read, for percentile() and summary().
+  // The bins (and min, max) of one consistent-enough read, for percentile() and summary(): only
+  // the bins from min's to max's are read (the others are empty), bins[first..last].
   struct Copy {
-    std::array<std::uint64_t, kBinCount> bins{};
+    std::array<std::uint64_t, kBinCount> bins;  // left uninitialised outside first..last
+    int first = 0;
+    int last = -1;
     std::uint64_t count = 0;
     double min_ns = 0.0;
     double max_ns = 0.0;
