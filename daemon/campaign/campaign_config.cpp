@@ -113,6 +113,10 @@ CampaignConfig load_campaign_config(const std::filesystem::path& path) {
   CampaignConfig c = load_session_file(path, CampaignConfig{}, campaign_keys);
   c.source = std::filesystem::absolute(c.source);
   for (RwaConfig& session : c.sessions) {  // a typo in a session file stops the campaign here
+    if (const std::string kind = session_kind(session.source); kind != "rwa") {
+      throw ConfigError(path.string() + ": campaign.sessions: " + session.source.string() +
+                        " is a " + kind + " session; a campaign runs RWA sessions only");
+    }
     session = load_rwa_config(session.source);
     if (session.plant != SessionPlant::Hil) {
       throw ConfigError(path.string() + ": campaign.sessions: " + session.source.string() +

@@ -16,6 +16,7 @@ namespace hilstation::daemon {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const std::string kSessions = "sessions = [\"" HILSTATION_SOURCE_DIR "/config/rwa_orthogonal3.toml\", \"" HILSTATION_SOURCE_DIR
                               "/config/rwa_standard4.toml\"]\n";
@@ -174,6 +175,18 @@ TEST(CampaignConfig, ASlurmTimeLimitSlurmWouldNotReadIsRefusedWithItsLine) {
     FAIL() << "accepted";
   } catch (const ConfigError& e) {
     EXPECT_THAT(e.what(), HasSubstr("c.toml:6: [slurm] time_limit \"ten minutes\" is not a finite Slurm time"));
+  }
+}
+
+TEST(CampaignConfig, ASafeSessionIsRefusedByItsKindNotByItsKeys) {
+  const test::ScratchDir dir("campaign_case_test");
+  try {
+    (void)load_campaign_config(dir.write(
+        "s.toml", "[campaign]\nsessions = [\"" HILSTATION_SOURCE_DIR "/config/safe_full.toml\"]\n"));
+    FAIL() << "accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("safe_full.toml is a safe session; a campaign runs RWA sessions only"));
+    EXPECT_THAT(e.what(), Not(HasSubstr("unknown key")));
   }
 }
 
