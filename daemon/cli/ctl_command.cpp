@@ -9,21 +9,16 @@
 #include <string>
 #include <vector>
 
-#include <boost/asio/connect.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/http.hpp>
 #include <nlohmann/json.hpp>
 
 #include "daemon/cli/commands.hpp"
+#include "daemon/console/console_client.hpp"
 
 namespace hilstation::daemon {
 
 namespace {
 
-namespace asio = boost::asio;
-namespace beast = boost::beast;
-namespace http = beast::http;
+namespace http = boost::beast::http;
 
 struct CtlOptions {
   std::string url = "http://127.0.0.1:8080";
@@ -52,34 +47,6 @@ Endpoint parse_url(const std::string& url) {
   return {host, rest.substr(colon + 1)};
 }
 
-// One request; the status and the body, or throws std::runtime_error when nothing answered.
-std::pair<unsigned, std::string> exchange(const Endpoint& to, http::verb verb, const std::string& target,
-                                          const std::string& body, const std::string& token) {
-  asio::io_context io;
-  beast::tcp_stream stream(io);
-  asio::ip::tcp::resolver resolver(io);
-  beast::error_code ec;
-  const auto results = resolver.resolve(to.host, to.port, ec);
-  if (ec) throw std::runtime_error("cannot resolve " + to.host + ": " + ec.message());
-  stream.expires_after(std::chrono::seconds(5));
-  stream.connect(results, ec);
-  if (ec) throw std::runtime_error("no console at " + to.host + ":" + to.port + ": " + ec.message());
-  http::request<http::string_body> req(verb, target, 11);
-  req.set(http::field::host, to.host);
-  if (!token.empty()) req.set(http::field::authorization, "Bearer " + token);
-  if (verb == http::verb::post) {
-    req.set(http::field::content_type, "application/json");
-    req.body() = body;
-  }
-  req.prepare_payload();
-  http::write(stream, req, ec);
-  beast::flat_buffer buffer;
-  http::response<http::string_body> res;
-  if (!ec) http::read(stream, buffer, res, ec);
-  if (ec) throw std::runtime_error("the console at " + to.host + ":" + to.port + " did not answer: " + ec.message());
-  return {res.result_int(), res.body()};
-}
-
 int ctl(const CtlOptions& o) {
   std::string token;
   if (!o.token_file.empty()) {
@@ -93,26 +60,36 @@ int ctl(const CtlOptions& o) {
   std::string line;
   for (const auto& w : o.words) line += (line.empty() ? "" : " ") + w;
   const bool status = line == "status";
-  std::pair<unsigned, std::string> answer;
+  ConsoleRequest request;
   try {
     const Endpoint to = parse_url(o.url);
-    answer = status ? exchange(to, http::verb::get, "/api/status", "", token)
-                    : exchange(to, http::verb::post, "/api/command",
-                               nlohmann::json{{"command", line}}.dump(), token);
+    request.host = to.host;
+    request.port = to.port;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ctl: %s\n", e.what());
     return 2;
   }
-  const auto json = nlohmann::json::parse(answer.second, nullptr, false);
-  if (answer.first == 200) {
-    std::printf("%s\n", json.is_discarded() ? answer.second.c_str() : json.dump(2).c_str());
+  if (!token.empty()) request.headers = {{"Authorization", "Bearer " + token}};
+  if (!status) {
+    request.verb = http::verb::post;
+    request.target = "/api/command";
+    request.body = nlohmann::json{{"command", line}}.dump();
+  }
+  const ConsoleAnswer answer = console_request(request);
+  if (answer.status == 0) {
+    std::fprintf(stderr, "ctl: %s\n", answer.body.c_str());
+    return 2;
+  }
+  const auto json = nlohmann::json::parse(answer.body, nullptr, false);
+  if (answer.status == 200) {
+    std::printf("%s\n", json.is_discarded() ? answer.body.c_str() : json.dump(2).c_str());
     return 0;
   }
   const std::string why = !json.is_discarded() && json.is_object() && json.contains("error")
                               ? json["error"].get<std::string>()
-                              : answer.second;
-  std::fprintf(stderr, "ctl: %s (HTTP %u)\n", why.c_str(), answer.first);
-  return answer.first == 401 ? 2 : 1;
+                              : answer.body;
+  std::fprintf(stderr, "ctl: %s (HTTP %u)\n", why.c_str(), answer.status);
+  return answer.status == 401 ? 2 : 1;
 }
 
 }  // namespace

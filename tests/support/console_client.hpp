@@ -20,6 +20,8 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include "daemon/console/console_client.hpp"
+
 namespace hilstation::test {
 
 namespace console_net {
@@ -46,38 +48,16 @@ inline unsigned short wait_for_console_port(const std::filesystem::path& stderr_
   return 0;
 }
 
-struct HttpAnswer {
-  unsigned status = 0;
-  std::string body;
-  std::string content_type;
+struct HttpAnswer : daemon::ConsoleAnswer {
   [[nodiscard]] nlohmann::json json() const { return nlohmann::json::parse(body, nullptr, false); }
 };
 
 inline HttpAnswer http_request(unsigned short port, console_net::http::verb verb,
                                const std::string& target, const std::string& body = "",
                                const std::vector<std::pair<std::string, std::string>>& headers = {}) {
-  using namespace console_net;
-  asio::io_context io;
-  beast::tcp_stream stream(io);
-  beast::error_code ec;
-  stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port), ec);
-  if (ec) return {0, "connect: " + ec.message(), ""};
-  http::request<http::string_body> req(verb, target, 11);
-  req.set(http::field::host, "127.0.0.1");
-  for (const auto& [name, value] : headers) req.set(name, value);
-  if (!body.empty()) {
-    req.set(http::field::content_type, "application/json");
-    req.body() = body;
-  }
-  req.prepare_payload();
-  http::write(stream, req, ec);
-  beast::flat_buffer buffer;
-  http::response_parser<http::string_body> parser;
-  parser.body_limit(64u << 20);
-  if (!ec) http::read(stream, buffer, parser, ec);
-  if (ec) return {0, "exchange: " + ec.message(), ""};
-  const auto& res = parser.get();
-  return {res.result_int(), res.body(), std::string(res[http::field::content_type])};
+  return {daemon::console_request({.host = "127.0.0.1", .port = std::to_string(port), .verb = verb,
+                                   .target = target, .body = body, .headers = headers,
+                                   .timeout = std::chrono::seconds(30)})};
 }
 
 inline HttpAnswer http_get(unsigned short port, const std::string& target,
