@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -35,6 +37,8 @@ using hilstation::test::run_session;
 using hilstation::test::TelemetryCsv;
 using hilstation::test::wait_for_telemetry;
 using hilstation::test::write_session_file;
+using ::testing::HasSubstr;
+using ::testing::Not;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() /
@@ -207,6 +211,28 @@ TEST(SimulatedPdSession, RunsAndTheSlidingModeLawPointsBetter) {
   }
   EXPECT_LT(tail_deg[0], 0.5);
   EXPECT_GT(tail_deg[1], 2.0 * tail_deg[0]);
+}
+
+// Three orthogonal wheels have no null space: the momentum the disturbances gather drifts wheel 3
+// down until the voltage holding it lies inside the driver's dead zone (Table 4.1), from about
+// 180 s; then the z axis gets torque in pulses and leaves the band (docs/operator-guide.md,
+// "Wheel speed warnings"). The session says so; the 40 s session never gets there.
+TEST(SimulatedLongSession, AWheelDriftingIntoTheDriversDeadZoneIsReported) {
+  const fs::path dir = fresh_dir("dead-zone-drift");
+  const auto events_of = [&](const std::string& name, const std::string& duration_s) {
+    (void)simulate(dir, name, "[session]\nconfiguration = \"orthogonal3\"\nduration_s = " + duration_s +
+                                  "\n[output]\ntelemetry = false\nfigures = false\n");
+    std::ifstream in(dir / ("run-" + name) / "events.log");
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string long_run = events_of("long", "300");
+  const auto warning = long_run.find("inside the driver's dead zone (torque in pulses only), wheel (3)");
+  ASSERT_NE(warning, std::string::npos) << long_run;
+  const auto t_at = long_run.rfind(" t=", warning);
+  const double t_s = std::stod(long_run.substr(t_at + 3));
+  EXPECT_GT(t_s, 100.0);
+  EXPECT_LT(t_s, 260.0);
+  EXPECT_THAT(events_of("short", "40"), Not(HasSubstr("wheel speed")));
 }
 
 // Eq. 4.70: wheels 1 and 3 of the pyramid fail at 5 s. Torque about [1, -1, 0]/sqrt(2) is

@@ -70,6 +70,7 @@ void RwaSession::read_report(
 // wheels believed healthy.
 CycleResult RwaSession::update(const CycleTick& tick) noexcept {
   check_controllability();
+  check_wheel_speeds();
   const Eigen::Vector3d omega_LI_B = sim::orbit_rate_B_rad_s(x_.q_BL, params_.orbit_rate_rad_s);
   const controllers::SlewReference ref = guidance_ ? guidance_->at(rec_.t_s - guidance_start_s_)
                                                   : controllers::SlewReference{.q_DL = target_q_};
@@ -115,6 +116,52 @@ void RwaSession::check_controllability() noexcept {
          .value = static_cast<double>(controllability_.rank)});
   }
   if (controllability_.rank < 3) rec_.status_flags |= rwa_status::kUncontrollable;
+}
+
+void RwaSession::check_wheel_speeds() noexcept {
+  // A zone is left when the speed has been clear of its band, with a margin, for kLeave_s: a
+  // wheel driven in pulses swings by tens of rad/s from one cycle to the next.
+  constexpr double kDeadZoneMargin_V = 0.01;  // the compensator's edge margin
+  constexpr double kDeadZoneLeave_V = 0.15;
+  constexpr double kNearLimit = 0.9, kLimitLeave = 0.85;  // of the speed limit
+  constexpr double kLeave_s = 2.0;
+  for (int i = 0; i < n_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (faults_.failed[k] || board_reports_failed_[k]) continue;
+    const sim::WheelMotorParams& m = motors_[k];
+    const double speed = std::abs(estimators_[k].value());
+    // Eqs. 4.22, 4.25, 4.28 with no reaction torque: the voltage that holds the speed.
+    const double hold_V = m.back_emf_constant_V_s_rad * speed +
+                          m.armature_resistance_ohm / m.torque_constant_Nm_A *
+                              (m.coulomb_friction_Nm + m.viscous_friction_Nm_s_rad * speed);
+    const bool in_dead_zone = m.dead_zone_V > 0.0 && hold_V < m.dead_zone_V + kDeadZoneMargin_V;
+    const bool clear_of_dead_zone = m.dead_zone_V <= 0.0 || hold_V > m.dead_zone_V + kDeadZoneLeave_V;
+    const bool near_limit = speed >= kNearLimit * m.speed_limit_rad_s;
+    const bool clear_of_limit = speed < kLimitLeave * m.speed_limit_rad_s;
+    if (!(clear_of_dead_zone && clear_of_limit)) clear_since_s_[k] = rec_.t_s;
+    const bool left = rec_.t_s - clear_since_s_[k] >= kLeave_s;
+    const SpeedZone was = speed_zone_[k];
+    SpeedZone zone = was;
+    if (near_limit) {
+      zone = SpeedZone::NearLimit;
+    } else if (in_dead_zone && was != SpeedZone::Unknown) {
+      zone = SpeedZone::DeadZone;
+    } else if (left || (was == SpeedZone::Unknown && clear_of_dead_zone && clear_of_limit)) {
+      zone = SpeedZone::Clear;
+    }
+    speed_zone_[k] = zone;
+    if (zone == was || (was == SpeedZone::Unknown && zone == SpeedZone::Clear)) continue;
+    const char* text =
+        zone == SpeedZone::DeadZone
+            ? "wheel speed so low that the voltage holding it is inside the driver's dead zone "
+              "(torque in pulses only), wheel"
+        : zone == SpeedZone::NearLimit ? "wheel speed at 90 % of its limit, wheel"
+                                       : "wheel speed clear of the dead zone and of its limit again, wheel";
+    recorder_.post_event({.t_s = rec_.t_s,
+                          .level = zone == SpeedZone::Clear ? EventLevel::Info : EventLevel::Warn,
+                          .text = text,
+                          .value = static_cast<double>(i + 1)});
+  }
 }
 
 // Write: offset compensation and host faults on the voltages, the safe command, send; then the

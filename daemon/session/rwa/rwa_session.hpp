@@ -104,6 +104,11 @@ class RwaSession final : public BoardSession<RwaTelemetryLayout, WheelPort> {
   void apply_command(const SessionCommand& command) noexcept;
   void read_report(const std::optional<drivers::Versioned<drivers::WheelReport>>& report) noexcept;
   void check_controllability() noexcept;
+  // events.log when a wheel's speed falls so low that the voltage holding it lies inside the
+  // driver's dead zone (Table 4.1: the wheel then gets torque only in pulses, zero included),
+  // nears its speed limit (the limiter takes the torque), or leaves either: the momentum a long
+  // session gathers drifts the wheels there.
+  void check_wheel_speeds() noexcept;
   [[nodiscard]] CycleResult check_safety(bool finite) noexcept;
 
   // Set-up (constructor).
@@ -137,6 +142,9 @@ class RwaSession final : public BoardSession<RwaTelemetryLayout, WheelPort> {
   std::array<bool, sim::kMaxWheels> was_stuck_{};
   std::array<bool, sim::kMaxWheels> board_reports_failed_{};  // from the newest fresh report
   std::array<bool, sim::kMaxWheels> offset_reported_{};
+  enum class SpeedZone : std::uint8_t { Unknown, Clear, DeadZone, NearLimit };
+  std::array<SpeedZone, sim::kMaxWheels> speed_zone_{};  // Unknown until clear of both once
+  std::array<double, sim::kMaxWheels> clear_since_s_{};  // when the speed last left a zone's band
   std::array<double, sim::kMaxWheels> offset_max_abs_V_{};
   std::uint64_t last_generation_ = 0;
   double last_report_s_ = 0.0;
