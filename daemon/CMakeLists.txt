@@ -8,6 +8,13 @@ hilstation_library(daemon/results hilstation_daemon_core nlohmann_json::nlohmann
                    ${OpenCV_LIBS})
 hilstation_library(daemon/emulator hilstation_daemon_core hilstation_sim_attitude
                    hilstation_sim_safe hilstation_controllers_safe hilstation_vision)
+# The firmware-in-the-loop wheel board runs the AVR firmware in simavr (Debian libsimavr-dev,
+# scripts/install-deps.sh); simavr's headers include each other without their folder.
+find_library(HILSTATION_SIMAVR simavr REQUIRED)
+find_path(HILSTATION_SIMAVR_INCLUDE simavr/sim_avr.h REQUIRED)
+target_include_directories(hilstation_daemon_emulator SYSTEM PRIVATE ${HILSTATION_SIMAVR_INCLUDE}
+                           ${HILSTATION_SIMAVR_INCLUDE}/simavr)
+target_link_libraries(hilstation_daemon_emulator PUBLIC ${HILSTATION_SIMAVR})
 hilstation_library(daemon/config hilstation_daemon_emulator hilstation_controllers_rwa
                    hilstation_controllers_formation hilstation_vision tomlplusplus::tomlplusplus)
 hilstation_library(daemon/session hilstation_daemon_config hilstation_daemon_telemetry

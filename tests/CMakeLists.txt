@@ -44,11 +44,16 @@ hilstation_tests(daemon unit hilstation_daemon_cli)
 # the console's heavy load tests hold one lock: two band sessions side by side on the 2-core CI
 # machine missed their bands (chatter 0.043 against 0.04 and an offset peak of 0.151 V against
 # 0.1 +- 0.03 V for 4.68 while 4.69 ran beside it); the other tests still run beside them.
-set(realtime_band_tests "Configurations/FaultFreeSession.*:Scenarios/ThesisFaultSession.*:ImpairedLink.RidesThroughLossCorruptionAndAShortOutage:SafeSession.FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedSettlesFirst:Console.TwentyReadingClientsAndAStalledOneLoseTheSessionNothing:Console.AClientThatNeverReadsLosesItsOldestMessagesAndTheSessionRunsOn")
+set(realtime_band_tests "FirmwareInTheLoop.SessionSettlesInsideHalfADegreeWithin20sAndHoldsTheTail:Configurations/FaultFreeSession.*:Scenarios/ThesisFaultSession.*:ImpairedLink.RidesThroughLossCorruptionAndAShortOutage:SafeSession.FullyActuatedAndUnderactuatedAcquireTheTargetAndFullyActuatedSettlesFirst:Console.TwentyReadingClientsAndAStalledOneLoseTheSessionNothing:Console.AClientThatNeverReadsLosesItsOldestMessagesAndTheSessionRunsOn")
 hilstation_tests(e2e e2e hilstation_daemon_cli
                  EXCLUDE "CampaignOnSlurm.*:Campaign.*:CampaignReport.*:${realtime_band_tests}")
 gtest_discover_tests(e2e_tests TEST_FILTER "${realtime_band_tests}" DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS e2e RESOURCE_LOCK realtime_bands)
+# The firmware-in-the-loop tests run the ATmega2560 wheel firmware as the emulator's board.
+if(TARGET firmware_avr)
+  target_compile_definitions(e2e_tests PRIVATE HILSTATION_FIRMWARE_AVR_DIR="${HILSTATION_FIRMWARE_AVR_DIR}")
+  add_dependencies(e2e_tests firmware_avr)
+endif()
 
 # A campaign keeps every core busy (its pool, or the Slurm tasks): alone, so that it never shares
 # the machine with the real-time HIL sessions, whose control bands it would disturb (an offset
@@ -83,20 +88,15 @@ add_test(NAME Layering.IncludesFollowTheLinkGraphWithoutCycles
                  ${PROJECT_BINARY_DIR}/layers.txt)
 set_tests_properties(Layering.IncludesFollowTheLinkGraphWithoutCycles PROPERTIES LABELS unit)
 
-# The ATmega2560 ELFs in simavr (libsimavr-dev), the firmware-in-the-loop seed.
-find_library(HILSTATION_SIMAVR simavr)
-find_path(HILSTATION_SIMAVR_INCLUDE simavr/sim_avr.h)
-if(TARGET firmware_avr AND HILSTATION_SIMAVR AND HILSTATION_SIMAVR_INCLUDE)
-  hilstation_tests(firmware_sim link hilstation_protocol)
-  # simavr's headers include each other without their folder.
-  target_include_directories(firmware_sim_tests SYSTEM PRIVATE ${HILSTATION_SIMAVR_INCLUDE}
-                             ${HILSTATION_SIMAVR_INCLUDE}/simavr)
-  target_link_libraries(firmware_sim_tests PRIVATE ${HILSTATION_SIMAVR})
+# The ATmega2560 ELFs in simavr (daemon/emulator's SimulatedAvr), and the firmware-in-the-loop
+# wheel board on them.
+if(TARGET firmware_avr)
+  hilstation_tests(firmware_sim link hilstation_daemon_emulator hilstation_protocol)
   target_compile_definitions(firmware_sim_tests
                              PRIVATE HILSTATION_FIRMWARE_AVR_DIR="${HILSTATION_FIRMWARE_AVR_DIR}")
   add_dependencies(firmware_sim_tests firmware_avr)
 else()
-  message(WARNING "no libsimavr or avr-gcc: the simavr firmware tests are not built")
+  message(WARNING "no avr-gcc: the simavr firmware tests are not built")
 endif()
 
 # The ATmega2560 firmware builds with avr-gcc (scripts/build-firmware.sh) and fits. The plain tree

@@ -2,6 +2,7 @@
 // (design.md §6-7, docs/emulator.md). The board logic is WheelBoardEmulator; the pty, the radio
 // and the one ppoll loop are BoardProcessLoop, shared with every emulated board.
 
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <random>
@@ -16,6 +17,7 @@
 #include "daemon/cli/emulate_process.hpp"
 #include "daemon/core/fault_spec.hpp"
 #include "daemon/emulator/board_process_loop.hpp"
+#include "daemon/emulator/firmware_wheel_board.hpp"
 #include "daemon/emulator/wheel_board_emulator.hpp"
 #include "sim/attitude/wheel_motor.hpp"
 #include "timing/clock.hpp"
@@ -31,7 +33,14 @@ struct RwaOptions {
   double physics_Hz = 1000.0;
   double report_Hz = 0.0;
   double status_Hz = 1.0;
+  std::string firmware;  // an ATmega2560 ELF: the firmware in simavr instead of the C++ board
 };
+
+// The options of the C++ board's own rules: with --firmware the firmware has its own (compiled
+// into the ELF, firmware/ports/avr/wheel_board_main.c), so they are refused, not ignored.
+constexpr const char* kBoardRuleOptions[] = {"--board-id",  "--watchdog-ms",         "--report-hz",
+                                             "--status-hz", "--physics-hz",          "--tach-quantum-rad-s",
+                                             "--tach-delay-ms"};
 
 // Refuses faults that do not belong on a wheel board, naming them.
 std::vector<FaultSpec> rwa_faults(const RwaOptions& o) {
@@ -50,13 +59,17 @@ std::vector<FaultSpec> rwa_faults(const RwaOptions& o) {
   return faults;
 }
 
-std::string speeds_text(const WheelBoardEmulator& board) {
+// "[1.0, -2.5]": one decimal each, for the log.
+std::string listed(const std::vector<double>& values) {
   std::string text = "[";
-  for (std::size_t i = 0; i < board.wheel_count(); ++i) {
-    if (i > 0) text += ", ";
-    text += fmt::format("{:.1f}", board.wheel(i).speed_rad_s);
-  }
-  return text + "] rad/s";
+  for (std::size_t i = 0; i < values.size(); ++i) text += fmt::format("{}{:.1f}", i > 0 ? ", " : "", values[i]);
+  return text + "]";
+}
+
+std::string speeds_text(const WheelBoardEmulator& board) {
+  std::vector<double> speeds;
+  for (std::size_t i = 0; i < board.wheel_count(); ++i) speeds.push_back(board.wheel(i).speed_rad_s);
+  return listed(speeds) + " rad/s";
 }
 
 class RwaEmulator final : public EmulatedBoard {
@@ -175,6 +188,213 @@ class RwaEmulator final : public EmulatedBoard {
   bool last_watchdog_active_ = false;
 };
 
+// With --firmware only the radio's faults apply: the board's rules are the firmware's, and the
+// wheel faults of the C++ board are not wired into the firmware bench's physics.
+std::vector<FaultSpec> firmware_faults(const RwaOptions& o) {
+  auto faults = rwa_faults(o);
+  for (const FaultSpec& f : faults) {
+    if (f.target != FaultTarget::Link) {
+      throw std::invalid_argument("fault \"" + f.text +
+                                  "\": with --firmware only link faults apply (board and wheel "
+                                  "faults are the C++ board's, docs/firmware.md)");
+    }
+  }
+  return faults;
+}
+
+// `emulate rwa --firmware ELF`: FirmwareWheelBoard behind the same process loop, the MCU paced to
+// the loop's clock (every wake runs it up to `now`); how far it trails the clock after each
+// catch-up is its lag.
+class RwaFirmwareEmulator final : public EmulatedBoard {
+ public:
+  RwaFirmwareEmulator(const RwaOptions& o, spdlog::logger& log)
+      : o_(o),
+        log_(log),
+        clock_(make_emulator_clock(o.process.time_scale)),
+        board_rng_(emulator_engine(o.process.board.seed, 1)),
+        faults_(firmware_faults(o)),
+        board_(board_config(), board_rng_, power_on_),
+        loop_(o.process, faults_, *clock_, log) {}
+
+  int run() {
+    std::printf("pty %s\n", loop_.pty_path().c_str());  // the one machine-readable line
+    std::fflush(stdout);
+    log_start();
+    const std::string reason = loop_.run(*this);
+    std::vector<protocol::Frame> ignored;
+    tick(clock_->now(), ignored);
+    const std::string at_exit = outputs_text();
+    const std::chrono::nanoseconds exit_lag = last_lag_;
+    // No host any more: what the firmware's own watchdog leaves, past its 250 ms, simulated at
+    // once (no pacing: nobody listens).
+    const auto wall = std::chrono::steady_clock::now();
+    board_.tick(power_on_ + board_.simulated() + kWatchdogSettle, ignored);
+    account(wall, ignored, 0);
+    log_events();
+    log_summary(reason, at_exit, exit_lag);
+    return board_.mcu().stopped() ? 1 : 0;
+  }
+
+  void receive(std::span<const std::byte> bytes, timing::TimePoint at,
+               std::vector<protocol::Frame>& out) override {
+    const std::size_t before = out.size();
+    const auto wall = std::chrono::steady_clock::now();
+    board_.receive(bytes, at, out);
+    account(wall, out, before);
+  }
+  void tick(timing::TimePoint now, std::vector<protocol::Frame>& out) override {
+    const std::size_t before = out.size();
+    const auto wall = std::chrono::steady_clock::now();
+    board_.tick(now, out);
+    account(wall, out, before);
+    const std::chrono::nanoseconds lag = clock_->now() - now;
+    last_lag_ = lag;
+    max_lag_ = std::max(max_lag_, lag);
+  }
+  std::optional<timing::TimePoint> next_deadline() const override { return board_.next_deadline(); }
+  std::optional<timing::TimePoint> fault_origin() const override {
+    return fault_clock(o_.process) == FaultClock::Start ? std::optional(power_on_) : first_applied_;
+  }
+  std::string host_lost(timing::TimePoint) override {
+    return fmt::format("left to the firmware's own watchdog; at the hang-up ({:.3f} s after reset) {}",
+                       timing::to_s(board_.simulated()), outputs_text());
+  }
+
+  void log_events() override {
+    const protocol::DecoderStats& d = board_.mcu().decoder_stats();
+    if (d.bytes_discarded != last_discarded_) {
+      log_.error(
+          "USART0 output: {} bytes the decoder rejected so far (crc {}, framing {}, oversize {}, "
+          "non-finite {}, version {}): the firmware sent a bad frame",
+          d.bytes_discarded, d.crc_errors, d.framing_errors, d.oversize_frames, d.non_finite,
+          d.version_mismatches);
+      last_discarded_ = d.bytes_discarded;
+    }
+    if (board_.mcu().stopped() && !stop_logged_) {
+      log_.error("the MCU stopped (simavr: crashed or sleeping with interrupts off) at pc {:#x}, "
+                 "{:.3f} s after reset",
+                 board_.mcu().pc(), timing::to_s(board_.simulated()));
+      stop_logged_ = true;
+    }
+    for (const std::string& line : pending_log_) log_.info("{}", line);
+    pending_log_.clear();
+  }
+
+ private:
+  static constexpr std::chrono::milliseconds kWatchdogSettle{300};
+
+  FirmwareWheelBoardConfig board_config() const {
+    FirmwareWheelBoardConfig c;
+    c.elf = o_.firmware;
+    c.wheels.clear();
+    for (int i = 1; i <= o_.wheels; ++i) {
+      sim::WheelMotorParams wheel = sim::wheel_motor_params(
+          i, o_.profile == "thesis" ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab);
+      wheel.torque_constant_Nm_A *= o_.process.board.motor_constant_scale;
+      wheel.back_emf_constant_V_s_rad *= o_.process.board.motor_constant_scale;
+      c.wheels.push_back(wheel);
+    }
+    c.baud_Bd = o_.process.baud_Bd;
+    c.tach_noise_rad_s = o_.process.board.tach_noise_rad_s;
+    return c;
+  }
+
+  // The wall time spent simulating, the first applied command (a wheel_speed without the
+  // zeroed bit) for the session fault clock, and the firmware's board_status changes for the log.
+  void account(std::chrono::steady_clock::time_point wall_start, const std::vector<protocol::Frame>& out,
+               std::size_t from) {
+    simulating_ += std::chrono::steady_clock::now() - wall_start;
+    for (std::size_t k = from; k < out.size(); ++k) {
+      if (const auto* speeds = std::get_if<protocol::WheelSpeed>(&out[k].message)) {
+        if (!first_applied_ && speeds->wheel_count > 0 &&
+            (speeds->status[0] & protocol::wheel_flag::kWatchdogZeroed) == 0) {
+          first_applied_ = clock_->now();
+        }
+      } else if (const auto* status = std::get_if<protocol::BoardStatus>(&out[k].message)) {
+        if (status->flags != last_flags_) {
+          pending_log_.push_back(fmt::format(
+              "firmware board_status: {}{}, watchdog trips {} ({:.3f} s after reset); {}",
+              (status->flags & protocol::board_flag::kArmed) != 0 ? "armed" : "disarmed",
+              (status->flags & protocol::board_flag::kWatchdogActive) != 0 ? ", watchdog active" : "",
+              status->watchdog_trips, timing::to_s(board_.simulated()), outputs_text()));
+          last_flags_ = status->flags;
+        }
+      }
+    }
+  }
+
+  std::string outputs_text() const {
+    std::vector<double> duty, volts, speeds;
+    for (std::size_t i = 0; i < board_.wheel_count(); ++i) {
+      const FirmwareWheel w = board_.wheel(i);
+      duty.push_back(100.0 * (w.reverse ? -w.duty : w.duty));
+      volts.push_back(w.voltage_V);
+      speeds.push_back(w.speed_rad_s);
+    }
+    return "PWM duty " + listed(duty) + " % (signed by the direction pin), " +
+           listed(volts) + " V, wheel speeds " + listed(speeds) + " rad/s";
+  }
+
+  void log_start() {
+    const ProcessOptions& p = o_.process;
+    log_.info(
+        "emulate rwa --firmware {}: pty {}, ATmega2560 at 16 MHz in simavr, {} wheels strapped "
+        "({} profile physics), seed {}, {} Bd, latency {} ms + jitter {} ms, loss {}, corrupt {}, "
+        "tach noise {} rad/s on the ADC, time scale {}, fault clock {}; board id, watchdog, "
+        "reports and status are the firmware's",
+        o_.firmware, loop_.pty_path(), o_.wheels, o_.profile, p.board.seed, p.baud_Bd,
+        p.board.latency_ms, p.board.jitter_ms, p.board.loss, p.board.corrupt,
+        p.board.tach_noise_rad_s, p.time_scale, p.fault_clock);
+    for (const FaultSpec& f : faults_) log_.info("emulate rwa: fault {}", f.text);
+  }
+
+  void log_summary(const std::string& reason, const std::string& at_exit, std::chrono::nanoseconds exit_lag) {
+    const protocol::DecoderStats& d = board_.mcu().decoder_stats();
+    const double simulated_s = timing::to_s(board_.simulated());
+    const double wall_s = std::chrono::duration<double>(simulating_).count();
+    log_.info(
+        "emulate rwa --firmware: exit ({}): frames tx {}, USART0 bytes rejected {} (crc {}, "
+        "framing {}), MCU {} cycles ({:.1f} s simulated), simavr {:.1f} simulated MHz per wall "
+        "second ({:.1f} s of wall time simulating), lag behind the clock max {:.2f} ms, at exit "
+        "{:.2f} ms, {}; at exit {}; {} ms later without a command (the firmware's watchdog): {}",
+        reason, board_.frames_tx(), d.bytes_discarded, d.crc_errors, d.framing_errors,
+        board_.mcu().cycle(), simulated_s, wall_s > 0.0 ? static_cast<double>(board_.mcu().cycle()) / wall_s / 1e6 : 0.0,
+        wall_s, timing::to_ms(max_lag_), timing::to_ms(exit_lag), loop_.radio_summary(), at_exit,
+        kWatchdogSettle.count(), outputs_text());
+  }
+
+  const RwaOptions& o_;
+  spdlog::logger& log_;
+  std::unique_ptr<timing::Clock> clock_;
+  timing::TimePoint power_on_ = clock_->now();
+  std::mt19937_64 board_rng_;
+  std::vector<FaultSpec> faults_;
+  FirmwareWheelBoard board_;
+  BoardProcessLoop loop_;
+  std::optional<timing::TimePoint> first_applied_;
+  std::chrono::steady_clock::duration simulating_{};
+  std::chrono::nanoseconds last_lag_{0};
+  std::chrono::nanoseconds max_lag_{0};
+  std::uint64_t last_discarded_ = 0;
+  std::uint8_t last_flags_ = 0;
+  bool stop_logged_ = false;
+  std::vector<std::string> pending_log_;
+};
+
+// Refuses what makes no sense with --firmware, naming it.
+void check_firmware_options(const CLI::App& cmd, const RwaOptions& o) {
+  for (const char* name : kBoardRuleOptions) {
+    if (cmd.count(name) > 0) {
+      throw std::invalid_argument(std::string(name) +
+                                  ": with --firmware the board's rules and tachometer are the "
+                                  "firmware's (firmware/ports/avr/wheel_board_main.c, avr_port.c)");
+    }
+  }
+  if (!(o.process.baud_Bd > 0.0)) {
+    throw std::invalid_argument("--baud 0: with --firmware USART0 needs the line's rate");
+  }
+}
+
 void add_rwa_options(CLI::App& cmd, RwaOptions& o) {
   cmd.add_option("--wheels", o.wheels, "Number of reaction wheels on the board")
       ->check(CLI::Range(1, 4))
@@ -221,6 +441,12 @@ void add_rwa_options(CLI::App& cmd, RwaOptions& o) {
   cmd.add_option("--status-hz", o.status_Hz, "board_status rate [Hz] (0: never)")
       ->check(CLI::Range(0.0, 1e3))
       ->capture_default_str();
+  cmd.add_option("--firmware", o.firmware,
+                 "Run this ATmega2560 ELF (build/firmware/avr/wheel_board.elf) in simavr as the "
+                 "board instead of the C++ board: its USART0 on the radio, its PWM driving the "
+                 "wheels, its ADC reading them (docs/firmware.md); --board-id, --watchdog-ms, "
+                 "--report-hz, --status-hz, --physics-hz, --tach-quantum-rad-s and --tach-delay-ms "
+                 "are then refused");
 }
 
 }  // namespace
@@ -234,8 +460,13 @@ void add_emulate_command(CLI::App& app, int& exit_code) {
       "rwa", "Reaction-wheel board: wheel physics, tachometers, watchdog, radio impairments");
   add_rwa_options(*rwa, *options);
   add_emulate_safe_command(*emulate, exit_code);
-  rwa->callback([options, &exit_code] {
-    run_emulator(options->process, "rwa", exit_code, [&options](spdlog::logger& log) {
+  rwa->callback([options, rwa, &exit_code] {
+    run_emulator(options->process, "rwa", exit_code, [&options, rwa](spdlog::logger& log) {
+      if (!options->firmware.empty()) {
+        check_firmware_options(*rwa, *options);
+        RwaFirmwareEmulator emulator(*options, log);
+        return emulator.run();
+      }
       RwaEmulator emulator(*options, log);
       return emulator.run();
     });

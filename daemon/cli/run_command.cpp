@@ -36,6 +36,7 @@ struct RunOptions {
   std::vector<double> start_m;
   std::vector<double> target_m;
   bool emulate = false;
+  std::string firmware;  // --firmware: emulator.firmware
   bool quiet = false;
   // The live console (`run` only; docs/console.md).
   std::string listen = "127.0.0.1:8080";
@@ -142,6 +143,10 @@ int run_safe(const RunOptions& o, SessionMode mode) {
     throw std::invalid_argument(o.config_path + " is a SAFE session: --law and --scenario are for "
                                 "RWA sessions (the configuration is session.configuration)");
   }
+  if (!o.firmware.empty()) {
+    throw std::invalid_argument(o.config_path + " is a SAFE session: --firmware runs the wheel "
+                                "board's firmware, for RWA sessions");
+  }
   SafeRunRequest request;
   request.config = load_safe_config(o.config_path);
   SafeConfig& c = request.config;
@@ -200,6 +205,18 @@ int run(const RunOptions& o, SessionMode mode) {
   if (!o.law.empty()) c.law = o.law == "pd" ? AttitudeLaw::Pd : AttitudeLaw::SlidingMode;
   if (o.duration_s > 0) c.duration_s = o.duration_s;
   if (!o.out_dir.empty()) c.out_dir = o.out_dir;
+  if (!o.firmware.empty()) {
+    if (!o.emulate && c.link != "emulate") {
+      throw std::invalid_argument("--firmware " + o.firmware + ": the firmware runs as the "
+                                  "emulator's board; add --emulate (or link.device = \"emulate\")");
+    }
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(o.firmware, ec)) {
+      throw std::invalid_argument("--firmware " + o.firmware + ": no such file (build it with "
+                                  "./scripts/build-firmware.sh: build/firmware/avr/wheel_board.elf)");
+    }
+    c.emulator.firmware = std::filesystem::absolute(o.firmware);
+  }
   request.mode = mode;
   request.start_emulator = o.emulate;
   request.hilstation_binary = self_binary();
@@ -265,6 +282,9 @@ CLI::App* add_session_command(CLI::App& app, int& exit_code, const char* name,
     cmd->add_flag("--emulate", o->emulate,
                   "Start the board emulator (RWA: wheel board; SAFE: valve board, platform and "
                   "camera) and connect to it (same as link.device = \"emulate\")");
+    cmd->add_option("--firmware", o->firmware,
+                    "RWA with the emulator: run this ATmega2560 ELF (build/firmware/avr/"
+                    "wheel_board.elf) in simavr as the wheel board (same as emulator.firmware)");
     cmd->add_option("--listen", o->listen,
                     "The live console's ADDR:PORT (port 0: any free port; docs/console.md)")
         ->capture_default_str();

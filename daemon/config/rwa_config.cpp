@@ -1,6 +1,8 @@
 #include "daemon/config/rwa_config.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "daemon/config/board_session_keys.hpp"
 #include "daemon/config/toml_checker.hpp"
@@ -24,6 +26,23 @@ std::string_view configuration_name(WheelConfiguration c) noexcept {
 }
 
 namespace {
+
+// emulator.firmware names a file the emulator can open (what it holds, the emulator checks:
+// an ELF for the ATmega2560, at the line's baud).
+void check_firmware_file(TomlChecker& t, const std::filesystem::path& elf) {
+  if (elf.empty() || t.writing()) return;
+  std::error_code ec;
+  const bool regular = std::filesystem::is_regular_file(elf, ec);
+  t.check(regular, "emulator", "firmware",
+          "emulator.firmware = \"" + elf.string() + "\": " +
+              (std::filesystem::exists(elf, ec) ? "not a regular file" : "no such file") +
+              " (build it with ./scripts/build-firmware.sh: build/firmware/avr/wheel_board.elf)");
+  if (regular) {
+    std::ifstream in(elf, std::ios::binary);
+    t.check(static_cast<bool>(in), "emulator", "firmware",
+            "emulator.firmware = \"" + elf.string() + "\": cannot be read");
+  }
+}
 
 // Every key of an RWA session file, read into `c` or written from it (TomlChecker::writer()).
 void rwa_keys(TomlChecker& t, RwaConfig& c) {
@@ -88,6 +107,10 @@ void rwa_keys(TomlChecker& t, RwaConfig& c) {
   t.number("emulator", "tach_noise_rad_s", e.tach_noise_rad_s, 0.0, 100.0, "rad/s");
   t.number("emulator", "tach_delay_ms", e.tach_delay_ms, 0.0, 5000.0, "ms");
   t.number("emulator", "motor_constant_scale", e.motor_constant_scale, 0.5, 2.0);
+  t.path("emulator", "firmware", e.firmware,
+         "empty: the C++ wheel board; an ATmega2560 ELF (build/firmware/avr/wheel_board.elf) runs "
+         "in simavr as the board, relative to this file");
+  check_firmware_file(t, e.firmware);
 
   NumericalOptions& nu = c.numerical;
   t.number("numerical", "step_s", nu.step_s, 1e-7, 0.1, "s");

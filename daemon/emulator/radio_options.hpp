@@ -5,6 +5,7 @@
 // the board side knows nothing of session files. docs/emulator.md describes each.
 
 #include <cstdint>
+#include <filesystem>
 
 namespace hilstation::daemon {
 
@@ -26,6 +27,10 @@ struct EmulatorOptions : RadioOptions {
   // Kt and Kb of every emulated wheel times this: a plant that is not the wheel the law models
   // (campaigns vary it; 1 is the datasheet wheel of Table 4.1).
   double motor_constant_scale = 1.0;
+  // An ATmega2560 ELF of the wheel firmware run in simavr as the board (`emulate rwa
+  // --firmware`, docs/firmware.md); empty: the C++ board. The firmware's rules and ADC replace
+  // the watchdog and the tachometer quantum and delay above.
+  std::filesystem::path firmware;
 };
 
 }  // namespace hilstation::daemon

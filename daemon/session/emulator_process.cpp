@@ -18,12 +18,18 @@ extern char** environ;
 namespace hilstation::daemon {
 
 EmulatorArguments::EmulatorArguments(std::string_view board, std::uint8_t board_id,
-                                     std::uint32_t baud_Bd, const RadioOptions& radio) {
+                                     std::uint32_t baud_Bd, const RadioOptions& radio)
+    : EmulatorArguments(board, baud_Bd, radio) {
+  add("--board-id", board_id).add("--watchdog-ms", radio.watchdog_ms);
+}
+
+EmulatorArguments::EmulatorArguments(std::string_view board, std::uint32_t baud_Bd,
+                                     const RadioOptions& radio) {
   args_ = {"emulate", std::string(board)};
-  add("--board-id", board_id).add("--baud", baud_Bd);
+  add("--baud", baud_Bd);
   add("--latency-ms", radio.latency_ms).add("--jitter-ms", radio.jitter_ms);
   add("--loss", radio.loss).add("--corrupt", radio.corrupt);
-  add("--watchdog-ms", radio.watchdog_ms).add("--seed", std::to_string(radio.seed));
+  add("--seed", std::to_string(radio.seed));
 }
 
 EmulatorArguments& EmulatorArguments::add(std::string_view flag, double value) {

@@ -27,6 +27,8 @@ class EmulatorArguments {
  public:
   EmulatorArguments(std::string_view board, std::uint8_t board_id, std::uint32_t baud_Bd,
                     const RadioOptions& radio);
+  // The radio options only: for a board whose id and watchdog are its firmware's (--firmware).
+  EmulatorArguments(std::string_view board, std::uint32_t baud_Bd, const RadioOptions& radio);
   // "--flag VALUE", a number in its shortest form that reads back exactly.
   EmulatorArguments& add(std::string_view flag, double value);
   EmulatorArguments& add(std::string_view flag, std::string_view value);

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <functional>
@@ -32,6 +33,7 @@
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/messages.hpp"
+#include "support/firmware_elf.hpp"
 #include "support/pty_host.hpp"
 
 extern char** environ;
@@ -193,6 +195,26 @@ std::string pty_path_of(EmulatorProcess& emulator) {
   return line->substr(4);
 }
 
+// The host's hello answered by a 3-wheel board 1 (firmware 1.0.0), then arm answered by an armed
+// board_status.
+void hello_and_arm(Host& host) {
+  host.send(protocol::Hello{
+      .board_kind = protocol::BoardKind::Host, .channel_count = 0, .firmware_version = {0, 1, 0}});
+  const auto hello = host.inbox.wait_for(
+      [](const protocol::Frame& f) { return as<protocol::Hello>(f) != nullptr; });
+  ASSERT_TRUE(hello.has_value()) << "no hello from the board";
+  EXPECT_EQ(*as<protocol::Hello>(*hello),
+            (protocol::Hello{.board_kind = protocol::BoardKind::WheelBoard, .channel_count = 3,
+                             .firmware_version = {1, 0, 0}}));
+  EXPECT_EQ(hello->board_id, 1);
+
+  host.send(protocol::Arm{.armed = true});
+  ASSERT_TRUE(host.inbox.wait_for([](const protocol::Frame& f) {
+    const auto* s = as<protocol::BoardStatus>(f);
+    return s && (s->flags & protocol::board_flag::kArmed);
+  })) << "the board did not report itself armed";
+}
+
 TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop) {
   EmulatorProcess emulator(
       {"--wheels", "3", "--report-hz", "20", "--watchdog-ms", "250", "--seed", "1"});
@@ -200,20 +222,8 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
   ASSERT_FALSE(path.empty());
   Host host(path);
 
-  host.send(protocol::Hello{
-      .board_kind = protocol::BoardKind::Host, .channel_count = 0, .firmware_version = {0, 1, 0}});
-  const auto hello = host.inbox.wait_for(
-      [](const protocol::Frame& f) { return as<protocol::Hello>(f) != nullptr; });
-  ASSERT_TRUE(hello.has_value()) << "no hello from the emulated board";
-  EXPECT_EQ(as<protocol::Hello>(*hello)->board_kind, protocol::BoardKind::WheelBoard);
-  EXPECT_EQ(as<protocol::Hello>(*hello)->channel_count, 3);
-  EXPECT_EQ(hello->board_id, 1);
-
-  host.send(protocol::Arm{.armed = true});
-  ASSERT_TRUE(host.inbox.wait_for([](const protocol::Frame& f) {
-    const auto* s = as<protocol::BoardStatus>(f);
-    return s && (s->flags & protocol::board_flag::kArmed);
-  }));
+  hello_and_arm(host);
+  if (HasFatalFailure()) return;
 
   // Command 3 V at ~50 Hz until a report shows the wheel well spun up (steady state ~326 rad/s).
   std::set<std::uint16_t> sent;
@@ -364,6 +374,58 @@ TEST(EmulatorProcess, RefusesAFaultThatIsNotForAWheelBoard) {
   EmulatorProcess emulator({"--fault", "valve1:stuck@1", "--log-level", "error"});
   EXPECT_FALSE(emulator.first_line().has_value());
   EXPECT_EQ(emulator.wait_exit(kDeadline), 2);
+}
+
+// `emulate rwa --firmware`: the ATmega2560 wheel firmware in simavr answers the host over the pty
+// as the C++ board does, and spins the wheels with its PWM.
+TEST(FirmwareEmulatorProcess, AnswersHelloArmAndWheelVoltageWithWheelSpeedFromTheFirmware) {
+  const std::string elf = test::wheel_firmware_elf();
+  if (elf.empty()) GTEST_SKIP() << "no avr-gcc: the firmware is not built";
+  EmulatorProcess emulator({"--firmware", elf, "--wheels", "3", "--seed", "1"});
+  const std::string path = pty_path_of(emulator);
+  ASSERT_FALSE(path.empty());
+  Host host(path);
+
+  hello_and_arm(host);
+  if (HasFatalFailure()) return;
+
+  // 3 V at ~50 Hz until a report shows the wheel spun up through PWM, physics and ADC.
+  std::set<std::uint16_t> sent;
+  float peak_rad_s = 0.0f;
+  const auto spin_deadline = Clock::now() + kDeadline;
+  while (Clock::now() < spin_deadline && peak_rad_s < 100.0f) {
+    sent.insert(host.send(three_volts(3.0f)));
+    std::this_thread::sleep_for(20ms);
+    for (const auto& f : host.inbox.snapshot()) {
+      if (const auto* r = as<protocol::WheelSpeed>(f)) peak_rad_s = std::max(peak_rad_s, r->speed_rad_s[0]);
+    }
+  }
+  ASSERT_GE(peak_rad_s, 100.0f) << "the firmware's PWM did not spin the wheel up";
+  for (const auto& f : host.inbox.snapshot()) {
+    if (const auto* r = as<protocol::WheelSpeed>(f)) {
+      EXPECT_EQ(r->wheel_count, 3);
+      EXPECT_TRUE(sent.count(r->ack_seq)) << "ack_seq " << r->ack_seq << " was never sent";
+    }
+  }
+  host.close();
+  EXPECT_EQ(emulator.wait_exit(kDeadline), 0);
+}
+
+TEST(FirmwareEmulatorProcess, RefusesAMissingFirmwareAndTheOptionsOfTheCppBoardsRules) {
+  const std::string elf = test::wheel_firmware_elf();
+  if (elf.empty()) GTEST_SKIP() << "no avr-gcc: the firmware is not built";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--firmware", "/nonexistent/wheel_board.elf"},
+        std::vector<std::string>{"--firmware", HILSTATION_BINARY},  // an x86-64 ELF
+        std::vector<std::string>{"--firmware", elf, "--watchdog-ms", "100"},
+        std::vector<std::string>{"--firmware", elf, "--fault", "wheel1:fail@1"},
+        std::vector<std::string>{"--firmware", elf, "--baud", "115200"}}) {
+    std::vector<std::string> quiet = args;
+    quiet.insert(quiet.end(), {"--log-level", "error"});
+    EmulatorProcess emulator(quiet);
+    EXPECT_FALSE(emulator.first_line().has_value()) << args[1] << " " << args.back();
+    EXPECT_EQ(emulator.wait_exit(kDeadline), 2) << args[1] << " " << args.back();
+  }
 }
 
 }  // namespace

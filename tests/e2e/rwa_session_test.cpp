@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "support/daemon_process.hpp"
+#include "support/firmware_elf.hpp"
 #include "support/summary_checks.hpp"
 #include "support/telemetry_csv.hpp"
 
@@ -332,6 +334,74 @@ TEST(SessionSafety, KilledDaemonLeavesTheBoardAtZeroVoltsAndItsTelemetryOnDisk) 
     if (!zeroed) std::this_thread::sleep_for(100ms);
   }
   EXPECT_TRUE(zeroed) << "emulator.log does not report the wheels at 0 V";
+}
+
+// Firmware in the loop (docs/firmware.md): the whole session against the ATmega2560 wheel
+// firmware in simavr, its PWM driving the emulator's wheels and its ADC reading them (1.02 rad/s
+// a count, ten times the C++ board's tachometer quantum). The thesis' band, settled by 20 s and
+// held over the last 10 s: 30 s is the shortest session whose tail starts after the settling
+// bound.
+TEST(FirmwareInTheLoop, SessionSettlesInsideHalfADegreeWithin20sAndHoldsTheTail) {
+  SKIP_CONTROL_PERFORMANCE_UNDER_ASAN();
+  const std::string elf = hilstation::test::wheel_firmware_elf();
+  if (elf.empty()) GTEST_SKIP() << "no avr-gcc: the firmware is not built";
+  const fs::path dir = fresh_dir("firmware");
+  ASSERT_EQ(run_session({"run", config("rwa_orthogonal3"), "--emulate", "--firmware", elf,
+                         "--duration", "30", "--out", dir.string(), "--quiet"}),
+            0);
+  const auto s = read_summary(dir);
+  EXPECT_EQ(s["safe_stop"]["reason"], "completed");
+  ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
+  EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 20.0);
+  EXPECT_LE(s["attitude"]["max_abs_euler_deg_tail"].get<double>(), 0.5);
+  std::ifstream log(dir / "emulator.log");
+  std::stringstream text;
+  text << log.rdbuf();
+  EXPECT_NE(text.str().find("USART0 bytes rejected 0 "), std::string::npos) << text.str();
+  std::printf("firmware in the loop: settling %.2f s, tail %.3f deg\n",
+              s["attitude"]["settling_time_s"].get<double>(),
+              s["attitude"]["max_abs_euler_deg_tail"].get<double>());
+}
+
+// The number after the first `marker` in `text` ("... (12.345 s after reset)"), or NaN.
+double number_after(const std::string& text, const std::string& marker) {
+  const auto at = text.find(marker);
+  return at == std::string::npos ? std::nan("") : std::stod(text.substr(at + marker.size()));
+}
+
+// kill -9 of the daemon mid-session with the firmware as the board: nobody tells the firmware,
+// its own watchdog must switch every PWM output off within its 250 ms of the last command.
+TEST(FirmwareInTheLoop, KilledDaemonLeavesThePwmOutputsOffWithinTheFirmwaresWatchdog) {
+  const std::string elf = hilstation::test::wheel_firmware_elf();
+  if (elf.empty()) GTEST_SKIP() << "no avr-gcc: the firmware is not built";
+  const fs::path dir = fresh_dir("firmware-kill9");
+  DaemonProcess daemon({"run", config("rwa_orthogonal3"), "--emulate", "--firmware", elf,
+                        "--duration", "60", "--out", dir.string(), "--quiet"});
+  ASSERT_TRUE(wait_for_telemetry(dir, 4.0, 60s));
+  daemon.signal(SIGKILL);
+  EXPECT_EQ(daemon.wait(10s), 128 + SIGKILL);
+  std::string text;
+  for (int i = 0; i < 100 && text.find("emulate rwa --firmware: exit") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(100ms);
+    std::ifstream log(dir / "emulator.log");
+    std::stringstream buffer;
+    buffer << log.rdbuf();
+    text = buffer.str();
+  }
+  const auto hang_up = text.find("at the hang-up (");
+  ASSERT_NE(hang_up, std::string::npos) << text;
+  const std::string hang_up_line = text.substr(hang_up, text.find('\n', hang_up) - hang_up);
+  EXPECT_EQ(hang_up_line.find("PWM duty [0.0, 0.0, 0.0]"), std::string::npos)
+      << "the outputs were off at the hang-up: the session was not driving the wheels";
+  const auto tripped = text.find("watchdog active", hang_up);
+  ASSERT_NE(tripped, std::string::npos) << "no watchdog trip after the hang-up:\n" << text;
+  const auto line_end = text.find('\n', tripped);
+  const std::string trip_line = text.substr(tripped, line_end - tripped);
+  EXPECT_NE(trip_line.find("PWM duty [0.0, 0.0, 0.0]"), std::string::npos) << trip_line;
+  const double hang_up_s = number_after(hang_up_line, "at the hang-up (");
+  const double trip_s = number_after(trip_line, "(");
+  EXPECT_GT(trip_s, hang_up_s);
+  EXPECT_LE(trip_s - hang_up_s, 0.251) << "the watchdog tripped later than 250 ms after the hang-up";
 }
 
 }  // namespace

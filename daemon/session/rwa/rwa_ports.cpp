@@ -44,6 +44,15 @@ std::size_t wheel_cycle_wire_bytes(int wheels) {
 std::vector<std::string> wheel_emulator_arguments(const RwaConfig& c,
                                                   const std::vector<std::string>& board_faults) {
   const EmulatorOptions& e = c.emulator;
+  if (!e.firmware.empty()) {  // the firmware has its own board id, watchdog and tachometer
+    return EmulatorArguments("rwa", c.baud_Bd, e)
+        .add("--firmware", e.firmware.string())
+        .add("--wheels", c.wheel_count())
+        .add("--profile", controllers::to_string(c.profile))
+        .add("--tach-noise-rad-s", e.tach_noise_rad_s)
+        .add("--motor-constant-scale", e.motor_constant_scale)
+        .with_faults(board_faults);
+  }
   return EmulatorArguments("rwa", c.board_id, c.baud_Bd, e)
       .add("--wheels", c.wheel_count())
       .add("--profile", controllers::to_string(c.profile))

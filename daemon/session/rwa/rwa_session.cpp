@@ -171,6 +171,11 @@ int RwaSession::run() {
 
 void RwaSession::open() {
   if (simulate()) {
+    if (!cfg_.emulator.firmware.empty()) {
+      events_.write(EventLevel::Warn, "emulator",
+                    "emulator.firmware is not run by simulate: the C++ wheel board runs in process "
+                    "(the firmware runs with `hilstation run --emulate`)");
+    }
     const std::vector<FaultSpec> faults = parse_fault_specs(request_.board_faults);
     WheelBoardConfig board = wheel_board_config(n_, model_profile(cfg_.profile), cfg_.emulator, faults);
     board.board_id = cfg_.board_id;
@@ -186,6 +191,12 @@ void RwaSession::open() {
                                                   wheel_emulator_arguments(cfg_, request_.board_faults),
                                                   dir_ / "emulator.log", 10s);
     events_.write(EventLevel::Info, "emulator", "started on " + emulator_->pty_path());
+    if (!cfg_.emulator.firmware.empty()) {
+      events_.write(EventLevel::Info, "emulator",
+                    "board: the firmware " + cfg_.emulator.firmware.string() +
+                        " in simavr; its own board id, watchdog and ADC tachometer (1.02 rad/s a "
+                        "count) replace emulator.watchdog_ms, tach_quantum_rad_s and tach_delay_ms");
+    }
   }
   const drivers::LinkConfig link = link_config(cfg_.link, emulate);
   const auto handshake = std::chrono::milliseconds(static_cast<long>(cfg_.handshake_timeout_s * 1000.0));

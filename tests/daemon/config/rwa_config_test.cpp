@@ -92,6 +92,21 @@ TEST(RwaConfig, ReadsTheOutputTableBothOnByDefault) {
   EXPECT_THAT(error_of("[output]\nplots = false\n"), HasSubstr("unknown key output.plots"));
 }
 
+TEST(RwaConfig, ReadsTheFirmwareRelativeToTheFileAndRefusesAMissingOne) {
+  const test::ScratchDir dir("rwa_config_test");
+  const auto elf = dir.write("wheel_board.elf", "");  // existence is checked here, the ELF by the emulator
+  const auto c = load_rwa_config(dir.write("fil.toml", "[emulator]\nfirmware = \"wheel_board.elf\"\n"));
+  EXPECT_EQ(c.emulator.firmware, elf);
+  EXPECT_TRUE(load_rwa_config(dir.write("plain.toml", "")).emulator.firmware.empty());
+  EXPECT_THAT(error_of("[emulator]\nfirmware = \"no/such/wheel_board.elf\"\n"),
+              HasSubstr(":2: emulator.firmware = \""));
+  EXPECT_THAT(error_of("[emulator]\nfirmware = \"no/such/wheel_board.elf\"\n"),
+              HasSubstr("no/such/wheel_board.elf\": no such file (build it with "
+                        "./scripts/build-firmware.sh"));
+  EXPECT_THAT(error_of("[emulator]\nfirmware = \".\"\n"), HasSubstr("not a regular file"));
+  EXPECT_THAT(error_of("[emulator]\nfirmware = 3\n"), HasSubstr("emulator.firmware"));
+}
+
 TEST(RwaConfig, RefusesAWatchdogShorterThanTwoControlPeriods) {
   EXPECT_THAT(error_of("[loop]\nrate_hz = 10\n[emulator]\nwatchdog_ms = 150\n"),
               HasSubstr("emulator.watchdog_ms = 150.000000 is shorter than two control periods "
