@@ -59,6 +59,16 @@ std::vector<FaultSpec> rwa_faults(const RwaOptions& o) {
   return faults;
 }
 
+sim::ModelProfile model_profile(const RwaOptions& o) {
+  return o.profile == "thesis" ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab;
+}
+
+// The one machine-readable line, at once.
+void print_pty_line(const BoardProcessLoop& loop) {
+  std::printf("pty %s\n", loop.pty_path().c_str());
+  std::fflush(stdout);
+}
+
 // "[1.0, -2.5]": one decimal each, for the log.
 std::string listed(const std::vector<double>& values) {
   std::string text = "[";
@@ -84,8 +94,7 @@ class RwaEmulator final : public EmulatedBoard {
         loop_(o.process, faults_, *clock_, log) {}
 
   int run() {
-    std::printf("pty %s\n", loop_.pty_path().c_str());  // the one machine-readable line
-    std::fflush(stdout);
+    print_pty_line(loop_);
     log_start();
     const std::string reason = loop_.run(*this);
     const timing::TimePoint now = clock_->now();
@@ -139,9 +148,7 @@ class RwaEmulator final : public EmulatedBoard {
 
  private:
   WheelBoardConfig board_config() const {
-    WheelBoardConfig c = wheel_board_config(
-        o_.wheels, o_.profile == "thesis" ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab,
-        o_.process.board, faults_);
+    WheelBoardConfig c = wheel_board_config(o_.wheels, model_profile(o_), o_.process.board, faults_);
     c.board_id = static_cast<std::uint8_t>(o_.board_id);
     c.physics_rate_Hz = o_.physics_Hz;
     c.report_rate_Hz = o_.report_Hz;
@@ -217,8 +224,7 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
         loop_(o.process, faults_, *clock_, log) {}
 
   int run() {
-    std::printf("pty %s\n", loop_.pty_path().c_str());  // the one machine-readable line
-    std::fflush(stdout);
+    print_pty_line(loop_);
     log_start();
     const std::string reason = loop_.run(*this);
     std::vector<protocol::Frame> ignored;
@@ -249,7 +255,10 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
     account(wall, out, before);
     const std::chrono::nanoseconds lag = clock_->now() - now;
     last_lag_ = lag;
-    max_lag_ = std::max(max_lag_, lag);
+    if (lag > max_lag_) {
+      max_lag_ = lag;
+      max_lag_at_s_ = timing::to_s(board_.simulated());
+    }
   }
   std::optional<timing::TimePoint> next_deadline() const override { return board_.next_deadline(); }
   std::optional<timing::TimePoint> fault_origin() const override {
@@ -286,14 +295,7 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
   FirmwareWheelBoardConfig board_config() const {
     FirmwareWheelBoardConfig c;
     c.elf = o_.firmware;
-    c.wheels.clear();
-    for (int i = 1; i <= o_.wheels; ++i) {
-      sim::WheelMotorParams wheel = sim::wheel_motor_params(
-          i, o_.profile == "thesis" ? sim::ModelProfile::Thesis : sim::ModelProfile::Lab);
-      wheel.torque_constant_Nm_A *= o_.process.board.motor_constant_scale;
-      wheel.back_emf_constant_V_s_rad *= o_.process.board.motor_constant_scale;
-      c.wheels.push_back(wheel);
-    }
+    c.wheels = bench_wheels(o_.wheels, model_profile(o_), o_.process.board.motor_constant_scale);
     c.baud_Bd = o_.process.baud_Bd;
     c.tach_noise_rad_s = o_.process.board.tach_noise_rad_s;
     return c;
@@ -355,11 +357,12 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
     log_.info(
         "emulate rwa --firmware: exit ({}): frames tx {}, USART0 bytes rejected {} (crc {}, "
         "framing {}), MCU {} cycles ({:.1f} s simulated), simavr {:.1f} simulated MHz per wall "
-        "second ({:.1f} s of wall time simulating), lag behind the clock max {:.2f} ms, at exit "
-        "{:.2f} ms, {}; at exit {}; {} ms later without a command (the firmware's watchdog): {}",
+        "second ({:.1f} s of wall time simulating), lag behind the clock max {:.2f} ms ({:.3f} s "
+        "after reset), at exit {:.2f} ms, {}; at exit {}; {} ms later without a command (the "
+        "firmware's watchdog): {}",
         reason, board_.frames_tx(), d.bytes_discarded, d.crc_errors, d.framing_errors,
         board_.mcu().cycle(), simulated_s, wall_s > 0.0 ? static_cast<double>(board_.mcu().cycle()) / wall_s / 1e6 : 0.0,
-        wall_s, timing::to_ms(max_lag_), timing::to_ms(exit_lag), loop_.radio_summary(), at_exit,
+        wall_s, timing::to_ms(max_lag_), max_lag_at_s_, timing::to_ms(exit_lag), loop_.radio_summary(), at_exit,
         kWatchdogSettle.count(), outputs_text());
   }
 
@@ -375,6 +378,7 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
   std::chrono::steady_clock::duration simulating_{};
   std::chrono::nanoseconds last_lag_{0};
   std::chrono::nanoseconds max_lag_{0};
+  double max_lag_at_s_ = 0.0;  // MCU time
   std::uint64_t last_discarded_ = 0;
   std::uint8_t last_flags_ = 0;
   bool stop_logged_ = false;

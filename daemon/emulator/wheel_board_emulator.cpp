@@ -253,16 +253,22 @@ WheelBoardWheel WheelBoardEmulator::wheel(std::size_t index) const {
       .speed_rad_s = w.speed_rad_s, .voltage_cmd_V = voltage_of(w), .status = wheel_status(w)};
 }
 
+std::vector<sim::WheelMotorParams> bench_wheels(int wheel_count, sim::ModelProfile profile,
+                                                double motor_constant_scale) {
+  std::vector<sim::WheelMotorParams> wheels;
+  for (int i = 1; i <= wheel_count; ++i) {
+    sim::WheelMotorParams wheel = sim::wheel_motor_params(i, profile);
+    wheel.torque_constant_Nm_A *= motor_constant_scale;
+    wheel.back_emf_constant_V_s_rad *= motor_constant_scale;
+    wheels.push_back(wheel);
+  }
+  return wheels;
+}
+
 WheelBoardConfig wheel_board_config(int wheel_count, sim::ModelProfile profile,
                                     const EmulatorOptions& options, std::vector<FaultSpec> faults) {
   WheelBoardConfig c;
-  c.wheels.clear();
-  for (int i = 1; i <= wheel_count; ++i) {
-    sim::WheelMotorParams wheel = sim::wheel_motor_params(i, profile);
-    wheel.torque_constant_Nm_A *= options.motor_constant_scale;
-    wheel.back_emf_constant_V_s_rad *= options.motor_constant_scale;
-    c.wheels.push_back(wheel);
-  }
+  c.wheels = bench_wheels(wheel_count, profile, options.motor_constant_scale);
   c.watchdog_timeout = timing::from_ms(options.watchdog_ms);
   c.tach_quantum_rad_s = options.tach_quantum_rad_s;
   c.tach_noise_rad_s = options.tach_noise_rad_s;

@@ -143,6 +143,11 @@ class WheelBoardEmulator final : public BoardCore {
   WheelBoardStats stats_;
 };
 
+// Wheels 1..wheel_count: Table 4.1 constants in the given profile, Kt and Kb times
+// motor_constant_scale (EmulatorOptions). The C++ board's and the firmware bench's.
+std::vector<sim::WheelMotorParams> bench_wheels(int wheel_count, sim::ModelProfile profile,
+                                                double motor_constant_scale);
+
 // The board of `wheel_count` wheels (Table 4.1 constants in the given profile) with the
 // watchdog and tachometer of `options`, faults on the board side. Physics, report and status
 // rates keep WheelBoardConfig's defaults.

@@ -215,6 +215,21 @@ void hello_and_arm(Host& host) {
   })) << "the board did not report itself armed";
 }
 
+// Commands 3 V on every wheel at ~50 Hz (each seq into `sent`) until a report shows wheel 1 at
+// `until_rad_s` or the deadline passes; returns wheel 1's fastest reported speed.
+float spin_up(Host& host, float until_rad_s, std::set<std::uint16_t>& sent) {
+  float peak_rad_s = 0.0f;
+  const auto spin_deadline = Clock::now() + kDeadline;
+  while (Clock::now() < spin_deadline && peak_rad_s < until_rad_s) {
+    sent.insert(host.send(three_volts(3.0f)));
+    std::this_thread::sleep_for(20ms);
+    for (const auto& f : host.inbox.snapshot()) {
+      if (const auto* r = as<protocol::WheelSpeed>(f)) peak_rad_s = std::max(peak_rad_s, r->speed_rad_s[0]);
+    }
+  }
+  return peak_rad_s;
+}
+
 TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop) {
   EmulatorProcess emulator(
       {"--wheels", "3", "--report-hz", "20", "--watchdog-ms", "250", "--seed", "1"});
@@ -227,17 +242,7 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
 
   // Command 3 V at ~50 Hz until a report shows the wheel well spun up (steady state ~326 rad/s).
   std::set<std::uint16_t> sent;
-  float peak_rad_s = 0.0f;
-  const auto spin_deadline = Clock::now() + kDeadline;
-  while (Clock::now() < spin_deadline && peak_rad_s < 250.0f) {
-    sent.insert(host.send(three_volts(3.0f)));
-    std::this_thread::sleep_for(20ms);
-    for (const auto& f : host.inbox.snapshot()) {
-      if (const auto* r = as<protocol::WheelSpeed>(f)) {
-        peak_rad_s = std::max(peak_rad_s, r->speed_rad_s[0]);
-      }
-    }
-  }
+  const float peak_rad_s = spin_up(host, 250.0f, sent);
   ASSERT_GE(peak_rad_s, 250.0f) << "the wheel did not spin up";
   const std::uint16_t last = *sent.rbegin();
   ASSERT_TRUE(host.inbox.wait_for([last](const protocol::Frame& f) {
@@ -391,15 +396,7 @@ TEST(FirmwareEmulatorProcess, AnswersHelloArmAndWheelVoltageWithWheelSpeedFromTh
 
   // 3 V at ~50 Hz until a report shows the wheel spun up through PWM, physics and ADC.
   std::set<std::uint16_t> sent;
-  float peak_rad_s = 0.0f;
-  const auto spin_deadline = Clock::now() + kDeadline;
-  while (Clock::now() < spin_deadline && peak_rad_s < 100.0f) {
-    sent.insert(host.send(three_volts(3.0f)));
-    std::this_thread::sleep_for(20ms);
-    for (const auto& f : host.inbox.snapshot()) {
-      if (const auto* r = as<protocol::WheelSpeed>(f)) peak_rad_s = std::max(peak_rad_s, r->speed_rad_s[0]);
-    }
-  }
+  const float peak_rad_s = spin_up(host, 100.0f, sent);
   ASSERT_GE(peak_rad_s, 100.0f) << "the firmware's PWM did not spin the wheel up";
   for (const auto& f : host.inbox.snapshot()) {
     if (const auto* r = as<protocol::WheelSpeed>(f)) {
