@@ -25,6 +25,8 @@
 namespace hilstation::daemon {
 namespace {
 
+using namespace std::chrono_literals;
+
 struct RwaOptions {
   int wheels = 3;
   int board_id = 1;
@@ -231,11 +233,15 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
     tick(clock_->now(), ignored);
     const std::string at_exit = outputs_text();
     const std::chrono::nanoseconds exit_lag = last_lag_;
-    // No host any more: what the firmware's own watchdog leaves, past its 250 ms, simulated at
-    // once (no pacing: nobody listens).
-    const auto wall = std::chrono::steady_clock::now();
-    board_.tick(power_on_ + board_.simulated() + kWatchdogSettle, ignored);
-    account(wall, ignored, 0);
+    // No host any more: what the firmware's own watchdog leaves, past its 250 ms, simulated
+    // without pacing (nobody listens), in 1 ms steps that time what it sends.
+    const timing::TimePoint settle_from = power_on_ + board_.simulated();
+    for (auto t = 1ms; t <= kWatchdogSettle; t += 1ms) {
+      const auto wall = std::chrono::steady_clock::now();
+      ignored.clear();
+      board_.tick(settle_from + t, ignored);
+      account(wall, ignored, 0);
+    }
     log_events();
     log_summary(reason, at_exit, exit_lag);
     return board_.mcu().stopped() ? 1 : 0;
