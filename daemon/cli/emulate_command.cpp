@@ -40,9 +40,9 @@ struct RwaOptions {
 
 // The options of the C++ board's own rules: with --firmware the firmware has its own (compiled
 // into the ELF, firmware/ports/avr/wheel_board_main.c), so they are refused, not ignored.
-constexpr const char* kBoardRuleOptions[] = {"--board-id",  "--watchdog-ms",         "--report-hz",
-                                             "--status-hz", "--physics-hz",          "--tach-quantum-rad-s",
-                                             "--tach-delay-ms"};
+constexpr const char* kBoardRuleOptions[] = {
+    "--board-id",   "--watchdog-ms",        "--report-hz",    "--status-hz",
+    "--physics-hz", "--tach-quantum-rad-s", "--tach-delay-ms"};
 
 // Refuses faults that do not belong on a wheel board, naming them.
 std::vector<FaultSpec> rwa_faults(const RwaOptions& o) {
@@ -74,13 +74,15 @@ void print_pty_line(const BoardProcessLoop& loop) {
 // "[1.0, -2.5]": one decimal each, for the log.
 std::string listed(const std::vector<double>& values) {
   std::string text = "[";
-  for (std::size_t i = 0; i < values.size(); ++i) text += fmt::format("{}{:.1f}", i > 0 ? ", " : "", values[i]);
+  for (std::size_t i = 0; i < values.size(); ++i)
+    text += fmt::format("{}{:.1f}", i > 0 ? ", " : "", values[i]);
   return text + "]";
 }
 
 std::string speeds_text(const WheelBoardEmulator& board) {
   std::vector<double> speeds;
-  for (std::size_t i = 0; i < board.wheel_count(); ++i) speeds.push_back(board.wheel(i).speed_rad_s);
+  for (std::size_t i = 0; i < board.wheel_count(); ++i)
+    speeds.push_back(board.wheel(i).speed_rad_s);
   return listed(speeds) + " rad/s";
 }
 
@@ -150,7 +152,8 @@ class RwaEmulator final : public EmulatedBoard {
 
  private:
   WheelBoardConfig board_config() const {
-    WheelBoardConfig c = wheel_board_config(o_.wheels, model_profile(o_), o_.process.board, faults_);
+    WheelBoardConfig c =
+        wheel_board_config(o_.wheels, model_profile(o_), o_.process.board, faults_);
     c.board_id = static_cast<std::uint8_t>(o_.board_id);
     c.physics_rate_Hz = o_.physics_Hz;
     c.report_rate_Hz = o_.report_Hz;
@@ -271,8 +274,9 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
     return fault_clock(o_.process) == FaultClock::Start ? std::optional(power_on_) : first_applied_;
   }
   std::string host_lost(timing::TimePoint) override {
-    return fmt::format("left to the firmware's own watchdog; at the hang-up ({:.3f} s after reset) {}",
-                       timing::to_s(board_.simulated()), outputs_text());
+    return fmt::format(
+        "left to the firmware's own watchdog; at the hang-up ({:.3f} s after reset) {}",
+        timing::to_s(board_.simulated()), outputs_text());
   }
 
   void log_events() override {
@@ -286,9 +290,10 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
       last_discarded_ = d.bytes_discarded;
     }
     if (board_.mcu().stopped() && !stop_logged_) {
-      log_.error("the MCU stopped (simavr: crashed or sleeping with interrupts off) at pc {:#x}, "
-                 "{:.3f} s after reset",
-                 board_.mcu().pc(), timing::to_s(board_.simulated()));
+      log_.error(
+          "the MCU stopped (simavr: crashed or sleeping with interrupts off) at pc {:#x}, "
+          "{:.3f} s after reset",
+          board_.mcu().pc(), timing::to_s(board_.simulated()));
       stop_logged_ = true;
     }
     for (const std::string& line : pending_log_) log_.info("{}", line);
@@ -309,8 +314,8 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
 
   // The wall time spent simulating, the first applied command (a wheel_speed without the
   // zeroed bit) for the session fault clock, and the firmware's board_status changes for the log.
-  void account(std::chrono::steady_clock::time_point wall_start, const std::vector<protocol::Frame>& out,
-               std::size_t from) {
+  void account(std::chrono::steady_clock::time_point wall_start,
+               const std::vector<protocol::Frame>& out, std::size_t from) {
     simulating_ += std::chrono::steady_clock::now() - wall_start;
     for (std::size_t k = from; k < out.size(); ++k) {
       if (const auto* speeds = std::get_if<protocol::WheelSpeed>(&out[k].message)) {
@@ -323,7 +328,8 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
           pending_log_.push_back(fmt::format(
               "firmware board_status: {}{}, watchdog trips {} ({:.3f} s after reset); {}",
               (status->flags & protocol::board_flag::kArmed) != 0 ? "armed" : "disarmed",
-              (status->flags & protocol::board_flag::kWatchdogActive) != 0 ? ", watchdog active" : "",
+              (status->flags & protocol::board_flag::kWatchdogActive) != 0 ? ", watchdog active"
+                                                                           : "",
               status->watchdog_trips, timing::to_s(board_.simulated()), outputs_text()));
           last_flags_ = status->flags;
         }
@@ -339,8 +345,8 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
       volts.push_back(w.voltage_V);
       speeds.push_back(w.speed_rad_s);
     }
-    return "PWM duty " + listed(duty) + " % (signed by the direction pin), " +
-           listed(volts) + " V, wheel speeds " + listed(speeds) + " rad/s";
+    return "PWM duty " + listed(duty) + " % (signed by the direction pin), " + listed(volts) +
+           " V, wheel speeds " + listed(speeds) + " rad/s";
   }
 
   void log_start() {
@@ -356,7 +362,8 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
     for (const FaultSpec& f : faults_) log_.info("emulate rwa: fault {}", f.text);
   }
 
-  void log_summary(const std::string& reason, const std::string& at_exit, std::chrono::nanoseconds exit_lag) {
+  void log_summary(const std::string& reason, const std::string& at_exit,
+                   std::chrono::nanoseconds exit_lag) {
     const protocol::DecoderStats& d = board_.mcu().decoder_stats();
     const double simulated_s = timing::to_s(board_.simulated());
     const double wall_s = std::chrono::duration<double>(simulating_).count();
@@ -367,9 +374,10 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
         "after reset), at exit {:.2f} ms, {}; at exit {}; {} ms later without a command (the "
         "firmware's watchdog): {}",
         reason, board_.frames_tx(), d.bytes_discarded, d.crc_errors, d.framing_errors,
-        board_.mcu().cycle(), simulated_s, wall_s > 0.0 ? static_cast<double>(board_.mcu().cycle()) / wall_s / 1e6 : 0.0,
-        wall_s, timing::to_ms(max_lag_), max_lag_at_s_, timing::to_ms(exit_lag), loop_.radio_summary(), at_exit,
-        kWatchdogSettle.count(), outputs_text());
+        board_.mcu().cycle(), simulated_s,
+        wall_s > 0.0 ? static_cast<double>(board_.mcu().cycle()) / wall_s / 1e6 : 0.0, wall_s,
+        timing::to_ms(max_lag_), max_lag_at_s_, timing::to_ms(exit_lag), loop_.radio_summary(),
+        at_exit, kWatchdogSettle.count(), outputs_text());
   }
 
   const RwaOptions& o_;

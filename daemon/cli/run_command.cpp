@@ -144,7 +144,8 @@ int run_safe(const RunOptions& o, SessionMode mode) {
                                 "RWA sessions (the configuration is session.configuration)");
   }
   if (!o.firmware.empty()) {
-    throw std::invalid_argument(o.config_path + " is a SAFE session: --firmware runs the wheel "
+    throw std::invalid_argument(o.config_path +
+                                " is a SAFE session: --firmware runs the wheel "
                                 "board's firmware, for RWA sessions");
   }
   SafeRunRequest request;
@@ -207,13 +208,16 @@ int run(const RunOptions& o, SessionMode mode) {
   if (!o.out_dir.empty()) c.out_dir = o.out_dir;
   if (!o.firmware.empty()) {
     if (!o.emulate && c.link != "emulate") {
-      throw std::invalid_argument("--firmware " + o.firmware + ": the firmware runs as the "
+      throw std::invalid_argument("--firmware " + o.firmware +
+                                  ": the firmware runs as the "
                                   "emulator's board; add --emulate (or link.device = \"emulate\")");
     }
     std::error_code ec;
     if (!std::filesystem::is_regular_file(o.firmware, ec)) {
-      throw std::invalid_argument("--firmware " + o.firmware + ": no such file (build it with "
-                                  "./scripts/build-firmware.sh: build/firmware/avr/wheel_board.elf)");
+      throw std::invalid_argument(
+          "--firmware " + o.firmware +
+          ": no such file (build it with "
+          "./scripts/build-firmware.sh: build/firmware/avr/wheel_board.elf)");
     }
     c.emulator.firmware = std::filesystem::absolute(o.firmware);
   }

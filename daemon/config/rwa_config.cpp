@@ -34,8 +34,8 @@ void check_firmware_file(TomlChecker& t, const std::filesystem::path& elf) {
   std::error_code ec;
   const bool regular = std::filesystem::is_regular_file(elf, ec);
   t.check(regular, "emulator", "firmware",
-          "emulator.firmware = \"" + elf.string() + "\": " +
-              (std::filesystem::exists(elf, ec) ? "not a regular file" : "no such file") +
+          "emulator.firmware = \"" + elf.string() +
+              "\": " + (std::filesystem::exists(elf, ec) ? "not a regular file" : "no such file") +
               " (build it with ./scripts/build-firmware.sh: build/firmware/avr/wheel_board.elf)");
   if (regular) {
     std::ifstream in(elf, std::ios::binary);

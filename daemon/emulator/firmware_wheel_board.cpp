@@ -34,7 +34,8 @@ constexpr PwmChannel kPwm[protocol::kMaxWheels] = {
 
 std::uint8_t strapped(std::size_t wheels) {
   if (wheels < 1 || wheels > protocol::kMaxWheels) {
-    throw std::invalid_argument("the wheel board straps 1 to 4 wheels, not " + std::to_string(wheels));
+    throw std::invalid_argument("the wheel board straps 1 to 4 wheels, not " +
+                                std::to_string(wheels));
   }
   return static_cast<std::uint8_t>(wheels);
 }
@@ -91,7 +92,8 @@ void FirmwareWheelBoard::run_to(std::uint64_t cycle) {
 }
 
 void FirmwareWheelBoard::step_physics() {
-  for (Wheel& w : wheels_) w.speed_rad_s = w.bench(sim::WheelFailure::Healthy, w.speed_rad_s, w.voltage_V);
+  for (Wheel& w : wheels_)
+    w.speed_rad_s = w.bench(sim::WheelFailure::Healthy, w.speed_rad_s, w.voltage_V);
   ++physics_steps_;
   write_tachometers();
   read_drives();

@@ -34,10 +34,10 @@ namespace hilstation::daemon {
 struct FirmwareWheelBoardConfig {
   std::filesystem::path elf;
   std::vector<sim::WheelMotorParams> wheels = std::vector<sim::WheelMotorParams>(3);  // 1..4
-  double baud_Bd = 57600.0;                // the line's rate: host bytes enter USART0 at it
-  double supply_V = 5.0;                   // the H-bridges' supply (wheel_board_main.c supply_V)
-  double tach_full_scale_rad_s = 523.6;    // FW_AVR_TACH_FULL_SCALE_RAD_S of avr_port.c
-  double tach_noise_rad_s = 0.0;           // Gaussian sigma on the tachometer voltage
+  double baud_Bd = 57600.0;              // the line's rate: host bytes enter USART0 at it
+  double supply_V = 5.0;                 // the H-bridges' supply (wheel_board_main.c supply_V)
+  double tach_full_scale_rad_s = 523.6;  // FW_AVR_TACH_FULL_SCALE_RAD_S of avr_port.c
+  double tach_noise_rad_s = 0.0;         // Gaussian sigma on the tachometer voltage
 };
 
 // One wheel as the bench sees it.
@@ -53,11 +53,13 @@ class FirmwareWheelBoard {
  public:
   // Throws std::invalid_argument for an ELF the ATmega2560 cannot run (SimulatedAvr) or a
   // firmware whose USART0 rate is more than 3 % off the line's (read from UBRR0 after 2 ms).
-  FirmwareWheelBoard(FirmwareWheelBoardConfig config, std::mt19937_64& rng, timing::TimePoint power_on);
+  FirmwareWheelBoard(FirmwareWheelBoardConfig config, std::mt19937_64& rng,
+                     timing::TimePoint power_on);
 
   // Host bytes that arrived at `at` (the last of them; the others a byte time apart before it):
   // the MCU runs to `at`, then USART0 receives them at their times, the late ones at once.
-  void receive(std::span<const std::byte> bytes, timing::TimePoint at, std::vector<protocol::Frame>& out);
+  void receive(std::span<const std::byte> bytes, timing::TimePoint at,
+               std::vector<protocol::Frame>& out);
   // Runs the MCU and the wheels to `now`; the frames the firmware finished sending go to `out`.
   void tick(timing::TimePoint now, std::vector<protocol::Frame>& out);
   // The next physics step: the MCU must run on even without input (its own ticks, reports,

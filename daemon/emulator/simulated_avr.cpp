@@ -26,16 +26,17 @@ extern "C" const char* __lsan_default_suppressions() { return "leak:libsimavr.so
 namespace hilstation::daemon {
 namespace {
 
-constexpr std::uint16_t kEmAvr = 83;       // ELF e_machine of Atmel AVR
+constexpr std::uint16_t kEmAvr = 83;          // ELF e_machine of Atmel AVR
 constexpr std::uint32_t kAvrMachMask = 0x7F;  // e_flags: the AVR core avr-gcc built for
-constexpr std::uint32_t kAvr6 = 6;         // avr6: 256 KiB flash, 3-byte PC (ATmega2560/2561)
+constexpr std::uint32_t kAvr6 = 6;            // avr6: 256 KiB flash, 3-byte PC (ATmega2560/2561)
 
 // Refuses, naming the file and what is wrong, anything simavr's ATmega2560 cannot run: simavr
 // itself loads any ELF it can parse and runs whatever its bytes decode to.
 void check_elf(const std::filesystem::path& elf) {
   const std::string name = elf.string();
   std::error_code ec;
-  if (!std::filesystem::exists(elf, ec)) throw std::invalid_argument("firmware " + name + ": no such file");
+  if (!std::filesystem::exists(elf, ec))
+    throw std::invalid_argument("firmware " + name + ": no such file");
   if (!std::filesystem::is_regular_file(elf, ec)) {
     throw std::invalid_argument("firmware " + name + ": not a regular file");
   }
@@ -45,13 +46,15 @@ void check_elf(const std::filesystem::path& elf) {
   in.read(reinterpret_cast<char*>(header.data()), header.size());
   if (in.gcount() != static_cast<std::streamsize>(header.size()) || header[0] != 0x7F ||
       header[1] != 'E' || header[2] != 'L' || header[3] != 'F') {
-    throw std::invalid_argument("firmware " + name + ": not an ELF file (build it with "
+    throw std::invalid_argument("firmware " + name +
+                                ": not an ELF file (build it with "
                                 "./scripts/build-firmware.sh: build/firmware/avr/wheel_board.elf)");
   }
   const std::uint16_t machine = static_cast<std::uint16_t>(header[18] | (header[19] << 8));
   if (header[4] != 1 || header[5] != 1 || machine != kEmAvr) {
-    throw std::invalid_argument("firmware " + name + ": an ELF for machine " + std::to_string(machine) +
-                                ", not for an AVR (" + std::to_string(kEmAvr) + ")");
+    throw std::invalid_argument("firmware " + name + ": an ELF for machine " +
+                                std::to_string(machine) + ", not for an AVR (" +
+                                std::to_string(kEmAvr) + ")");
   }
   const std::uint32_t flags = static_cast<std::uint32_t>(header[36]) |
                               (static_cast<std::uint32_t>(header[37]) << 8) |
@@ -126,7 +129,8 @@ std::uint32_t SimulatedAvr::pc() const noexcept { return avr_->pc; }
 
 bool SimulatedAvr::run_until(std::uint64_t end_cycle) {
   while (!stopped_ && avr_->cycle < end_cycle) {
-    if (!pending_.empty() && avr_->cycle >= pending_.front().cycle && avr_->cycle >= next_byte_cycle_) {
+    if (!pending_.empty() && avr_->cycle >= pending_.front().cycle &&
+        avr_->cycle >= next_byte_cycle_) {
       avr_raise_irq(uart_input_, pending_.front().value);
       pending_.pop_front();
       next_byte_cycle_ = avr_->cycle + byte_cycles_;
@@ -175,14 +179,17 @@ std::vector<protocol::Frame> SimulatedAvr::take() {
   return frames;
 }
 
-std::uint8_t SimulatedAvr::reg8(std::uint16_t address) const noexcept { return avr_->data[address]; }
+std::uint8_t SimulatedAvr::reg8(std::uint16_t address) const noexcept {
+  return avr_->data[address];
+}
 
 std::uint16_t SimulatedAvr::reg16(std::uint16_t address) const noexcept {
   return static_cast<std::uint16_t>(avr_->data[address] | (avr_->data[address + 1] << 8));
 }
 
 void SimulatedAvr::set_adc_mV(unsigned channel, std::uint32_t mV) {
-  avr_raise_irq(avr_io_getirq(avr_, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + static_cast<int>(channel)), mV);
+  avr_raise_irq(avr_io_getirq(avr_, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + static_cast<int>(channel)),
+                mV);
 }
 
 double SimulatedAvr::usart0_baud_Bd() const noexcept {
@@ -200,7 +207,8 @@ bool SimulatedAvr::record_calls(const std::filesystem::path& elf, const std::str
     unsigned value = 0;
     char type = 0;
     char name[200] = {};
-    if (std::sscanf(line, "%x %c %199s", &value, &type, name) == 3 && symbol == name) address = value;
+    if (std::sscanf(line, "%x %c %199s", &value, &type, name) == 3 && symbol == name)
+      address = value;
   }
   pclose(nm);
   call_address_ = address;

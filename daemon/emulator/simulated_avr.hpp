@@ -47,7 +47,8 @@ class SimulatedAvr {
   // strapped_wheels - 1 (1..4), and paces the host's bytes at `baud_Bd` (10 bits a byte).
   // Throws std::invalid_argument naming the problem: no such file, unreadable, not an ELF, an ELF
   // for another machine, or for another AVR than the ATmega2560's avr6 core; a rate <= 0.
-  SimulatedAvr(const std::filesystem::path& elf, std::uint8_t strapped_wheels, double baud_Bd = 57600.0);
+  SimulatedAvr(const std::filesystem::path& elf, std::uint8_t strapped_wheels,
+               double baud_Bd = 57600.0);
   SimulatedAvr(const SimulatedAvr&) = delete;
   SimulatedAvr& operator=(const SimulatedAvr&) = delete;
   ~SimulatedAvr();
@@ -79,7 +80,9 @@ class SimulatedAvr {
   [[nodiscard]] std::vector<protocol::Frame> take();
   // The decoder of USART0's output: every byte it rejected (CRC, framing, version, ...) is a
   // firmware bug or a simulation fault, never line noise.
-  [[nodiscard]] const protocol::DecoderStats& decoder_stats() const noexcept { return decoder_.stats(); }
+  [[nodiscard]] const protocol::DecoderStats& decoder_stats() const noexcept {
+    return decoder_.stats();
+  }
 
   [[nodiscard]] std::uint8_t reg8(std::uint16_t address) const noexcept;
   [[nodiscard]] std::uint16_t reg16(std::uint16_t address) const noexcept;
@@ -93,7 +96,9 @@ class SimulatedAvr {
   // main loop and the interrupts in between included) are recorded; the symbol's address comes
   // from avr-nm on `elf`. False when avr-nm or the symbol is missing.
   [[nodiscard]] bool record_calls(const std::filesystem::path& elf, const std::string& symbol);
-  [[nodiscard]] const std::vector<std::uint64_t>& call_cycles() const noexcept { return call_cycles_; }
+  [[nodiscard]] const std::vector<std::uint64_t>& call_cycles() const noexcept {
+    return call_cycles_;
+  }
 
  private:
   struct TimedByte {

@@ -204,7 +204,8 @@ void hello_and_arm(Host& host) {
       [](const protocol::Frame& f) { return as<protocol::Hello>(f) != nullptr; });
   ASSERT_TRUE(hello.has_value()) << "no hello from the board";
   EXPECT_EQ(*as<protocol::Hello>(*hello),
-            (protocol::Hello{.board_kind = protocol::BoardKind::WheelBoard, .channel_count = 3,
+            (protocol::Hello{.board_kind = protocol::BoardKind::WheelBoard,
+                             .channel_count = 3,
                              .firmware_version = {1, 0, 0}}));
   EXPECT_EQ(hello->board_id, 1);
 
@@ -224,7 +225,8 @@ float spin_up(Host& host, float until_rad_s, std::set<std::uint16_t>& sent) {
     sent.insert(host.send(three_volts(3.0f)));
     std::this_thread::sleep_for(20ms);
     for (const auto& f : host.inbox.snapshot()) {
-      if (const auto* r = as<protocol::WheelSpeed>(f)) peak_rad_s = std::max(peak_rad_s, r->speed_rad_s[0]);
+      if (const auto* r = as<protocol::WheelSpeed>(f))
+        peak_rad_s = std::max(peak_rad_s, r->speed_rad_s[0]);
     }
   }
   return peak_rad_s;

@@ -401,7 +401,8 @@ TEST(FirmwareInTheLoop, KilledDaemonLeavesThePwmOutputsOffWithinTheFirmwaresWatc
   const double hang_up_s = number_after(hang_up_line, "at the hang-up (");
   const double trip_s = number_after(trip_line, "(");
   EXPECT_GT(trip_s, hang_up_s);
-  EXPECT_LE(trip_s - hang_up_s, 0.251) << "the watchdog tripped later than 250 ms after the hang-up";
+  EXPECT_LE(trip_s - hang_up_s, 0.251)
+      << "the watchdog tripped later than 250 ms after the hang-up";
 }
 
 }  // namespace

@@ -93,8 +93,10 @@ TEST(AvrWheelBoard, ReportsTheTachometerVoltageOnTheAdcAsSpeed) {
   mcu.set_adc_mV(0, 3750);  // 768 counts: +256 of 512 = half of +523.6 rad/s
   mcu.set_adc_mV(1, 1250);  // 256 counts: -261.8 rad/s
   ASSERT_TRUE(mcu.run_ms(100));  // the filter settles (4.5 ms time constant)
-  ASSERT_TRUE(mcu.send(protocol::Frame{
-      .board_id = 1, .seq = 3, .message = protocol::WheelVoltage{.wheel_count = 3, .voltage_V = {}}}));
+  ASSERT_TRUE(mcu.send(
+      protocol::Frame{.board_id = 1,
+                      .seq = 3,
+                      .message = protocol::WheelVoltage{.wheel_count = 3, .voltage_V = {}}}));
   ASSERT_TRUE(mcu.run_ms(20));
   const auto speeds = messages_of<protocol::WheelSpeed>(mcu.take());
   ASSERT_EQ(speeds.size(), 1u);
@@ -109,7 +111,8 @@ TEST(AvrValveBoard, OpensTheGoldenValveCommandsValvesOnPortCAndClosesThemOnTheWa
   ASSERT_EQ(golden.size(), 10u);
   SimulatedAvr mcu(elf_path("valve_board"), 4);
   ASSERT_TRUE(mcu.run_ms(5));
-  ASSERT_TRUE(mcu.send(protocol::Frame{.board_id = 2, .seq = 0, .message = protocol::Arm{.armed = true}}));
+  ASSERT_TRUE(
+      mcu.send(protocol::Frame{.board_id = 2, .seq = 0, .message = protocol::Arm{.armed = true}}));
   ASSERT_TRUE(mcu.run_ms(10));
   ASSERT_EQ(messages_of<protocol::BoardStatus>(mcu.take()).size(), 1u);
   mcu.send(golden[kValveCommand]);  // seq 3: valves 1 and 6
@@ -141,13 +144,14 @@ LoadFigures measure_load(const char* board, std::uint8_t board_id, double rate_H
                          const protocol::Message& command) {
   SimulatedAvr mcu(elf_path(board), 4);
   EXPECT_TRUE(mcu.run_ms(5));
-  EXPECT_TRUE(mcu.send(protocol::Frame{.board_id = board_id, .seq = 0, .message = protocol::Arm{.armed = true}}));
+  EXPECT_TRUE(mcu.send(
+      protocol::Frame{.board_id = board_id, .seq = 0, .message = protocol::Arm{.armed = true}}));
   EXPECT_TRUE(mcu.run_ms(10));
   EXPECT_TRUE(mcu.record_calls(elf_path(board), "fw_board_poll"));
   const int periods = static_cast<int>(2.0 * rate_Hz);
   for (int k = 0; k < periods; ++k) {
-    EXPECT_TRUE(mcu.send(protocol::Frame{.board_id = board_id, .seq = static_cast<std::uint16_t>(k + 1),
-                                         .message = command}));
+    EXPECT_TRUE(mcu.send(protocol::Frame{
+        .board_id = board_id, .seq = static_cast<std::uint16_t>(k + 1), .message = command}));
     EXPECT_TRUE(mcu.run_ms(1000.0 / rate_Hz));
   }
   EXPECT_EQ(messages_of<Report>(mcu.take()).size(), static_cast<std::size_t>(periods));

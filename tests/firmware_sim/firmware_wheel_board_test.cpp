@@ -28,7 +28,8 @@ FirmwareWheelBoardConfig lab_board(int wheels) {
   FirmwareWheelBoardConfig c;
   c.elf = kWheelElf;
   c.wheels.clear();
-  for (int i = 1; i <= wheels; ++i) c.wheels.push_back(sim::wheel_motor_params(i, sim::ModelProfile::Lab));
+  for (int i = 1; i <= wheels; ++i)
+    c.wheels.push_back(sim::wheel_motor_params(i, sim::ModelProfile::Lab));
   return c;
 }
 
@@ -36,10 +37,12 @@ FirmwareWheelBoardConfig lab_board(int wheels) {
 // arrival of its delimiter) and everything the firmware sends is kept.
 class Bench {
  public:
-  explicit Bench(FirmwareWheelBoardConfig config) : board_(std::move(config), rng_, timing::TimePoint{}) {}
+  explicit Bench(FirmwareWheelBoardConfig config)
+      : board_(std::move(config), rng_, timing::TimePoint{}) {}
 
   void send(const protocol::Message& message) {
-    const auto encoded = protocol::encode(protocol::Frame{.board_id = 1, .seq = seq_++, .message = message});
+    const auto encoded =
+        protocol::encode(protocol::Frame{.board_id = 1, .seq = seq_++, .message = message});
     ASSERT_TRUE(encoded.has_value());
     // The last byte arrives a frame's byte times after now, as over the radio.
     const auto bytes = encoded->view();
@@ -136,7 +139,8 @@ TEST(FirmwareWheelBoard, RefusesAFileTheAtmega2560CannotRunNamingWhatIsWrong) {
   const std::filesystem::path text = std::filesystem::temp_directory_path() / "not-an-elf.txt";
   std::ofstream(text) << "hello\n";
   EXPECT_NE(refused(text).find("not an ELF file"), std::string::npos);
-  EXPECT_NE(refused("/proc/self/exe").find("not for an AVR"), std::string::npos);  // this test, x86-64
+  EXPECT_NE(refused("/proc/self/exe").find("not for an AVR"),
+            std::string::npos);  // this test, x86-64
   std::filesystem::remove(text);
 }
 

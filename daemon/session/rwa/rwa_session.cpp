@@ -192,10 +192,11 @@ void RwaSession::open() {
                                                   dir_ / "emulator.log", 10s);
     events_.write(EventLevel::Info, "emulator", "started on " + emulator_->pty_path());
     if (!cfg_.emulator.firmware.empty()) {
-      events_.write(EventLevel::Info, "emulator",
-                    "board: the firmware " + cfg_.emulator.firmware.string() +
-                        " in simavr; its own board id, watchdog and ADC tachometer (1.02 rad/s a "
-                        "count) replace emulator.watchdog_ms, tach_quantum_rad_s and tach_delay_ms");
+      events_.write(
+          EventLevel::Info, "emulator",
+          "board: the firmware " + cfg_.emulator.firmware.string() +
+              " in simavr; its own board id, watchdog and ADC tachometer (1.02 rad/s a "
+              "count) replace emulator.watchdog_ms, tach_quantum_rad_s and tach_delay_ms");
     }
   }
   const drivers::LinkConfig link = link_config(cfg_.link, emulate);

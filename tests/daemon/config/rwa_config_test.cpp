@@ -94,8 +94,10 @@ TEST(RwaConfig, ReadsTheOutputTableBothOnByDefault) {
 
 TEST(RwaConfig, ReadsTheFirmwareRelativeToTheFileAndRefusesAMissingOne) {
   const test::ScratchDir dir("rwa_config_test");
-  const auto elf = dir.write("wheel_board.elf", "");  // existence is checked here, the ELF by the emulator
-  const auto c = load_rwa_config(dir.write("fil.toml", "[emulator]\nfirmware = \"wheel_board.elf\"\n"));
+  const auto elf =
+      dir.write("wheel_board.elf", "");  // existence is checked here, the ELF by the emulator
+  const auto c =
+      load_rwa_config(dir.write("fil.toml", "[emulator]\nfirmware = \"wheel_board.elf\"\n"));
   EXPECT_EQ(c.emulator.firmware, elf);
   EXPECT_TRUE(load_rwa_config(dir.write("plain.toml", "")).emulator.firmware.empty());
   EXPECT_THAT(error_of("[emulator]\nfirmware = \"no/such/wheel_board.elf\"\n"),
