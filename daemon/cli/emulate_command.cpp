@@ -264,6 +264,13 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
     account(wall, out, before);
     const std::chrono::nanoseconds lag = clock_->now() - now;
     last_lag_ = lag;
+    if (lag > kLagWarning && now - last_lag_warning_ > 1s) {
+      pending_warnings_.push_back(fmt::format(
+          "the MCU trails the clock by {:.1f} ms ({:.3f} s after reset): simavr or this process "
+          "was slower than real time",
+          timing::to_ms(lag), timing::to_s(board_.simulated())));
+      last_lag_warning_ = now;
+    }
     if (lag > max_lag_) {
       max_lag_ = lag;
       max_lag_at_s_ = timing::to_s(board_.simulated());
@@ -297,11 +304,15 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
       stop_logged_ = true;
     }
     for (const std::string& line : pending_log_) log_.info("{}", line);
+    for (const std::string& line : pending_warnings_) log_.warn("{}", line);
     pending_log_.clear();
+    pending_warnings_.clear();
   }
 
  private:
   static constexpr std::chrono::milliseconds kWatchdogSettle{300};
+  // A lag beyond a frame's byte times at 57600 Bd shifts the board's replies visibly.
+  static constexpr std::chrono::milliseconds kLagWarning{5};
 
   FirmwareWheelBoardConfig board_config() const {
     FirmwareWheelBoardConfig c;
@@ -393,10 +404,12 @@ class RwaFirmwareEmulator final : public EmulatedBoard {
   std::chrono::nanoseconds last_lag_{0};
   std::chrono::nanoseconds max_lag_{0};
   double max_lag_at_s_ = 0.0;  // MCU time
+  timing::TimePoint last_lag_warning_{};
   std::uint64_t last_discarded_ = 0;
   std::uint8_t last_flags_ = 0;
   bool stop_logged_ = false;
   std::vector<std::string> pending_log_;
+  std::vector<std::string> pending_warnings_;
 };
 
 // Refuses what makes no sense with --firmware, naming it.
