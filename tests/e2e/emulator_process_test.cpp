@@ -16,6 +16,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -216,6 +217,17 @@ void hello_and_arm(Host& host) {
   })) << "the board did not report itself armed";
 }
 
+// The emulator's pty opened by a host that has said hello and armed the board (null, with the
+// failure recorded, when it could not).
+std::unique_ptr<Host> armed_host(EmulatorProcess& emulator) {
+  const std::string path = pty_path_of(emulator);
+  EXPECT_FALSE(path.empty());
+  if (path.empty()) return nullptr;
+  auto host = std::make_unique<Host>(path);
+  hello_and_arm(*host);
+  return host;
+}
+
 // Commands 3 V on every wheel at ~50 Hz (each seq into `sent`) until a report shows wheel 1 at
 // `until_rad_s` or the deadline passes; returns wheel 1's fastest reported speed.
 float spin_up(Host& host, float until_rad_s, std::set<std::uint16_t>& sent) {
@@ -235,23 +247,19 @@ float spin_up(Host& host, float until_rad_s, std::set<std::uint16_t>& sent) {
 TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop) {
   EmulatorProcess emulator(
       {"--wheels", "3", "--report-hz", "20", "--watchdog-ms", "250", "--seed", "1"});
-  const std::string path = pty_path_of(emulator);
-  ASSERT_FALSE(path.empty());
-  Host host(path);
-
-  hello_and_arm(host);
-  if (HasFatalFailure()) return;
+  const auto host = armed_host(emulator);
+  if (!host || HasFatalFailure()) return;
 
   // Command 3 V at ~50 Hz until a report shows the wheel well spun up (steady state ~326 rad/s).
   std::set<std::uint16_t> sent;
-  const float peak_rad_s = spin_up(host, 250.0f, sent);
+  const float peak_rad_s = spin_up(*host, 250.0f, sent);
   ASSERT_GE(peak_rad_s, 250.0f) << "the wheel did not spin up";
   const std::uint16_t last = *sent.rbegin();
-  ASSERT_TRUE(host.inbox.wait_for([last](const protocol::Frame& f) {
+  ASSERT_TRUE(host->inbox.wait_for([last](const protocol::Frame& f) {
     const auto* r = as<protocol::WheelSpeed>(f);
     return r && r->ack_seq == last;
   })) << "the last command was never acknowledged";
-  for (const auto& f : host.inbox.snapshot()) {
+  for (const auto& f : host->inbox.snapshot()) {
     if (const auto* r = as<protocol::WheelSpeed>(f)) {
       EXPECT_EQ(r->wheel_count, 3);
       if (r->ack_seq != 0 || sent.count(0)) {  // before the first command ack_seq is 0
@@ -261,8 +269,8 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
   }
 
   // Stop commanding: within the watchdog time the board zeroes every wheel and says so.
-  const std::size_t after_stop = host.inbox.size();
-  const auto zeroed = host.inbox.wait_for(
+  const std::size_t after_stop = host->inbox.size();
+  const auto zeroed = host->inbox.wait_for(
       [](const protocol::Frame& f) {
         const auto* r = as<protocol::WheelSpeed>(f);
         if (!r) return false;
@@ -273,7 +281,7 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
       },
       after_stop);
   ASSERT_TRUE(zeroed.has_value()) << "no report with the watchdog-zeroed bit";
-  const auto decayed = host.inbox.wait_for(
+  const auto decayed = host->inbox.wait_for(
       [peak_rad_s](const protocol::Frame& f) {
         const auto* r = as<protocol::WheelSpeed>(f);
         return r && (r->status[0] & protocol::wheel_flag::kWatchdogZeroed) &&
@@ -281,7 +289,7 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
       },
       after_stop);
   ASSERT_TRUE(decayed.has_value()) << "the wheel speed did not decay after the watchdog";
-  const auto status = host.inbox.wait_for(
+  const auto status = host->inbox.wait_for(
       [](const protocol::Frame& f) {
         const auto* s = as<protocol::BoardStatus>(f);
         return s && (s->flags & protocol::board_flag::kWatchdogActive) && s->watchdog_trips >= 1;
@@ -290,7 +298,7 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
   ASSERT_TRUE(status.has_value()) << "no board_status showing the watchdog trip";
 
   // The host closes the pty: the emulator notices, zeroes the wheels and exits 0.
-  host.close();
+  host->close();
   EXPECT_EQ(emulator.wait_exit(kDeadline), 0);
 }
 
@@ -389,24 +397,20 @@ TEST(FirmwareEmulatorProcess, AnswersHelloArmAndWheelVoltageWithWheelSpeedFromTh
   const std::string elf = test::wheel_firmware_elf();
   if (elf.empty()) GTEST_SKIP() << "no avr-gcc: the firmware is not built";
   EmulatorProcess emulator({"--firmware", elf, "--wheels", "3", "--seed", "1"});
-  const std::string path = pty_path_of(emulator);
-  ASSERT_FALSE(path.empty());
-  Host host(path);
-
-  hello_and_arm(host);
-  if (HasFatalFailure()) return;
+  const auto host = armed_host(emulator);
+  if (!host || HasFatalFailure()) return;
 
   // 3 V at ~50 Hz until a report shows the wheel spun up through PWM, physics and ADC.
   std::set<std::uint16_t> sent;
-  const float peak_rad_s = spin_up(host, 100.0f, sent);
+  const float peak_rad_s = spin_up(*host, 100.0f, sent);
   ASSERT_GE(peak_rad_s, 100.0f) << "the firmware's PWM did not spin the wheel up";
-  for (const auto& f : host.inbox.snapshot()) {
+  for (const auto& f : host->inbox.snapshot()) {
     if (const auto* r = as<protocol::WheelSpeed>(f)) {
       EXPECT_EQ(r->wheel_count, 3);
       EXPECT_TRUE(sent.count(r->ack_seq)) << "ack_seq " << r->ack_seq << " was never sent";
     }
   }
-  host.close();
+  host->close();
   EXPECT_EQ(emulator.wait_exit(kDeadline), 0);
 }
 
