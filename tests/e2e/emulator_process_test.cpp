@@ -12,9 +12,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -32,6 +34,7 @@
 #include "protocol/frame_decoder.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "protocol/messages.hpp"
+#include "support/firmware_elf.hpp"
 #include "support/pty_host.hpp"
 
 extern char** environ;
@@ -193,48 +196,70 @@ std::string pty_path_of(EmulatorProcess& emulator) {
   return line->substr(4);
 }
 
-TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop) {
-  EmulatorProcess emulator(
-      {"--wheels", "3", "--report-hz", "20", "--watchdog-ms", "250", "--seed", "1"});
-  const std::string path = pty_path_of(emulator);
-  ASSERT_FALSE(path.empty());
-  Host host(path);
-
+// The host's hello answered by a 3-wheel board 1 (firmware 1.0.0), then arm answered by an armed
+// board_status.
+void hello_and_arm(Host& host) {
   host.send(protocol::Hello{
       .board_kind = protocol::BoardKind::Host, .channel_count = 0, .firmware_version = {0, 1, 0}});
   const auto hello = host.inbox.wait_for(
       [](const protocol::Frame& f) { return as<protocol::Hello>(f) != nullptr; });
-  ASSERT_TRUE(hello.has_value()) << "no hello from the emulated board";
-  EXPECT_EQ(as<protocol::Hello>(*hello)->board_kind, protocol::BoardKind::WheelBoard);
-  EXPECT_EQ(as<protocol::Hello>(*hello)->channel_count, 3);
+  ASSERT_TRUE(hello.has_value()) << "no hello from the board";
+  EXPECT_EQ(*as<protocol::Hello>(*hello),
+            (protocol::Hello{.board_kind = protocol::BoardKind::WheelBoard,
+                             .channel_count = 3,
+                             .firmware_version = {1, 0, 0}}));
   EXPECT_EQ(hello->board_id, 1);
 
   host.send(protocol::Arm{.armed = true});
   ASSERT_TRUE(host.inbox.wait_for([](const protocol::Frame& f) {
     const auto* s = as<protocol::BoardStatus>(f);
     return s && (s->flags & protocol::board_flag::kArmed);
-  }));
+  })) << "the board did not report itself armed";
+}
 
-  // Command 3 V at ~50 Hz until a report shows the wheel well spun up (steady state ~326 rad/s).
-  std::set<std::uint16_t> sent;
+// The emulator's pty opened by a host that has said hello and armed the board (null, with the
+// failure recorded, when it could not).
+std::unique_ptr<Host> armed_host(EmulatorProcess& emulator) {
+  const std::string path = pty_path_of(emulator);
+  EXPECT_FALSE(path.empty());
+  if (path.empty()) return nullptr;
+  auto host = std::make_unique<Host>(path);
+  hello_and_arm(*host);
+  return host;
+}
+
+// Commands 3 V on every wheel at ~50 Hz (each seq into `sent`) until a report shows wheel 1 at
+// `until_rad_s` or the deadline passes; returns wheel 1's fastest reported speed.
+float spin_up(Host& host, float until_rad_s, std::set<std::uint16_t>& sent) {
   float peak_rad_s = 0.0f;
   const auto spin_deadline = Clock::now() + kDeadline;
-  while (Clock::now() < spin_deadline && peak_rad_s < 250.0f) {
+  while (Clock::now() < spin_deadline && peak_rad_s < until_rad_s) {
     sent.insert(host.send(three_volts(3.0f)));
     std::this_thread::sleep_for(20ms);
     for (const auto& f : host.inbox.snapshot()) {
-      if (const auto* r = as<protocol::WheelSpeed>(f)) {
+      if (const auto* r = as<protocol::WheelSpeed>(f))
         peak_rad_s = std::max(peak_rad_s, r->speed_rad_s[0]);
-      }
     }
   }
+  return peak_rad_s;
+}
+
+TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop) {
+  EmulatorProcess emulator(
+      {"--wheels", "3", "--report-hz", "20", "--watchdog-ms", "250", "--seed", "1"});
+  const auto host = armed_host(emulator);
+  if (!host || HasFatalFailure()) return;
+
+  // Command 3 V at ~50 Hz until a report shows the wheel well spun up (steady state ~326 rad/s).
+  std::set<std::uint16_t> sent;
+  const float peak_rad_s = spin_up(*host, 250.0f, sent);
   ASSERT_GE(peak_rad_s, 250.0f) << "the wheel did not spin up";
   const std::uint16_t last = *sent.rbegin();
-  ASSERT_TRUE(host.inbox.wait_for([last](const protocol::Frame& f) {
+  ASSERT_TRUE(host->inbox.wait_for([last](const protocol::Frame& f) {
     const auto* r = as<protocol::WheelSpeed>(f);
     return r && r->ack_seq == last;
   })) << "the last command was never acknowledged";
-  for (const auto& f : host.inbox.snapshot()) {
+  for (const auto& f : host->inbox.snapshot()) {
     if (const auto* r = as<protocol::WheelSpeed>(f)) {
       EXPECT_EQ(r->wheel_count, 3);
       if (r->ack_seq != 0 || sent.count(0)) {  // before the first command ack_seq is 0
@@ -244,8 +269,8 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
   }
 
   // Stop commanding: within the watchdog time the board zeroes every wheel and says so.
-  const std::size_t after_stop = host.inbox.size();
-  const auto zeroed = host.inbox.wait_for(
+  const std::size_t after_stop = host->inbox.size();
+  const auto zeroed = host->inbox.wait_for(
       [](const protocol::Frame& f) {
         const auto* r = as<protocol::WheelSpeed>(f);
         if (!r) return false;
@@ -256,7 +281,7 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
       },
       after_stop);
   ASSERT_TRUE(zeroed.has_value()) << "no report with the watchdog-zeroed bit";
-  const auto decayed = host.inbox.wait_for(
+  const auto decayed = host->inbox.wait_for(
       [peak_rad_s](const protocol::Frame& f) {
         const auto* r = as<protocol::WheelSpeed>(f);
         return r && (r->status[0] & protocol::wheel_flag::kWatchdogZeroed) &&
@@ -264,7 +289,7 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
       },
       after_stop);
   ASSERT_TRUE(decayed.has_value()) << "the wheel speed did not decay after the watchdog";
-  const auto status = host.inbox.wait_for(
+  const auto status = host->inbox.wait_for(
       [](const protocol::Frame& f) {
         const auto* s = as<protocol::BoardStatus>(f);
         return s && (s->flags & protocol::board_flag::kWatchdogActive) && s->watchdog_trips >= 1;
@@ -273,7 +298,7 @@ TEST(EmulatorProcess, SpinsUpOnCommandsAndItsWatchdogZeroesTheWheelsWhenTheyStop
   ASSERT_TRUE(status.has_value()) << "no board_status showing the watchdog trip";
 
   // The host closes the pty: the emulator notices, zeroes the wheels and exits 0.
-  host.close();
+  host->close();
   EXPECT_EQ(emulator.wait_exit(kDeadline), 0);
 }
 
@@ -364,6 +389,46 @@ TEST(EmulatorProcess, RefusesAFaultThatIsNotForAWheelBoard) {
   EmulatorProcess emulator({"--fault", "valve1:stuck@1", "--log-level", "error"});
   EXPECT_FALSE(emulator.first_line().has_value());
   EXPECT_EQ(emulator.wait_exit(kDeadline), 2);
+}
+
+// `emulate rwa --firmware`: the ATmega2560 wheel firmware in simavr answers the host over the pty
+// as the C++ board does, and spins the wheels with its PWM.
+TEST(FirmwareEmulatorProcess, AnswersHelloArmAndWheelVoltageWithWheelSpeedFromTheFirmware) {
+  const std::string elf = test::wheel_firmware_elf();
+  if (elf.empty()) GTEST_SKIP() << "no avr-gcc: the firmware is not built";
+  EmulatorProcess emulator({"--firmware", elf, "--wheels", "3", "--seed", "1"});
+  const auto host = armed_host(emulator);
+  if (!host || HasFatalFailure()) return;
+
+  // 3 V at ~50 Hz until a report shows the wheel spun up through PWM, physics and ADC.
+  std::set<std::uint16_t> sent;
+  const float peak_rad_s = spin_up(*host, 100.0f, sent);
+  ASSERT_GE(peak_rad_s, 100.0f) << "the firmware's PWM did not spin the wheel up";
+  for (const auto& f : host->inbox.snapshot()) {
+    if (const auto* r = as<protocol::WheelSpeed>(f)) {
+      EXPECT_EQ(r->wheel_count, 3);
+      EXPECT_TRUE(sent.count(r->ack_seq)) << "ack_seq " << r->ack_seq << " was never sent";
+    }
+  }
+  host->close();
+  EXPECT_EQ(emulator.wait_exit(kDeadline), 0);
+}
+
+TEST(FirmwareEmulatorProcess, RefusesAMissingFirmwareAndTheOptionsOfTheCppBoardsRules) {
+  const std::string elf = test::wheel_firmware_elf();
+  if (elf.empty()) GTEST_SKIP() << "no avr-gcc: the firmware is not built";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--firmware", "/nonexistent/wheel_board.elf"},
+        std::vector<std::string>{"--firmware", HILSTATION_BINARY},  // an x86-64 ELF
+        std::vector<std::string>{"--firmware", elf, "--watchdog-ms", "100"},
+        std::vector<std::string>{"--firmware", elf, "--fault", "wheel1:fail@1"},
+        std::vector<std::string>{"--firmware", elf, "--baud", "115200"}}) {
+    std::vector<std::string> quiet = args;
+    quiet.insert(quiet.end(), {"--log-level", "error"});
+    EmulatorProcess emulator(quiet);
+    EXPECT_FALSE(emulator.first_line().has_value()) << args[1] << " " << args.back();
+    EXPECT_EQ(emulator.wait_exit(kDeadline), 2) << args[1] << " " << args.back();
+  }
 }
 
 }  // namespace
