@@ -177,11 +177,9 @@ class BoardRadio {
 
   static bool decodes_to(const protocol::EncodedFrame& encoded, const protocol::Frame& frame) {
     protocol::FrameDecoder decoder;
-    protocol::Frame decoded;
-    for (const std::byte b : encoded.view()) {
-      if (decoder.push(b, decoded) == protocol::DecodeStatus::Frame) return decoded == frame;
-    }
-    return false;
+    bool equal = false;
+    decoder.push(encoded.view(), [&](const protocol::Frame& decoded) { equal = decoded == frame; });
+    return equal;
   }
 
   std::mt19937_64 h2b_rng_;

@@ -62,6 +62,18 @@ LinkImpairment::Effective LinkImpairment::effective_at(timing::TimePoint t) cons
   return e;
 }
 
+std::chrono::nanoseconds LinkImpairment::draw_jitter() {
+  if (config_.jitter.count() <= 0) return std::chrono::nanoseconds{0};
+  return std::chrono::nanoseconds{
+      std::uniform_int_distribution<std::int64_t>(0, config_.jitter.count())(rng_)};
+}
+
+timing::TimePoint LinkImpairment::in_order(timing::TimePoint at) noexcept {
+  if (last_delivery_ && at < *last_delivery_) at = *last_delivery_;  // a radio keeps order
+  last_delivery_ = at;
+  return at;
+}
+
 bool LinkImpairment::draw(double probability) {
   if (probability <= 0.0) return false;
   if (probability >= 1.0) return true;
@@ -84,12 +96,7 @@ void LinkImpairment::push(std::span<const std::byte> bytes, timing::TimePoint no
       ++stats_.frames_in;
       frame_lost_ = draw(e.loss);
       if (frame_lost_) ++stats_.frames_lost;
-      std::chrono::nanoseconds jitter{0};
-      if (config_.jitter.count() > 0) {
-        jitter = std::chrono::nanoseconds{
-            std::uniform_int_distribution<std::int64_t>(0, config_.jitter.count())(rng_)};
-      }
-      frame_delay_ = e.latency + jitter;
+      frame_delay_ = e.latency + draw_jitter();
     } else if (!in_frame_) {
       frame_delay_ = e.latency;  // a delimiter between frames
     }
@@ -113,10 +120,7 @@ void LinkImpairment::push(std::span<const std::byte> bytes, timing::TimePoint no
       value ^= static_cast<std::byte>(1u << bit);
       ++stats_.bytes_corrupted;
     }
-    timing::TimePoint at = done + frame_delay_;
-    if (last_delivery_ && at < *last_delivery_) at = *last_delivery_;  // a radio keeps order
-    last_delivery_ = at;
-    queue_.push_back(TimedByte{.at = at, .value = value});
+    queue_.push_back(TimedByte{.at = in_order(done + frame_delay_), .value = value});
   }
 }
 
@@ -132,19 +136,10 @@ std::optional<timing::TimePoint> LinkImpairment::push_whole(std::size_t wire_byt
   line_free_ = start + static_cast<std::int64_t>(wire_bytes) * byte_time_;
   stats_.bytes_in += wire_bytes;
   ++stats_.frames_in;
-  const auto ordered = [this](timing::TimePoint at) {
-    if (last_delivery_ && at < *last_delivery_) at = *last_delivery_;
-    last_delivery_ = at;
-    return at;
-  };
   const bool fits = queued_bytes() + wire_bytes <= config_.capacity_bytes;
   const timing::TimePoint leading = start + byte_time_ + config_.latency;
   const bool lost = draw(config_.loss_probability);
-  std::chrono::nanoseconds jitter{0};
-  if (config_.jitter.count() > 0) {  // drawn for a lost frame too, as push() draws it
-    jitter = std::chrono::nanoseconds{
-        std::uniform_int_distribution<std::int64_t>(0, config_.jitter.count())(rng_)};
-  }
+  const std::chrono::nanoseconds jitter = draw_jitter();  // for a lost frame too, as push() draws
   if (lost) {
     ++stats_.frames_lost;
     stats_.bytes_lost += wire_bytes - 1;
@@ -152,7 +147,7 @@ std::optional<timing::TimePoint> LinkImpairment::push_whole(std::size_t wire_byt
       ++stats_.bytes_overflow;  // the leading delimiter
       return std::nullopt;
     }
-    (void)ordered(leading);
+    (void)in_order(leading);
     stats_.bytes_out += 1;  // the leading delimiter, on its own
     return std::nullopt;
   }
@@ -160,9 +155,9 @@ std::optional<timing::TimePoint> LinkImpairment::push_whole(std::size_t wire_byt
     stats_.bytes_overflow += wire_bytes;
     return std::nullopt;
   }
-  (void)ordered(leading);
+  (void)in_order(leading);
   whole_bytes_queued_ += wire_bytes;
-  return ordered(*line_free_ + config_.latency + jitter);
+  return in_order(*line_free_ + config_.latency + jitter);
 }
 
 void LinkImpairment::delivered_whole(std::size_t wire_bytes) noexcept {

@@ -121,6 +121,10 @@ class LinkImpairment {
   };
   [[nodiscard]] Effective effective_at(timing::TimePoint t) const noexcept;
   [[nodiscard]] bool draw(double probability);
+  // A frame's extra latency, uniform in [0, jitter]; push() and push_whole() draw it alike.
+  [[nodiscard]] std::chrono::nanoseconds draw_jitter();
+  // `at`, or the last delivery when that is later (a radio keeps order); becomes the last.
+  [[nodiscard]] timing::TimePoint in_order(timing::TimePoint at) noexcept;
 
   LinkImpairmentConfig config_;
   std::mt19937_64& rng_;

@@ -8,6 +8,7 @@
 
 #include "controllers/rwa/reaction_torque.hpp"
 #include "daemon/session/rwa/rwa_session.hpp"
+#include "sim/attitude/wheel_motor.hpp"
 #include "sim/common/units.hpp"
 
 namespace hilstation::daemon {
@@ -133,7 +134,7 @@ void RwaSession::check_wheel_speeds() noexcept {
     // Eqs. 4.22, 4.25, 4.28 with no reaction torque: the voltage that holds the speed.
     const double hold_V = m.back_emf_constant_V_s_rad * speed +
                           m.armature_resistance_ohm / m.torque_constant_Nm_A *
-                              (m.coulomb_friction_Nm + m.viscous_friction_Nm_s_rad * speed);
+                              sim::friction_torque_Nm(m, speed, 0.0);
     const bool in_dead_zone = m.dead_zone_V > 0.0 && hold_V < m.dead_zone_V + kDeadZoneMargin_V;
     const bool clear_of_dead_zone = m.dead_zone_V <= 0.0 || hold_V > m.dead_zone_V + kDeadZoneLeave_V;
     const bool near_limit = speed >= kNearLimit * m.speed_limit_rad_s;

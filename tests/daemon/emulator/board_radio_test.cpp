@@ -27,10 +27,7 @@ struct EchoBoard {
   std::vector<TimedFrame> heard;
 
   void receive(std::span<const std::byte> bytes, timing::TimePoint at, std::vector<protocol::Frame>& out) {
-    protocol::Frame frame;
-    for (const std::byte b : bytes) {
-      if (decoder.push(b, frame) == protocol::DecodeStatus::Frame) receive_whole(frame, at, out);
-    }
+    decoder.push(bytes, [&](const protocol::Frame& frame) { receive_whole(frame, at, out); });
   }
   void receive_whole(const protocol::Frame& frame, timing::TimePoint at, std::vector<protocol::Frame>& out) {
     heard.push_back({.at = at, .frame = frame});
