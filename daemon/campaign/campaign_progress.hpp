@@ -2,8 +2,8 @@
 // The progress line of a running campaign, for either engine: cases done of the total, how many
 // did not end "ok", the rate and the time left. On a terminal it rewrites one line; into a file
 // or a pipe (a batch job's log) it writes a line every kLogInterval_s. An engine may add a note
-// (the Slurm engine: its tasks running and pending). Not thread-safe: the local engine calls it
-// under its turn (campaign_engine_mutex), the Slurm engine from its one thread.
+// (the Slurm engine: its tasks running and pending). Not thread-safe: either engine calls it
+// from its one thread.
 
 #include <chrono>
 #include <cstdio>

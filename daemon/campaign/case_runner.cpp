@@ -1,13 +1,9 @@
-// The case supervisor: the child forked under the lock every stdio writer of the engine takes
-// (other threads run cases too), in its own process group and dying with the engine; its end
-// awaited on a pidfd with the timeout as the poll's.
+// The case supervisor: the child in its own process group and dying with the engine, its end
+// seen on a pidfd that the engine polls beside the other cases'.
 
 #include "daemon/campaign/case_runner.hpp"
 
-#include <cassert>
-
 #include <fcntl.h>
-#include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/syscall.h>
@@ -86,7 +82,7 @@ void become_case_child(const std::filesystem::path& dir, pid_t engine) {
   dup2(err, STDERR_FILENO);
 }
 
-// Forks a case's child and runs `body` in it (which never returns); the engine's turn is held.
+// Forks a case's child and runs `body` in it (which never returns).
 template <class Body>
 pid_t fork_case_child(const std::filesystem::path& dir, const Body& body) {
   const pid_t engine = getpid();
@@ -125,92 +121,72 @@ pid_t exec_simulate(const std::filesystem::path& simulator, const std::filesyste
   });
 }
 
-// Waits for the child, with the engine's turn let go (nothing here allocates): its wait status,
-// or nullopt when the deadline or a stop came first (the child is then killed and reaped).
-// `timed_out` says which.
-std::optional<int> await_child(pid_t pid, std::chrono::steady_clock::time_point deadline,
-                               const std::atomic<bool>* stop, bool& timed_out,
-                               std::unique_lock<std::mutex>& turn) {
-  // glibc 2.36's <sys/pidfd.h> declares pidfd_open without C linkage for C++: the system call.
-  const int pidfd = static_cast<int>(syscall(SYS_pidfd_open, pid, 0));
-  if (pidfd < 0) throw std::runtime_error(std::string("pidfd_open: ") + std::strerror(errno));
-  turn.unlock();
-  constexpr int kStopCheckMs = 100;
-  timed_out = false;
-  bool ended = false;
-  while (!ended) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now >= deadline) {
-      timed_out = true;
-      break;
-    }
-    // Rounded up: a truncated 0.9 ms would end the wait before the deadline.
-    const auto left = std::chrono::ceil<std::chrono::milliseconds>(deadline - now);
-    if (stop != nullptr && stop->load()) break;
-    pollfd p{.fd = pidfd, .events = POLLIN, .revents = 0};
-    const int wait_ms = static_cast<int>(std::min<long>(left.count(), kStopCheckMs));
-    if (poll(&p, 1, wait_ms) > 0) ended = true;
-  }
-  close(pidfd);
-  if (!ended) kill(pid, SIGKILL);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  turn.lock();
-  if (!ended) return std::nullopt;
-  return status;
-}
-
 }  // namespace
-
-std::mutex& campaign_engine_mutex() {
-  static std::mutex mutex;
-  return mutex;
-}
 
 std::filesystem::path case_directory(const std::filesystem::path& out_dir, int index) {
   return out_dir / "cases" / case_directory_name(index);
 }
 
-std::optional<CaseOutcome> run_campaign_case(const CampaignConfig& campaign, int index,
-                                             const CaseRunOptions& options,
-                                             std::unique_lock<std::mutex>& turn) {
-  assert(turn.owns_lock() && turn.mutex() == &campaign_engine_mutex());
-  const std::filesystem::path dir = case_directory(options.out_dir, index);
-  std::filesystem::create_directories(dir);
-  std::filesystem::remove(dir / "outcome.json");
-  std::filesystem::remove(dir / "summary.json");
+CaseRun::CaseRun(const CampaignConfig& campaign, int index, const CaseRunOptions& options)
+    : index_(index), dir_(case_directory(options.out_dir, index)) {
+  std::filesystem::create_directories(dir_);
+  std::filesystem::remove(dir_ / "outcome.json");
+  std::filesystem::remove(dir_ / "summary.json");
   const CampaignCase c = campaign_case(campaign, index);
-  write_file(dir / "case.toml", "# " + campaign.name + " case " + std::to_string(index) +
-                                    " (hilstation simulate this file to rerun it)\n" +
-                                    rwa_config_toml(case_session(campaign, c)));
+  write_file(dir_ / "case.toml", "# " + campaign.name + " case " + std::to_string(index) +
+                                     " (hilstation simulate this file to rerun it)\n" +
+                                     rwa_config_toml(case_session(campaign, c)));
+  start_ = std::chrono::steady_clock::now();
+  deadline_ = start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(campaign.case_timeout_s));
+  pid_ = options.simulator.empty() ? fork_simulate(options.simulate, dir_)
+                                   : exec_simulate(options.simulator, dir_);
+  // glibc 2.36's <sys/pidfd.h> declares pidfd_open without C linkage for C++: the system call.
+  pidfd_ = static_cast<int>(syscall(SYS_pidfd_open, pid_, 0));
+  if (pidfd_ < 0) {
+    const int error = errno;
+    kill(pid_, SIGKILL);
+    reap();
+    throw std::runtime_error(std::string("pidfd_open: ") + std::strerror(error));
+  }
+}
 
-  const auto start = std::chrono::steady_clock::now();
-  const pid_t pid = options.simulator.empty() ? fork_simulate(options.simulate, dir)
-                                              : exec_simulate(options.simulator, dir);
-  bool timed_out = false;
-  const auto deadline = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                    std::chrono::duration<double>(campaign.case_timeout_s));
-  const std::optional<int> status = await_child(pid, deadline, options.stop, timed_out, turn);
-  if (!status && !timed_out) return std::nullopt;  // stopped: no outcome, --resume reruns it
+CaseRun::~CaseRun() {
+  if (pid_ > 0) {
+    kill(pid_, SIGKILL);
+    (void)reap();
+  }
+  if (pidfd_ >= 0) close(pidfd_);
+}
 
+int CaseRun::reap() {
+  int status = 0;
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+  pid_ = -1;
+  return status;
+}
+
+CaseOutcome CaseRun::finish(bool timed_out) {
+  if (timed_out) kill(pid_, SIGKILL);
+  const int status = reap();
   CaseOutcome o;
-  o.index = index;
-  o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  o.stderr_text = tail_of(dir / "stderr.log");
-  if (!status) {
+  o.index = index_;
+  o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  o.stderr_text = tail_of(dir_ / "stderr.log");
+  if (timed_out) {
     o.status = "timeout";
-  } else if (WIFSIGNALED(*status)) {
+  } else if (WIFSIGNALED(status)) {
     o.status = "crashed";
-    o.signal = signal_name(WTERMSIG(*status));
+    o.signal = signal_name(WTERMSIG(status));
   } else {
-    o.exit_code = WEXITSTATUS(*status);
+    o.exit_code = WEXITSTATUS(status);
     // 0: ran to its end; 2: ended by a safe stop, which the pass criteria judge.
-    const bool summary = std::filesystem::exists(dir / "summary.json");
+    const bool summary = std::filesystem::exists(dir_ / "summary.json");
     o.status = summary && (*o.exit_code == 0 || *o.exit_code == 2) ? "ok" : "failed";
   }
-  if (o.stderr_text.empty()) std::filesystem::remove(dir / "stderr.log");
-  write_file(dir / "outcome.json", outcome_json(o).dump(2) + "\n");
+  if (o.stderr_text.empty()) std::filesystem::remove(dir_ / "stderr.log");
+  write_file(dir_ / "outcome.json", outcome_json(o).dump(2) + "\n");
   return o;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// The local engine: a pool of `jobs` workers on this machine, each taking the next case of the
-// list and running it as its own `hilstation simulate` (daemon/campaign/case_runner.hpp).
+// The local engine: up to `jobs` cases at once on this machine, each its own `hilstation
+// simulate` child (daemon/campaign/case_runner.hpp), started and awaited by one thread.
 
 #include <atomic>
 #include <filesystem>
@@ -21,9 +21,9 @@ struct LocalCampaign {
   bool progress = true;
 };
 
-// Runs the cases; when `stop` is set (Ctrl-C) the running cases are killed without an outcome
-// and no new one starts. Returns how many of the list got no outcome (0: all ran). Rethrows the
-// first error a worker met (after the others have stopped).
+// Runs the cases in the list's order; when `stop` is set (Ctrl-C) the running cases are killed
+// without an outcome and no new one starts. Returns how many of the list got no outcome (0: all
+// ran). Throws CaseRun's errors, the running cases killed first.
 int run_local_campaign(const LocalCampaign& run, const std::atomic<bool>& stop);
 
 }  // namespace hilstation::daemon

@@ -7,10 +7,10 @@
 #include <charconv>
 #include <cstdio>
 #include <memory>
+#include <numeric>
 #include <thread>
 
 #include "daemon/campaign/campaign_directory.hpp"
-#include "daemon/campaign/case_runner.hpp"
 #include "daemon/campaign/local_engine.hpp"
 #include "daemon/campaign/slurm_engine.hpp"
 #include "daemon/cli/commands.hpp"
@@ -65,12 +65,11 @@ int run_campaign(const CampaignOptions& o) {
   const std::filesystem::path simulator = o.simulator;
   if (!o.case_range.empty()) {  // one task of an engine: run the cases, record their outcomes
     const auto [first, last] = case_range(o.case_range, campaign.cases);
-    std::unique_lock turn(campaign_engine_mutex());
-    for (int i = first; i <= last; ++i) {
-      (void)run_campaign_case(
-          campaign, i, {.out_dir = dir, .simulate = simulate_session_file, .simulator = simulator},
-          turn);
-    }
+    std::vector<int> cases(static_cast<std::size_t>(last - first + 1));
+    std::iota(cases.begin(), cases.end(), first);
+    (void)run_local_campaign({.campaign = &campaign, .out_dir = dir, .simulate = simulate_session_file,
+                              .simulator = simulator, .cases = cases, .jobs = 1, .progress = false},
+                             g_campaign_stop);
     return 0;
   }
   const std::optional<std::filesystem::path> report =
