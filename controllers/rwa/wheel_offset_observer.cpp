@@ -31,8 +31,12 @@ Result<WheelOffsetObserver> WheelOffsetObserver::make(const sim::WheelMotorParam
     const double a = std::exp(-dt_s / tau_m_s);
     const double g = (1.0 - a) / kb;
     const double p = std::exp(-2.0 * std::numbers::pi * config.bandwidth_Hz * dt_s);
-    o.l1_ = 1.0 - p * p / a;
-    o.l2_ = (1.0 - p) * (1.0 - p) / g;
+    for (std::size_t m = 1; m <= kHistory; ++m) {
+      const double am = std::pow(a, static_cast<double>(m)), pm = std::pow(p, static_cast<double>(m));
+      const double gm = g * (1.0 - am) / (1.0 - a);
+      o.l1_[m] = 1.0 - pm * pm / am;
+      o.l2_[m] = (1.0 - pm) * (1.0 - pm) / gm;
+    }
   }
   return o;
 }
@@ -48,7 +52,10 @@ void WheelOffsetObserver::predict(double commanded_V, std::uint16_t seq) noexcep
   sent_count_ = std::min(sent_count_ + 1, kHistory);
   sent_[newest_] =
       SentCommand{.seq = seq, .commanded_V = commanded_V, .speed_before_rad_s = speed_hat_rad_s_};
-  if (initialised_) speed_hat_rad_s_ = step(speed_hat_rad_s_, commanded_V);
+  if (initialised_) {
+    speed_hat_rad_s_ = step(speed_hat_rad_s_, commanded_V);
+    placed_age_ = std::min(placed_age_ + 1, kHistory);
+  }
 }
 
 void WheelOffsetObserver::correct(double measured_rad_s, std::uint16_t ack_seq) noexcept {
@@ -67,10 +74,13 @@ void WheelOffsetObserver::correct(double measured_rad_s, std::uint16_t ack_seq) 
   if (initialised_ && placed) {
     const double predicted = sent_[(newest_ + kHistory - age) % kHistory].speed_before_rad_s;
     const double innovation = measured_rad_s - predicted;
-    offset_V_ = std::clamp(offset_V_ + l2_ * innovation, -limit_V_, limit_V_);
-    speed = predicted + l1_ * innovation;
+    // An answer older than (or the same as) the last placed one corrects as one period on.
+    const std::size_t m = placed_age_ > age ? placed_age_ - age : 1;
+    offset_V_ = std::clamp(offset_V_ + l2_[m] * innovation, -limit_V_, limit_V_);
+    speed = predicted + l1_[m] * innovation;
   }
   initialised_ = placed;
+  placed_age_ = age;
   if (placed) {
     for (std::size_t k = age + 1; k-- > 0;) {
       SentCommand& c = sent_[(newest_ + kHistory - k) % kHistory];

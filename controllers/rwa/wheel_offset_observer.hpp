@@ -20,7 +20,12 @@
 // the prediction for now would read the wheel's own acceleration as an offset (and spin the
 // wheels up behind a 20 ms round trip), so the observer keeps the last kHistory commands with
 // the speed it predicted at each, corrects at command s and predicts forward again through the
-// commands sent since: the poles above hold whatever the delay. The caller subtracts b from the
+// commands sent since: the poles above hold whatever the delay. A sample the daemon never sees
+// (two answers in one period, of which it reads the newer; a lost one) leaves m > 1 commands
+// between two corrections, and the one-period gains on that m-period innovation overshoot (a
+// +0.1 V step read as 0.15 V when the first answer to show it was skipped). The gains are those
+// of the m-period map instead, a^m for a and g (1 - a^m) / (1 - a) for g, with the poles at p^m:
+// the error decays at the same rate per second whichever answers arrive. The caller subtracts b from the
 // voltage it sends; a failed or stuck wheel drives b to its limit, which is harmless (its
 // commands do nothing) and visible (a failure indicator).
 
@@ -57,8 +62,9 @@ class WheelOffsetObserver {
 
   [[nodiscard]] double offset_V() const noexcept { return offset_V_; }
   [[nodiscard]] double predicted_speed_rad_s() const noexcept { return speed_hat_rad_s_; }
-  [[nodiscard]] double speed_gain() const noexcept { return l1_; }
-  [[nodiscard]] double offset_gain_V_per_rad_s() const noexcept { return l2_; }
+  // The gains for corrections one period apart (the design values above).
+  [[nodiscard]] double speed_gain() const noexcept { return l1_[1]; }
+  [[nodiscard]] double offset_gain_V_per_rad_s() const noexcept { return l2_[1]; }
   [[nodiscard]] bool enabled() const noexcept { return enabled_; }
 
  private:
@@ -73,10 +79,12 @@ class WheelOffsetObserver {
   [[nodiscard]] double step(double speed_rad_s, double commanded_V) const noexcept;
 
   sim::WheelBenchStep bench_;  // the motor model over one period
-  double l1_ = 0.0, l2_ = 0.0;
+  // Indexed by m, the commands between two corrections (1..kHistory).
+  std::array<double, kHistory + 1> l1_{}, l2_{};
   double limit_V_ = 0.0;
   bool enabled_ = false;
   bool initialised_ = false;
+  std::size_t placed_age_ = 0;  // commands since the one the last correction was placed at
   double speed_hat_rad_s_ = 0.0;
   double offset_V_ = 0.0;
   std::array<SentCommand, kHistory> sent_{};

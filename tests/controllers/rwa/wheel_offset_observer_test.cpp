@@ -43,6 +43,8 @@ struct Scenario {
   bool compensate = true;
   double noise_rad_s = 0.0;
   double command_swing_V = 0.0;  // a 2 Hz sinusoid on the 2.3 V command (a slewing law)
+  double bandwidth_Hz = 5.0;
+  int lost_answer = -1;  // the answer to this command never reaches the observer
 };
 
 BiasRun run(const Scenario& sc) {
@@ -50,13 +52,14 @@ BiasRun run(const Scenario& sc) {
   sim::WheelBench wheel(kMotor, 0.0);
   for (int k = 0; k < 500; ++k) wheel.step(command_V, kDt_s);  // settle at the command's speed
   const double speed0 = wheel.wheel_speed_rad_s();
-  WheelOffsetObserver obs = observer();
+  WheelOffsetObserver obs = observer(sc.bandwidth_Hz);
   std::deque<std::pair<double, std::uint16_t>> in_flight;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 1.0);
   BiasRun r;
   for (int k = 0; k < 150; ++k) {
     const double t = k * kDt_s;
+    if (!in_flight.empty() && in_flight.front().second == sc.lost_answer) in_flight.pop_front();
     if (in_flight.size() > static_cast<std::size_t>(sc.extra_delay_samples)) {
       obs.correct(in_flight.front().first + sc.noise_rad_s * noise(rng), in_flight.front().second);
       in_flight.pop_front();
@@ -122,6 +125,22 @@ TEST(WheelOffsetObserver, ALateTachometerOnAnAcceleratingWheelIsNotTakenForAnOff
   }
   const BiasRun biased = run({.extra_delay_samples = 1, .command_swing_V = 1.0});
   EXPECT_NEAR(biased.final_offset_V, 0.1, 1e-3);
+}
+
+// Regression: a lost answer, or one the session never reads because the next arrived in the same
+// period (a radio round trip just over the period), leaves two periods of the bias in the next
+// innovation. With the one-period gains on it the 20 Hz estimate jumped to 0.15 V (the 4.68
+// session's offset peak in one run of three); the two-period gains keep it at the bias.
+TEST(WheelOffsetObserver, ALostAnswerDoesNotMakeTheEstimateOvershoot) {
+  for (const int delay : {0, 1}) {
+    // Command 5 is the first with the bias behind it; the answer to command 6 is the first to
+    // show it.
+    const BiasRun r = run({.extra_delay_samples = delay, .bandwidth_Hz = 20.0, .lost_answer = 6});
+    EXPECT_LT(r.max_abs_offset_V, 0.102) << "delay " << delay;
+    EXPECT_NEAR(r.final_offset_V, 0.1, 1e-3) << "delay " << delay;
+    const BiasRun every = run({.extra_delay_samples = delay, .bandwidth_Hz = 20.0});
+    EXPECT_LT(every.max_abs_offset_V, 0.102) << "delay " << delay;
+  }
 }
 
 // Regression: the session's wheels are spun up to their bias before the observer sees a command;
