@@ -23,10 +23,19 @@ class AlphaBetaEstimator {
   static Result<AlphaBetaEstimator> make(double bandwidth_Hz, double dt_s,
                                          SignalKind kind = SignalKind::linear);
 
+  // A sample one period after the previous update() or coast().
   bool update(double measurement) noexcept;
+  // A sample taken `periods` periods (>= 1) after the previous sample, wherever the periods
+  // coasted since put the estimate: predicted over that span from the previous sample and
+  // corrected with the span's gains (theta^periods). For samples that arrive late or skip one
+  // (a radio round trip just over the period): reading them as one period apart turns the
+  // span's speed change into a rate spike.
+  bool update_spanning(double measurement, int periods) noexcept;
   // No sample this period (a stale or lost one): predict only.
   void coast() noexcept {
-    if (initialised_) value_ += dt_s_ * rate_;
+    if (!initialised_) return;
+    value_ += dt_s_ * rate_;
+    ++coasted_;
   }
   void reset() noexcept { initialised_ = false; }
 
@@ -37,9 +46,13 @@ class AlphaBetaEstimator {
   [[nodiscard]] double beta() const noexcept { return beta_; }
 
  private:
-  AlphaBetaEstimator(double alpha, double beta, double dt_s, SignalKind kind) noexcept
-      : alpha_(alpha), beta_(beta), dt_s_(dt_s), kind_(kind) {}
+  AlphaBetaEstimator(double theta, double dt_s, SignalKind kind) noexcept
+      : theta_(theta), alpha_(1.0 - theta * theta), beta_((1.0 - theta) * (1.0 - theta)),
+        dt_s_(dt_s), kind_(kind) {}
+  bool correct(double measurement, double predict_s, double alpha, double beta,
+               double span_s) noexcept;
 
+  double theta_;
   double alpha_;
   double beta_;
   double dt_s_;
@@ -47,6 +60,7 @@ class AlphaBetaEstimator {
   bool initialised_ = false;
   double value_ = 0.0;
   double rate_ = 0.0;
+  int coasted_ = 0;  // coast() calls since the last sample
 };
 
 }  // namespace hilstation::controllers

@@ -143,8 +143,8 @@ TEST_P(ThesisFaultSession, HoldsHalfADegreeFrom20SecondsThroughTheFaults) {
   ASSERT_FALSE(s["attitude"]["settling_time_s"].is_null());
   EXPECT_LE(s["attitude"]["settling_time_s"].get<double>(), 15.0);
   EXPECT_LE(max_abs_euler_deg_from(dir, 20.0), 0.2);
-  // The bias onset at 10 s falls inside the slew's window (1 s to settling): 0.028-0.032
-  // measured, against 0.016-0.020 without faults.
+  // The bias onset at 10 s falls inside the slew's window (1 s to settling): 0.028-0.038
+  // measured in nine runs, against 0.016-0.020 without faults.
   EXPECT_LE(s["attitude"]["chatter_index"].get<double>(), 0.04);
   EXPECT_NEAR(s["wheels"]["offset_estimate_V_max_abs"][0].get<double>(), 0.1, 0.03);
   EXPECT_LT(std::abs(s["wheels"]["offset_estimate_V_final"][0].get<double>()), 0.02);
@@ -158,6 +158,24 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ThesisFaultSession,
                            return param.param.config.substr(4) + "_" +
                                   std::to_string(param.index);
                          });
+
+// orthogonal3's radio round trip (20.9 ms offline, 21.4 ms in HIL) sits on the 20 ms period:
+// whether a tachometer answer is read one or two periods after its command, or superseded by the
+// next in the same period, follows the radio's jitter. Neither the bias estimate nor the slew's
+// chatter may depend on that luck (docs/performance.md, "The 4.68 session's bimodal offset
+// peak"): across twelve jitter seeds the one-period gains read the bias as up to 0.152 V, and
+// the rate of answers read as one period apart gave a chatter index up to 0.040 (0.044 in HIL).
+TEST(SimulatedFaultSession, TheRadiosTimingDecidesNeitherTheBiasEstimateNorTheChatter) {
+  const fs::path dir = fresh_dir("radio-seeds");
+  for (int seed = 1; seed <= 12; ++seed) {
+    const auto s = simulate(dir, "seed-" + std::to_string(seed),
+                            "[session]\nconfiguration = \"orthogonal3\"\nduration_s = 40\n"
+                            "[emulator]\nseed = " + std::to_string(seed) + "\n",
+                            {"--scenario", "4.68"});
+    EXPECT_NEAR(s["wheels"]["offset_estimate_V_max_abs"][0].get<double>(), 0.1, 0.015) << seed;
+    EXPECT_LE(s["attitude"]["chatter_index"].get<double>(), 0.037) << seed;
+  }
+}
 
 // The same bias offline, with and without the offset observer: the attitude law alone lets the
 // bias removal at 30 s push an angle to about 0.5 deg, the 20 Hz observer holds it near 0.12 deg

@@ -56,8 +56,23 @@ void RwaSession::read_report(
   }
   last_generation_ = report->generation;
   last_report_s_ = rec_.t_s;
+  // Periods between this sample and the previous one; 0 when either command is not known (the
+  // spin-up's, one sent before an outage): then one period, as a report read on time.
+  const SentCommand& sent = sent_commands_[report->value.ack_seq % sent_commands_.size()];
+  const bool known = sent.valid && sent.seq == report->value.ack_seq;
+  constexpr std::uint64_t kMaxSpan = 8;
+  const std::uint64_t span =
+      known && last_sample_cycle_ && sent.cycle > *last_sample_cycle_ &&
+              sent.cycle - *last_sample_cycle_ <= kMaxSpan
+          ? sent.cycle - *last_sample_cycle_
+          : 0;
+  last_sample_cycle_ = known ? std::optional<std::uint64_t>(sent.cycle) : std::nullopt;
   for (int i = 0; i < n_; ++i) {
-    estimators_[i].update(report->value.speed_rad_s[i]);
+    if (span > 0) {
+      estimators_[i].update_spanning(report->value.speed_rad_s[i], static_cast<int>(span));
+    } else {
+      estimators_[i].update(report->value.speed_rad_s[i]);
+    }
     offset_observers_[i].correct(report->value.speed_rad_s[i], report->value.ack_seq);
     const std::uint8_t s = report->value.status[i];
     board_reports_failed_[i] = (s & protocol::wheel_flag::kFailed) != 0;
@@ -193,7 +208,11 @@ CycleResult RwaSession::write(const CycleTick& tick) noexcept {
   }
   const auto sent = drivers::WheelCommand::make(volts, n_, voltage_limit_V_);
   for (int i = 0; i < n_; ++i) last_V_[i] = rec_.voltage_cmd_V[i] = sent.voltage_V()[i];
-  if (!faults_.link_drop && !faults_.lose_command) port_->command(sent, tick.now);
+  if (!faults_.link_drop && !faults_.lose_command) {
+    port_->command(sent, tick.now);
+    const std::uint16_t seq = port_->last_command_seq();
+    sent_commands_[seq % sent_commands_.size()] = {.seq = seq, .cycle = tick.index, .valid = true};
+  }
   // The observers predict with what the controller meant: the faults act downstream.
   const auto intended = drivers::WheelCommand::make(intended_V, n_, voltage_limit_V_);
   for (int i = 0; i < n_; ++i) {

@@ -147,6 +147,16 @@ class RwaSession final : public BoardSession<RwaTelemetryLayout, WheelPort> {
   std::array<double, sim::kMaxWheels> clear_since_s_{};  // when the speed last left a zone's band
   std::array<double, sim::kMaxWheels> offset_max_abs_V_{};
   std::uint64_t last_generation_ = 0;
+  // The cycle each recent command went out in, by sequence number: a report's ack_seq then says
+  // how many periods separate its sample from the previous report's (the speed estimators'
+  // span), whichever cycle the radio delivered it in.
+  struct SentCommand {
+    std::uint16_t seq = 0;
+    std::uint64_t cycle = 0;
+    bool valid = false;
+  };
+  std::array<SentCommand, 16> sent_commands_{};
+  std::optional<std::uint64_t> last_sample_cycle_;  // of the previous report's command
   double last_report_s_ = 0.0;
   controllers::WheelMask believed_healthy_;
   controllers::ControllabilityReport controllability_;

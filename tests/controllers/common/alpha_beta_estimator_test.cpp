@@ -28,6 +28,50 @@ TEST(AlphaBetaEstimator, TracksARampWithNoSteadyStateError) {
   EXPECT_NEAR(est.value(), 0.3 - 0.02 * 1999 * 0.05, 1e-12);
 }
 
+// A sample that spans two periods (read with the next one's, or after a lost one) is the sample
+// of a filter at twice the period: update_spanning() is that filter, whatever was coasted since.
+TEST(AlphaBetaEstimator, ASampleSpanningPeriodsIsCorrectedAsAFilterAtThatPeriodWould) {
+  const double f_Hz = 12.0, dt_s = 0.02;
+  AlphaBetaEstimator every_other = AlphaBetaEstimator::make(f_Hz, dt_s).value();
+  AlphaBetaEstimator slow = AlphaBetaEstimator::make(f_Hz, 2.0 * dt_s).value();
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  for (int k = 0; k < 200; k += 2) {
+    const double t = k * dt_s, z = 250.0 + 40.0 * std::sin(3.0 * t) + noise(rng);
+    if (k % 4 == 2) every_other.coast();  // a stale period between some of them
+    every_other.update_spanning(z, 2);
+    slow.update(z);
+    EXPECT_NEAR(every_other.value(), slow.value(), 1e-9) << k;
+    EXPECT_NEAR(every_other.rate(), slow.rate(), 1e-9) << k;
+  }
+}
+
+// The 4.68 session's tachometer answers come one or two periods after their commands (a round
+// trip of 21 ms at 50 Hz): read as one period apart, an answer one period late leaves the rate
+// (the reaction torque, Eq. S-1) with a spike of beta times the acceleration.
+TEST(AlphaBetaEstimator, AnAccelerationIsTrackedWithoutASpikeWhenSamplesArriveLateOrTogether) {
+  const double dt_s = 0.02, accel = 50.0;
+  AlphaBetaEstimator est = AlphaBetaEstimator::make(12.0, dt_s).value();
+  AlphaBetaEstimator cycle_based = AlphaBetaEstimator::make(12.0, dt_s).value();
+  int k = 0;
+  for (; k < 200; ++k) {
+    est.update(accel * k * dt_s);
+    cycle_based.update(accel * k * dt_s);
+  }
+  // Late: a period with no sample, then the sample one period after the last.
+  est.coast();
+  est.update_spanning(accel * k * dt_s, 1);
+  cycle_based.coast();
+  cycle_based.update(accel * k * dt_s);
+  EXPECT_NEAR(est.rate(), accel, 1e-6);
+  EXPECT_GT(std::abs(cycle_based.rate() - accel), 0.4 * accel);
+  // Together: the next sample skipped, the one after read one period on.
+  k += 2;
+  est.update_spanning(accel * k * dt_s, 2);
+  EXPECT_NEAR(est.rate(), accel, 1e-6);
+  EXPECT_NEAR(est.value(), accel * k * dt_s, 1e-6);
+}
+
 TEST(AlphaBetaEstimator, AngleResidualIsWrappedSoTheRateIsContinuousAcrossPi) {
   AlphaBetaEstimator est = AlphaBetaEstimator::make(0.5, 0.05, SignalKind::angle).value();
   const double rate = 0.4;
