@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -112,6 +113,11 @@ SimulatedAvr::SimulatedAvr(const std::filesystem::path& elf, std::uint8_t strapp
   avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
                           &SimulatedAvr::on_uart_byte, this);
   uart_input_ = avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+  for (avr_io_t* io = avr_->io_port; io != nullptr; io = io->next) {
+    auto* uart = reinterpret_cast<avr_uart_t*>(io);  // avr_uart_t starts with its avr_io_t
+    if (std::strcmp(io->kind, "uart") == 0 && uart->name == '0') uart0_ = uart;
+  }
+  if (uart0_ == nullptr) throw std::logic_error("simavr's atmega2560 has no UART0");
   // Straps PA4/PA5 (wheel count - 1), driven from outside so that they win over the firmware's
   // pull-ups.
   avr_ioport_external_t straps{};
@@ -133,7 +139,7 @@ bool SimulatedAvr::run_until(std::uint64_t end_cycle) {
         avr_->cycle >= next_byte_cycle_) {
       avr_raise_irq(uart_input_, pending_.front().value);
       pending_.pop_front();
-      next_byte_cycle_ = avr_->cycle + byte_cycles_;
+      next_byte_cycle_ = avr_->cycle + std::max(byte_cycles_, usart0_byte_cycles());
     }
     const int state = avr_run(avr_);
     stopped_ = state == cpu_Crashed || state == cpu_Done;
@@ -196,6 +202,8 @@ double SimulatedAvr::usart0_baud_Bd() const noexcept {
   const double divisor = (reg8(atmega2560::kUcsr0a) & atmega2560::kU2x0) != 0 ? 8.0 : 16.0;
   return kClock_Hz / (divisor * (static_cast<double>(reg16(atmega2560::kUbrr0) & 0x0FFF) + 1.0));
 }
+
+std::uint64_t SimulatedAvr::usart0_byte_cycles() const noexcept { return uart0_->cycles_per_byte; }
 
 bool SimulatedAvr::record_calls(const std::filesystem::path& elf, const std::string& symbol) {
   const std::string command = "avr-nm " + elf.string();

@@ -1,8 +1,11 @@
 #pragma once
 // One simulated ATmega2560 at 16 MHz running a firmware ELF in simavr (libsimavr-dev), cycle for
 // cycle: the firmware-in-the-loop bench's MCU (docs/firmware.md). USART0 is wired to byte queues:
-// the host's bytes enter its receiver one per byte time of the line (simavr's receive FIFO holds
-// only a few), its transmitted bytes are decoded by protocol::FrameDecoder. The pins and
+// the host's bytes enter its receiver one per byte time of the line, or of simavr's receiver when
+// that is longer (it takes a byte per its own frame time from the firmware's divisor and frame
+// format, 57 143 Bd for 57 600 at 16 MHz, so a continuous stream at the host's rate filled its
+// 64-byte FIFO and lost bytes; a real receiver resynchronises on each start bit); its
+// transmitted bytes are decoded by protocol::FrameDecoder. The pins and
 // registers are read and the ADC inputs driven from outside. No clock: time is the MCU's cycle
 // count, which the owner advances.
 
@@ -18,6 +21,7 @@
 
 struct avr_t;
 struct avr_irq_t;
+struct avr_uart_t;
 
 namespace hilstation::daemon {
 
@@ -89,8 +93,10 @@ class SimulatedAvr {
   // ADC input `channel` (0..15) at `mV` against the 5 V AVcc reference.
   void set_adc_mV(unsigned channel, std::uint32_t mV);
 
-  // USART0's rate as the firmware set it (UBRR0 and U2X0), in Bd.
+  // USART0's rate as the firmware set it (UBRR0 and U2X0), in Bd, and simavr's time for one
+  // received byte at that rate, in cycles.
   [[nodiscard]] double usart0_baud_Bd() const noexcept;
+  [[nodiscard]] std::uint64_t usart0_byte_cycles() const noexcept;
 
   // From now on, the cycles of every call of the function at `symbol` (entry to next entry: the
   // main loop and the interrupts in between included) are recorded; the symbol's address comes
@@ -109,6 +115,7 @@ class SimulatedAvr {
 
   avr_t* avr_ = nullptr;
   avr_irq_t* uart_input_ = nullptr;
+  avr_uart_t* uart0_ = nullptr;
   std::uint64_t byte_cycles_;
   std::deque<TimedByte> pending_;
   std::uint64_t next_byte_cycle_ = 0;
