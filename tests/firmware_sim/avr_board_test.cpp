@@ -13,6 +13,7 @@
 
 #include "daemon/emulator/simulated_avr.hpp"
 #include "protocol/frame_decoder.hpp"
+#include "support/firmware_elf.hpp"
 #include "support/golden_frames.hpp"
 
 namespace hilstation::firmware_sim {
@@ -22,10 +23,6 @@ using daemon::SimulatedAvr;
 using namespace daemon::atmega2560;
 
 constexpr std::uint32_t kClock_Hz = SimulatedAvr::kClock_Hz;
-
-std::string elf_path(const char* board) {
-  return std::string(HILSTATION_FIRMWARE_AVR_DIR) + "/" + board + ".elf";
-}
 
 template <class T>
 std::vector<T> messages_of(const std::vector<protocol::Frame>& frames) {
@@ -43,7 +40,7 @@ enum Golden : std::size_t { kHelloHost, kHelloWheel, kHeartbeat, kArm, kBoardSta
 TEST(AvrWheelBoard, AnswersTheGoldenHelloArmAndWheelVoltageAndDrivesItsPins) {
   const auto golden = test::golden_wire_frames();
   ASSERT_EQ(golden.size(), 10u);
-  SimulatedAvr mcu(elf_path("wheel_board"), 4);
+  SimulatedAvr mcu(test::firmware_elf("wheel_board"), 4);
   ASSERT_TRUE(mcu.run_ms(5));
   EXPECT_TRUE(mcu.take().empty());  // silent until spoken to
 
@@ -89,7 +86,7 @@ TEST(AvrWheelBoard, AnswersTheGoldenHelloArmAndWheelVoltageAndDrivesItsPins) {
 }
 
 TEST(AvrWheelBoard, ReportsTheTachometerVoltageOnTheAdcAsSpeed) {
-  SimulatedAvr mcu(elf_path("wheel_board"), 3);
+  SimulatedAvr mcu(test::firmware_elf("wheel_board"), 3);
   mcu.set_adc_mV(0, 3750);  // 768 counts: +256 of 512 = half of +523.6 rad/s
   mcu.set_adc_mV(1, 1250);  // 256 counts: -261.8 rad/s
   ASSERT_TRUE(mcu.run_ms(100));  // the filter settles (4.5 ms time constant)
@@ -109,7 +106,7 @@ TEST(AvrWheelBoard, ReportsTheTachometerVoltageOnTheAdcAsSpeed) {
 TEST(AvrValveBoard, OpensTheGoldenValveCommandsValvesOnPortCAndClosesThemOnTheWatchdog) {
   const auto golden = test::golden_wire_frames();
   ASSERT_EQ(golden.size(), 10u);
-  SimulatedAvr mcu(elf_path("valve_board"), 4);
+  SimulatedAvr mcu(test::firmware_elf("valve_board"), 4);
   ASSERT_TRUE(mcu.run_ms(5));
   ASSERT_TRUE(
       mcu.send(protocol::Frame{.board_id = 2, .seq = 0, .message = protocol::Arm{.armed = true}}));
@@ -142,12 +139,12 @@ struct LoadFigures {
 template <class Report>
 LoadFigures measure_load(const char* board, std::uint8_t board_id, double rate_Hz,
                          const protocol::Message& command) {
-  SimulatedAvr mcu(elf_path(board), 4);
+  SimulatedAvr mcu(test::firmware_elf(board), 4);
   EXPECT_TRUE(mcu.run_ms(5));
   EXPECT_TRUE(mcu.send(
       protocol::Frame{.board_id = board_id, .seq = 0, .message = protocol::Arm{.armed = true}}));
   EXPECT_TRUE(mcu.run_ms(10));
-  EXPECT_TRUE(mcu.record_calls(elf_path(board), "fw_board_poll"));
+  EXPECT_TRUE(mcu.record_calls(test::firmware_elf(board), "fw_board_poll"));
   const int periods = static_cast<int>(2.0 * rate_Hz);
   for (int k = 0; k < periods; ++k) {
     EXPECT_TRUE(mcu.send(protocol::Frame{

@@ -14,6 +14,7 @@
 
 #include "daemon/emulator/simulated_avr.hpp"
 #include "protocol/frame_encoder.hpp"
+#include "support/firmware_elf.hpp"
 #include "support/golden_frames.hpp"
 
 namespace hilstation::firmware_sim {
@@ -21,10 +22,6 @@ namespace {
 
 using daemon::SimulatedAvr;
 using namespace daemon::atmega2560;
-
-std::string elf_path(const char* board) {
-  return std::string(HILSTATION_FIRMWARE_AVR_DIR) + "/" + board + ".elf";
-}
 
 bool wheel_outputs_off(const SimulatedAvr& mcu) {
   constexpr std::uint8_t kConnected = kCom1a1 | kCom1b1;
@@ -45,7 +42,7 @@ std::vector<protocol::Frame> frames_that_would_act(std::uint8_t board_id) {
 
 template <class OutputsOff>
 void expect_noise_moves_nothing(const char* board, std::uint8_t board_id, OutputsOff outputs_off) {
-  SimulatedAvr mcu(elf_path(board), 4);
+  SimulatedAvr mcu(test::firmware_elf(board), 4);
   ASSERT_TRUE(mcu.run_ms(5));  // its start-up: USART0 enabled
   std::mt19937 rng(board_id);
   std::uniform_int_distribution<int> byte(0, 255), nonzero(1, 255);

@@ -14,6 +14,7 @@
 #include "daemon/emulator/firmware_wheel_board.hpp"
 #include "protocol/frame_encoder.hpp"
 #include "sim/attitude/wheel_motor.hpp"
+#include "support/firmware_elf.hpp"
 
 namespace hilstation::firmware_sim {
 namespace {
@@ -22,7 +23,7 @@ using namespace std::chrono_literals;
 using daemon::FirmwareWheelBoard;
 using daemon::FirmwareWheelBoardConfig;
 
-const std::string kWheelElf = std::string(HILSTATION_FIRMWARE_AVR_DIR) + "/wheel_board.elf";
+const std::string kWheelElf = test::wheel_firmware_elf();
 
 FirmwareWheelBoardConfig lab_board(int wheels) {
   FirmwareWheelBoardConfig c;
