@@ -32,7 +32,8 @@ Result<WheelOffsetObserver> WheelOffsetObserver::make(const sim::WheelMotorParam
     const double g = (1.0 - a) / kb;
     const double p = std::exp(-2.0 * std::numbers::pi * config.bandwidth_Hz * dt_s);
     for (std::size_t m = 1; m <= kHistory; ++m) {
-      const double am = std::pow(a, static_cast<double>(m)), pm = std::pow(p, static_cast<double>(m));
+      const double am = std::pow(a, static_cast<double>(m));
+      const double pm = std::pow(p, static_cast<double>(m));
       const double gm = g * (1.0 - am) / (1.0 - a);
       o.l1_[m] = 1.0 - pm * pm / am;
       o.l2_[m] = (1.0 - pm) * (1.0 - pm) / gm;

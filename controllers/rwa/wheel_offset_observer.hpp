@@ -25,9 +25,9 @@
 // between two corrections, and the one-period gains on that m-period innovation overshoot (a
 // +0.1 V step read as 0.15 V when the first answer to show it was skipped). The gains are those
 // of the m-period map instead, a^m for a and g (1 - a^m) / (1 - a) for g, with the poles at p^m:
-// the error decays at the same rate per second whichever answers arrive. The caller subtracts b from the
-// voltage it sends; a failed or stuck wheel drives b to its limit, which is harmless (its
-// commands do nothing) and visible (a failure indicator).
+// the error decays at the same rate per second whichever answers arrive. The caller subtracts b
+// from the voltage it sends; a failed or stuck wheel drives b to its limit, which is harmless
+// (its commands do nothing) and visible (a failure indicator).
 
 #include <array>
 #include <cstddef>

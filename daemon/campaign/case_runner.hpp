@@ -59,11 +59,12 @@ class CaseRun {
   CaseRun(const CaseRun&) = delete;
   CaseRun& operator=(const CaseRun&) = delete;
 
-  [[nodiscard]] int index() const noexcept { return index_; }
   // Readable (poll) once the child has ended.
   [[nodiscard]] int pidfd() const noexcept { return pidfd_; }
   // When the case is killed as "timeout" (campaign.case_timeout_s after its start).
-  [[nodiscard]] std::chrono::steady_clock::time_point deadline() const noexcept { return deadline_; }
+  [[nodiscard]] std::chrono::steady_clock::time_point deadline() const noexcept {
+    return deadline_;
+  }
 
   // Reaps the child (waiting for it, unless `timed_out`: then it is killed first) and writes
   // the case's outcome.json, which it returns.

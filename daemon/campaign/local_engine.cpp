@@ -20,14 +20,16 @@ int wait_ms(const std::vector<std::unique_ptr<CaseRun>>& running) {
   auto wait = std::chrono::steady_clock::duration(kStopCheck);
   const auto now = std::chrono::steady_clock::now();
   for (const auto& r : running) wait = std::min(wait, r->deadline() - now);
-  return static_cast<int>(std::max<long>(0, std::chrono::ceil<std::chrono::milliseconds>(wait).count()));
+  return static_cast<int>(
+      std::max<long>(0, std::chrono::ceil<std::chrono::milliseconds>(wait).count()));
 }
 
 }  // namespace
 
 int run_local_campaign(const LocalCampaign& run, const std::atomic<bool>& stop) {
   CampaignProgress progress(run.campaign->name, static_cast<int>(run.cases.size()), run.progress);
-  const CaseRunOptions options{.out_dir = run.out_dir, .simulate = run.simulate, .simulator = run.simulator};
+  const CaseRunOptions options{
+      .out_dir = run.out_dir, .simulate = run.simulate, .simulator = run.simulator};
   const std::size_t jobs = static_cast<std::size_t>(std::max(1, run.jobs));
   std::vector<std::unique_ptr<CaseRun>> running;  // destroyed (killed, no outcome) on a throw
   std::vector<pollfd> ends;
@@ -39,8 +41,11 @@ int run_local_campaign(const LocalCampaign& run, const std::atomic<bool>& stop) 
     }
     if (running.empty()) break;
     ends.clear();
-    for (const auto& r : running) ends.push_back({.fd = r->pidfd(), .events = POLLIN, .revents = 0});
-    if (poll(ends.data(), ends.size(), wait_ms(running)) < 0) continue;  // EINTR: a signal, maybe stop
+    for (const auto& r : running) {
+      ends.push_back({.fd = r->pidfd(), .events = POLLIN, .revents = 0});
+    }
+    // EINTR: a signal, maybe the Ctrl-C that sets `stop`.
+    if (poll(ends.data(), ends.size(), wait_ms(running)) < 0) continue;
     const auto now = std::chrono::steady_clock::now();
     std::size_t kept = 0;
     for (std::size_t i = 0; i < running.size(); ++i) {

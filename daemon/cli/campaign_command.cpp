@@ -67,8 +67,13 @@ int run_campaign(const CampaignOptions& o) {
     const auto [first, last] = case_range(o.case_range, campaign.cases);
     std::vector<int> cases(static_cast<std::size_t>(last - first + 1));
     std::iota(cases.begin(), cases.end(), first);
-    (void)run_local_campaign({.campaign = &campaign, .out_dir = dir, .simulate = simulate_session_file,
-                              .simulator = simulator, .cases = cases, .jobs = 1, .progress = false},
+    (void)run_local_campaign({.campaign = &campaign,
+                              .out_dir = dir,
+                              .simulate = simulate_session_file,
+                              .simulator = simulator,
+                              .cases = cases,
+                              .jobs = 1,
+                              .progress = false},
                              g_campaign_stop);
     return 0;
   }

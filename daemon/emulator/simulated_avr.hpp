@@ -5,9 +5,9 @@
 // that is longer (it takes a byte per its own frame time from the firmware's divisor and frame
 // format, 57 143 Bd for 57 600 at 16 MHz, so a continuous stream at the host's rate filled its
 // 64-byte FIFO and lost bytes; a real receiver resynchronises on each start bit); its
-// transmitted bytes are decoded by protocol::FrameDecoder. The pins and
-// registers are read and the ADC inputs driven from outside. No clock: time is the MCU's cycle
-// count, which the owner advances.
+// transmitted bytes are decoded by protocol::FrameDecoder. The pins and registers are read and
+// the ADC inputs driven from outside. No clock: time is the MCU's cycle count, which the owner
+// advances.
 
 #include <cstdint>
 #include <deque>
